@@ -1,0 +1,247 @@
+//! The occupancy grid every map format is converted to.
+//!
+//! A [`Grid<D>`] is a `D`-dimensional array of blocked/free cells placed in the
+//! world: cell `c` covers `[origin + c·res, origin + (c+1)·res)` on each axis,
+//! indexed row-major with x fastest (`x + w·y (+ w·h·z)`), exactly like ROS
+//! `nav_msgs/OccupancyGrid`. Planning semantics (closed cells, outside is never
+//! free) live in the planner's collision checker and in the independent
+//! validator; this type only stores cells and converts coordinates.
+
+use super::MapError;
+
+/// A validated occupancy grid of dimension `D` (2 or 3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid<const D: usize> {
+    size: [usize; D],
+    resolution: f64,
+    origin: [f64; D],
+    /// `true` = obstacle. One entry per cell, row-major, x fastest.
+    blocked: Vec<bool>,
+}
+
+impl<const D: usize> Grid<D> {
+    /// Builds a grid from per-cell obstacle flags.
+    ///
+    /// # Errors
+    /// [`MapError::Invalid`] when a size is zero, the resolution is not a
+    /// positive finite number, the origin is not finite, or `blocked.len()`
+    /// differs from the product of `size`.
+    pub fn from_blocked(
+        size: [usize; D],
+        resolution: f64,
+        origin: [f64; D],
+        blocked: Vec<bool>,
+    ) -> Result<Self, MapError> {
+        if size.iter().any(|&s| s == 0) {
+            return Err(MapError::Invalid(format!(
+                "map size must be positive on every axis, got {size:?}"
+            )));
+        }
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(MapError::Invalid(format!(
+                "resolution must be a positive finite number, got {resolution}"
+            )));
+        }
+        if origin.iter().any(|o| !o.is_finite()) {
+            return Err(MapError::Invalid(format!(
+                "origin must be finite, got {origin:?}"
+            )));
+        }
+        let cells = size
+            .iter()
+            .try_fold(1usize, |acc, &s| acc.checked_mul(s))
+            .ok_or_else(|| MapError::Invalid("map cell count overflows".into()))?;
+        if blocked.len() != cells {
+            return Err(MapError::Invalid(format!(
+                "map has {} cells but size {size:?} needs {cells}",
+                blocked.len()
+            )));
+        }
+        Ok(Self {
+            size,
+            resolution,
+            origin,
+            blocked,
+        })
+    }
+
+    /// An obstacle-free grid.
+    ///
+    /// # Errors
+    /// As [`Grid::from_blocked`].
+    pub fn empty(size: [usize; D], resolution: f64, origin: [f64; D]) -> Result<Self, MapError> {
+        let cells = size
+            .iter()
+            .try_fold(1usize, |acc, &s| acc.checked_mul(s))
+            .ok_or_else(|| MapError::Invalid("map cell count overflows".into()))?;
+        Self::from_blocked(size, resolution, origin, vec![false; cells])
+    }
+
+    /// Cells per axis.
+    pub fn size(&self) -> [usize; D] {
+        self.size
+    }
+
+    /// World units per cell (the same on every axis).
+    pub fn resolution(&self) -> f64 {
+        self.resolution
+    }
+
+    /// World position of cell 0's lower corner.
+    pub fn origin(&self) -> [f64; D] {
+        self.origin
+    }
+
+    /// Total number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.blocked.len()
+    }
+
+    /// Number of obstacle cells.
+    pub fn blocked_count(&self) -> usize {
+        self.blocked.iter().filter(|&&b| b).count()
+    }
+
+    /// The obstacle flags, row-major, x fastest.
+    pub fn blocked_cells(&self) -> &[bool] {
+        &self.blocked
+    }
+
+    /// World-space bounds `(lower corner, upper corner)` of the whole map.
+    pub fn world_bounds(&self) -> ([f64; D], [f64; D]) {
+        let mut hi = self.origin;
+        for (h, &s) in hi.iter_mut().zip(&self.size) {
+            *h += s as f64 * self.resolution;
+        }
+        (self.origin, hi)
+    }
+
+    /// Flat index of an in-range cell, `None` when any coordinate is outside.
+    #[inline]
+    pub fn index(&self, cell: [i64; D]) -> Option<usize> {
+        let mut idx = 0usize;
+        let mut stride = 1usize;
+        for axis in 0..D {
+            let c = cell[axis];
+            if c < 0 || c as usize >= self.size[axis] {
+                return None;
+            }
+            idx += c as usize * stride;
+            stride *= self.size[axis];
+        }
+        Some(idx)
+    }
+
+    /// Cell coordinates of a flat index.
+    pub fn cell_of_index(&self, mut idx: usize) -> [usize; D] {
+        let mut cell = [0usize; D];
+        for axis in 0..D {
+            cell[axis] = idx % self.size[axis];
+            idx /= self.size[axis];
+        }
+        cell
+    }
+
+    /// Whether a cell is an obstacle; cells outside the map count as obstacles.
+    #[inline]
+    pub fn is_blocked(&self, cell: [i64; D]) -> bool {
+        match self.index(cell) {
+            Some(i) => self.blocked[i],
+            None => true,
+        }
+    }
+
+    /// Marks one in-range cell; out-of-range cells are ignored.
+    pub fn set_blocked(&mut self, cell: [i64; D], blocked: bool) {
+        if let Some(i) = self.index(cell) {
+            self.blocked[i] = blocked;
+        }
+    }
+
+    /// Continuous cell coordinates of a world point (cell `c` spans `[c, c+1)`).
+    #[inline]
+    pub fn world_to_cell(&self, p: [f64; D]) -> [f64; D] {
+        let mut c = [0.0; D];
+        for axis in 0..D {
+            c[axis] = (p[axis] - self.origin[axis]) / self.resolution;
+        }
+        c
+    }
+
+    /// World point of continuous cell coordinates.
+    #[inline]
+    pub fn cell_to_world(&self, c: [f64; D]) -> [f64; D] {
+        let mut p = [0.0; D];
+        for axis in 0..D {
+            p[axis] = self.origin[axis] + c[axis] * self.resolution;
+        }
+        p
+    }
+
+    /// World position of a cell's centre.
+    pub fn cell_center(&self, cell: [usize; D]) -> [f64; D] {
+        let mut c = [0.0; D];
+        for axis in 0..D {
+            c[axis] = cell[axis] as f64 + 0.5;
+        }
+        self.cell_to_world(c)
+    }
+
+    /// Whether a world point lies inside the map's (half-open) extent.
+    pub fn contains_world(&self, p: [f64; D]) -> bool {
+        let c = self.world_to_cell(p);
+        (0..D).all(|a| c[a].is_finite() && c[a] >= 0.0 && c[a] < self.size[a] as f64)
+    }
+}
+
+/// A grid of either supported dimension, as produced by the map parsers.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyGrid {
+    /// A 2D map (grid, OccupancyGrid, image or 2D obstacles).
+    D2(Grid<2>),
+    /// A 3D map (grid or 3D obstacles).
+    D3(Grid<3>),
+}
+
+impl AnyGrid {
+    /// 2 or 3.
+    pub fn dimension(&self) -> usize {
+        match self {
+            AnyGrid::D2(_) => 2,
+            AnyGrid::D3(_) => 3,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn index_is_x_fastest_and_rejects_outside() {
+        let g = Grid::<3>::empty([4, 3, 2], 0.5, [1.0, 2.0, 3.0]).unwrap();
+        assert_eq!(g.index([1, 2, 1]), Some(1 + 4 * 2 + 12));
+        assert_eq!(g.index([4, 0, 0]), None);
+        assert_eq!(g.index([-1, 0, 0]), None);
+        assert!(g.is_blocked([0, 3, 0]));
+        assert_eq!(g.cell_of_index(1 + 4 * 2 + 12), [1, 2, 1]);
+    }
+
+    #[test]
+    fn world_cell_round_trip_and_bounds() {
+        let g = Grid::<2>::empty([10, 20], 0.05, [-1.0, 2.0]).unwrap();
+        assert_eq!(g.world_bounds(), ([-1.0, 2.0], [-0.5, 3.0]));
+        let c = g.world_to_cell([-0.975, 2.025]);
+        assert!((c[0] - 0.5).abs() < 1e-9 && (c[1] - 0.5).abs() < 1e-9);
+        assert!(g.contains_world([-1.0, 2.0]));
+        assert!(!g.contains_world([-0.5, 2.5]));
+    }
+
+    #[test]
+    fn rejects_mismatched_cells_and_bad_resolution() {
+        assert!(Grid::<2>::from_blocked([2, 2], 1.0, [0.0; 2], vec![false; 3]).is_err());
+        assert!(Grid::<2>::empty([2, 2], 0.0, [0.0; 2]).is_err());
+        assert!(Grid::<2>::empty([2, 2], f64::NAN, [0.0; 2]).is_err());
+        assert!(Grid::<2>::empty([0, 2], 1.0, [0.0; 2]).is_err());
+    }
+}

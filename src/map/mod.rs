@@ -1,0 +1,85 @@
+//! Maps: the occupancy [`Grid`] every input format becomes, the ROS-style
+//! interpretation of cell values, inflation by the robot radius, and limits
+//! that keep a request from allocating unbounded memory.
+//!
+//! Layout:
+//! - [`grid`]: the grid type and world ↔ cell coordinates.
+
+pub mod grid;
+
+pub use grid::{AnyGrid, Grid};
+
+/// Why a map was rejected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MapError {
+    /// The map is malformed: sizes, cells, encodings, image or YAML fields.
+    #[error("invalid map: {0}")]
+    Invalid(String),
+    /// The map has more cells (or image pixels) than the configured limit.
+    #[error("map too large: {cells} cells exceeds the limit of {limit}")]
+    TooLarge {
+        /// Cells (or pixels) the map asked for.
+        cells: u64,
+        /// The configured maximum.
+        limit: u64,
+    },
+}
+
+/// How cell values become obstacles, and how far obstacles are inflated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapOptions {
+    /// A cell with value ≥ this (0–100) is an obstacle. ROS costmaps use 65;
+    /// a binary 0/1 map uses 1.
+    pub occupied_threshold: i8,
+    /// Treat unknown cells (−1) as free instead of as obstacles.
+    pub allow_unknown: bool,
+    /// Robot radius in world units; obstacles grow by it (Euclidean).
+    pub robot_radius: f64,
+}
+
+impl Default for MapOptions {
+    fn default() -> Self {
+        Self {
+            occupied_threshold: 65,
+            allow_unknown: false,
+            robot_radius: 0.0,
+        }
+    }
+}
+
+/// Size limits, checked before any large allocation or image decode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapLimits {
+    /// Maximum cells of a 2D map.
+    pub max_cells_2d: u64,
+    /// Maximum cells of a 3D map.
+    pub max_cells_3d: u64,
+}
+
+impl Default for MapLimits {
+    fn default() -> Self {
+        Self {
+            max_cells_2d: 4096 * 4096,
+            max_cells_3d: 256 * 256 * 256,
+        }
+    }
+}
+
+impl MapLimits {
+    /// Checks a cell count for a map of dimension `dim`.
+    ///
+    /// # Errors
+    /// [`MapError::TooLarge`] when `cells` exceeds the limit for `dim`.
+    pub fn check(&self, dim: usize, cells: u64) -> Result<(), MapError> {
+        let limit = if dim == 3 {
+            self.max_cells_3d
+        } else {
+            self.max_cells_2d
+        };
+        if cells > limit {
+            Err(MapError::TooLarge { cells, limit })
+        } else {
+            Ok(())
+        }
+    }
+}
