@@ -17,3 +17,5 @@
 //! `planning` or `map` knows about HTTP, async or ONNX.
 
 pub mod map;
+pub mod planning;
+pub mod validate;

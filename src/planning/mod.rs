@@ -1,0 +1,74 @@
+//! The planning core: plain Rust and nalgebra, no HTTP, async or ONNX.
+//!
+//! OMPL-like seams: a planner sees a [`Problem`] (start, goal, bounds), a
+//! [`MotionValidator`] (the grid checker), a [`Sampler`] and a
+//! [`Termination`] condition, and returns a typed [`Outcome`] with
+//! statistics. Layout:
+//! - [`checker`]: closed-cell validity and exact motion checks on a grid.
+//! - [`nn`]: the nearest-neighbour index (grid hash).
+//! - [`sampler`]: the `Sampler` trait; uniform, goal-biased, informed.
+//! - [`termination`]: composable stopping rules.
+//! - [`tree`]: the search tree with consistent costs.
+//! - [`rrt_star`]: RRT* / Informed RRT*.
+//! - [`smoothing`]: shortcut post-processing.
+
+pub mod checker;
+pub mod nn;
+pub mod rrt_star;
+pub mod sampler;
+pub mod smoothing;
+pub mod termination;
+pub mod tree;
+
+use rand::Rng;
+
+pub use checker::{GridChecker, MotionValidator};
+pub use rrt_star::{path_length, plan, Outcome, PlanStats, Problem, RrtStarConfig};
+pub use sampler::{GoalBiased, InformedSampler, SampleContext, Sampler, UniformSampler};
+pub use termination::{StopReason, Termination};
+pub use tree::Tree;
+
+/// A point (or vector) in world coordinates.
+pub type Point<const D: usize> = nalgebra::SVector<f64, D>;
+
+/// The planner's random number generator: seedable and portable, so the same
+/// seed gives the same path on every machine.
+pub type PlannerRng = rand_chacha::ChaCha8Rng;
+
+/// An axis-aligned box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds<const D: usize> {
+    /// Lower corner.
+    pub lo: Point<D>,
+    /// Upper corner.
+    pub hi: Point<D>,
+}
+
+impl<const D: usize> Bounds<D> {
+    /// The box between two corners.
+    pub fn new(lo: [f64; D], hi: [f64; D]) -> Self {
+        Self {
+            lo: Point::<D>::from(lo),
+            hi: Point::<D>::from(hi),
+        }
+    }
+
+    /// Uniform point in the box.
+    pub fn sample_uniform(&self, rng: &mut PlannerRng) -> Point<D> {
+        let mut p = Point::<D>::zeros();
+        for a in 0..D {
+            p[a] = self.lo[a] + rng.random::<f64>() * (self.hi[a] - self.lo[a]);
+        }
+        p
+    }
+
+    /// Whether `p` is inside (closed).
+    pub fn contains(&self, p: &Point<D>) -> bool {
+        (0..D).all(|a| p[a] >= self.lo[a] && p[a] <= self.hi[a])
+    }
+
+    /// The box's volume.
+    pub fn volume(&self) -> f64 {
+        (0..D).map(|a| self.hi[a] - self.lo[a]).product()
+    }
+}

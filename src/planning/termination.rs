@@ -1,0 +1,122 @@
+//! Composable termination conditions (OMPL's `PlannerTerminationCondition`).
+//!
+//! A planner stops at the first condition that holds: time budget, iteration
+//! cap, first solution, cost threshold, or an external cancellation flag
+//! (set by a server on shutdown or client disconnect).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Why planning stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The time budget ran out.
+    TimeBudget,
+    /// The iteration cap was reached.
+    MaxIterations,
+    /// A first solution was found and `stop_on_first_solution` was set.
+    FirstSolution,
+    /// A solution at or below the cost threshold was found.
+    CostThreshold,
+    /// The cancellation flag was raised.
+    Cancelled,
+}
+
+/// Any-of combination of stopping rules; the default never stops.
+#[derive(Debug, Clone, Default)]
+pub struct Termination {
+    /// Wall-clock budget from the start of planning.
+    pub time_budget: Option<Duration>,
+    /// Maximum sampler calls.
+    pub max_iterations: Option<u64>,
+    /// Stop as soon as any solution exists.
+    pub stop_on_first_solution: bool,
+    /// Stop once the best cost is at or below this.
+    pub cost_threshold: Option<f64>,
+    /// External cancellation.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Termination {
+    /// A pure time budget.
+    pub fn after(budget: Duration) -> Self {
+        Self {
+            time_budget: Some(budget),
+            ..Self::default()
+        }
+    }
+
+    /// Adds an iteration cap.
+    pub fn with_max_iterations(mut self, n: Option<u64>) -> Self {
+        self.max_iterations = n;
+        self
+    }
+
+    /// Stops at the first solution when `yes`.
+    pub fn stop_on_first_solution(mut self, yes: bool) -> Self {
+        self.stop_on_first_solution = yes;
+        self
+    }
+
+    /// Adds a cancellation flag.
+    pub fn with_cancel(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.cancel = Some(flag);
+        self
+    }
+
+    /// Whether to stop now, and why.
+    pub fn check(
+        &self,
+        started: Instant,
+        iterations: u64,
+        best_cost: Option<f64>,
+    ) -> Option<StopReason> {
+        if let Some(flag) = &self.cancel {
+            if flag.load(Ordering::Relaxed) {
+                return Some(StopReason::Cancelled);
+            }
+        }
+        if let Some(best) = best_cost {
+            if self.stop_on_first_solution {
+                return Some(StopReason::FirstSolution);
+            }
+            if self.cost_threshold.is_some_and(|t| best <= t) {
+                return Some(StopReason::CostThreshold);
+            }
+        }
+        if self.max_iterations.is_some_and(|m| iterations >= m) {
+            return Some(StopReason::MaxIterations);
+        }
+        if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
+            return Some(StopReason::TimeBudget);
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conditions_combine_as_any_of() {
+        let start = Instant::now();
+        let t = Termination::default().with_max_iterations(Some(10));
+        assert_eq!(t.check(start, 9, None), None);
+        assert_eq!(t.check(start, 10, None), Some(StopReason::MaxIterations));
+        let t = t.stop_on_first_solution(true);
+        assert_eq!(
+            t.check(start, 1, Some(3.0)),
+            Some(StopReason::FirstSolution)
+        );
+        let flag = Arc::new(AtomicBool::new(false));
+        let t = Termination::after(Duration::from_secs(60)).with_cancel(flag.clone());
+        assert_eq!(t.check(start, 0, None), None);
+        flag.store(true, Ordering::Relaxed);
+        assert_eq!(t.check(start, 0, None), Some(StopReason::Cancelled));
+        let t = Termination::after(Duration::ZERO);
+        assert_eq!(t.check(start, 0, None), Some(StopReason::TimeBudget));
+    }
+}
