@@ -16,6 +16,8 @@
 //! Dependency direction: `api`/`bench` → `planning` → `map`. Nothing in
 //! `planning` or `map` knows about HTTP, async or ONNX.
 
+pub mod api;
 pub mod map;
 pub mod planning;
+pub mod render;
 pub mod validate;

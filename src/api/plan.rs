@@ -1,0 +1,252 @@
+//! Executing a plan request: parse the map, validate start/goal/params,
+//! run the planner, smooth, and check the path with the independent
+//! validator before anything is returned.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Duration;
+
+use rand::SeedableRng;
+
+use super::planners::PlannerKind;
+use super::problem::{ApiError, ErrorCode};
+use super::request::{PlanRequest, ResolvedParams};
+use super::response::{PlanResponse, PlanStatus, ResponseStats};
+use crate::map::{AnyGrid, Grid, MapLimits};
+use crate::planning::{
+    self, smoothing, Bounds, GoalBiased, GridChecker, InformedSampler, MotionValidator, Outcome,
+    PlannerRng, Point, Problem, RrtStarConfig, Sampler, Termination, UniformSampler,
+};
+use crate::validate::validate_path;
+
+/// Shortcut attempts when `smooth` is set.
+const SMOOTHING_ROUNDS: usize = 200;
+
+/// What the caller (CLI or service) imposes on every request.
+#[derive(Debug, Clone, Default)]
+pub struct ExecutionLimits {
+    /// Map size limits.
+    pub map: MapLimits,
+    /// Upper bound on `max_time_ms`.
+    pub max_time_ms_cap: Option<f64>,
+    /// Raised to cancel the run early.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+/// A finished plan: the response plus what a drawing needs.
+#[derive(Debug, Clone)]
+pub struct PlanRun {
+    /// The response body.
+    pub response: PlanResponse,
+    /// The parsed (inflated) map.
+    pub grid: AnyGrid,
+    /// Tree edges, world coordinates (flattened per point).
+    pub tree_edges: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+/// Runs one plan request end to end.
+///
+/// # Errors
+/// An [`ApiError`] with the stable code of the first problem found; a path
+/// that fails independent validation becomes `INTERNAL` (never returned).
+pub fn execute(req: &PlanRequest, limits: &ExecutionLimits) -> Result<PlanRun, ApiError> {
+    let kind = PlannerKind::from_name(req.planner.as_deref())?;
+    let options = req.params.map_options()?;
+    let grid = req.map.to_grid(&options, &limits.map)?;
+    match grid {
+        AnyGrid::D2(g) => run_dim::<2>(req, kind, g, limits, AnyGrid::D2),
+        AnyGrid::D3(g) => run_dim::<3>(req, kind, g, limits, AnyGrid::D3),
+    }
+}
+
+fn point_of<const D: usize>(name: &str, v: &[f64]) -> Result<[f64; D], ApiError> {
+    if v.len() != D {
+        return Err(ApiError::new(
+            ErrorCode::InvalidRequest,
+            format!("{name} has {} coordinates but the map is {D}D", v.len()),
+        ));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(ApiError::new(
+            ErrorCode::InvalidParameter,
+            format!("{name} coordinates must be finite"),
+        ));
+    }
+    let mut p = [0.0; D];
+    p.copy_from_slice(v);
+    Ok(p)
+}
+
+/// Strictly inside the map (the border touches the outside, never free).
+fn strictly_inside<const D: usize>(grid: &Grid<D>, p: [f64; D]) -> bool {
+    let c = grid.world_to_cell(p);
+    let size = grid.size();
+    (0..D).all(|a| c[a] > 0.0 && c[a] < size[a] as f64)
+}
+
+fn run_dim<const D: usize>(
+    req: &PlanRequest,
+    kind: PlannerKind,
+    grid: Grid<D>,
+    limits: &ExecutionLimits,
+    wrap: fn(Grid<D>) -> AnyGrid,
+) -> Result<PlanRun, ApiError> {
+    let start = point_of::<D>("start", &req.start)?;
+    let goal = point_of::<D>("goal", &req.goal)?;
+    let params = req
+        .params
+        .resolve(grid.resolution(), limits.max_time_ms_cap)?;
+    let checker = GridChecker::new(&grid);
+    if !strictly_inside(&grid, start) {
+        return Err(ApiError::new(
+            ErrorCode::StartOutsideMap,
+            format!(
+                "start {start:?} is not inside the map bounds {:?}",
+                grid.world_bounds()
+            ),
+        ));
+    }
+    if !strictly_inside(&grid, goal) {
+        return Err(ApiError::new(
+            ErrorCode::GoalOutsideMap,
+            format!(
+                "goal {goal:?} is not inside the map bounds {:?}",
+                grid.world_bounds()
+            ),
+        ));
+    }
+    let radius_note = if req.params.robot_radius.unwrap_or(0.0) > 0.0 {
+        " (after inflating obstacles by robot_radius)"
+    } else {
+        ""
+    };
+    if !checker.is_state_valid(&Point::<D>::from(start)) {
+        return Err(ApiError::new(
+            ErrorCode::StartOccupied,
+            format!("start {start:?} touches an obstacle cell{radius_note}"),
+        ));
+    }
+    if !checker.is_state_valid(&Point::<D>::from(goal)) {
+        return Err(ApiError::new(
+            ErrorCode::GoalOccupied,
+            format!("goal {goal:?} touches an obstacle cell{radius_note}"),
+        ));
+    }
+
+    let outcome = solve(&grid, &checker, kind, start, goal, &params, limits);
+    let mut rng = PlannerRng::seed_from_u64(params.seed ^ 0x5300_7700);
+    let raw_cost = outcome.cost;
+    let (path, smoothed_cost) = if params.smooth && outcome.solved() {
+        let p = smoothing::shortcut(&outcome.path, &checker, &mut rng, SMOOTHING_ROUNDS);
+        let c = planning::path_length(&p);
+        (p, Some(c))
+    } else {
+        (outcome.path.clone(), None)
+    };
+    let path_arrays: Vec<[f64; D]> = path.iter().map(|p| (*p).into()).collect();
+    let cost = if path.is_empty() {
+        None
+    } else {
+        Some(planning::path_length(&path))
+    };
+    if let Some(c) = cost {
+        validate_path(&grid, start, goal, &path_arrays, c).map_err(|defect| {
+            // A planner bug: never hand out an unchecked path.
+            ApiError::new(
+                ErrorCode::Internal,
+                format!("planner produced an invalid path: {defect}"),
+            )
+        })?;
+    }
+    let stats = &outcome.stats;
+    let response = PlanResponse {
+        status: if cost.is_some() {
+            PlanStatus::Solved
+        } else {
+            PlanStatus::NoPath
+        },
+        path: path_arrays.iter().map(|p| p.to_vec()).collect(),
+        cost,
+        planner: kind.name().to_string(),
+        seed: params.seed,
+        stats: ResponseStats {
+            time_to_first_solution_ms: stats.time_to_first_solution_ms,
+            iterations_to_first_solution: stats.iterations_to_first_solution,
+            nodes_at_first_solution: stats.nodes_at_first_solution,
+            initial_cost: stats.initial_cost,
+            final_cost: raw_cost,
+            smoothed_cost,
+            planning_time_ms: stats.planning_time_ms,
+            iterations: stats.iterations,
+            nodes: stats.nodes,
+            collision_checks: stats.collision_checks,
+            cost_history: stats.cost_history.clone(),
+            stop_reason: serde_json::to_value(outcome.stop_reason)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default(),
+        },
+    };
+    let tree_edges = outcome
+        .tree
+        .edges()
+        .map(|(a, b)| (a.iter().copied().collect(), b.iter().copied().collect()))
+        .collect();
+    Ok(PlanRun {
+        response,
+        grid: wrap(grid),
+        tree_edges,
+    })
+}
+
+/// Free-space measure of a grid, world units^D.
+pub fn free_volume<const D: usize>(grid: &Grid<D>) -> f64 {
+    (grid.cell_count() - grid.blocked_count()) as f64 * grid.resolution().powi(D as i32)
+}
+
+/// Assembles and runs the planner `kind` (shared by the CLI, the service
+/// and the benchmark runner).
+pub fn solve<const D: usize>(
+    grid: &Grid<D>,
+    checker: &GridChecker<'_, D>,
+    kind: PlannerKind,
+    start: [f64; D],
+    goal: [f64; D],
+    params: &ResolvedParams,
+    limits: &ExecutionLimits,
+) -> Outcome<D> {
+    let (lo, hi) = grid.world_bounds();
+    let problem = Problem {
+        start: Point::<D>::from(start),
+        goal: Point::<D>::from(goal),
+        bounds: Bounds::new(lo, hi),
+        free_volume: free_volume(grid),
+    };
+    let mut config = RrtStarConfig::new(params.step_size);
+    config.goal_tolerance = params.goal_tolerance;
+    config.prune = kind.informed();
+    let mut termination = Termination::after(Duration::from_secs_f64(params.max_time_ms / 1e3))
+        .with_max_iterations(params.max_iterations)
+        .stop_on_first_solution(params.stop_on_first_solution);
+    if let Some(flag) = &limits.cancel {
+        termination = termination.with_cancel(flag.clone());
+    }
+    let mut rng = PlannerRng::seed_from_u64(params.seed);
+    let goal_biased = GoalBiased {
+        inner: UniformSampler,
+        bias: params.goal_bias,
+    };
+    let mut sampler: Box<dyn Sampler<D>> = if kind.informed() {
+        Box::new(InformedSampler::new(goal_biased))
+    } else {
+        Box::new(goal_biased)
+    };
+    planning::plan(
+        &problem,
+        checker,
+        sampler.as_mut(),
+        &config,
+        &termination,
+        &mut rng,
+    )
+}

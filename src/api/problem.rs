@@ -1,0 +1,166 @@
+//! Problem objects (RFC 9457 `application/problem+json`) with stable codes.
+//!
+//! Every rejected request, from the CLI or the HTTP service, carries one
+//! [`ErrorCode`]; its string form is part of the public contract.
+
+use serde::{Deserialize, Serialize};
+
+use crate::map::MapError;
+
+/// Stable, machine-readable error codes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
+pub enum ErrorCode {
+    /// Malformed JSON, missing fields, wrong dimension.
+    InvalidRequest,
+    /// Size/cells mismatch, bad base64 or image, bad YAML fields.
+    InvalidMap,
+    /// More cells than the configured limit.
+    MapTooLarge,
+    /// The start is not strictly inside the map.
+    StartOutsideMap,
+    /// The goal is not strictly inside the map.
+    GoalOutsideMap,
+    /// The start touches an (inflated) obstacle.
+    StartOccupied,
+    /// The goal touches an (inflated) obstacle.
+    GoalOccupied,
+    /// A parameter is out of range or not finite.
+    InvalidParameter,
+    /// The planner name is not known.
+    UnknownPlanner,
+    /// A bug: details are in the log, not in the response.
+    Internal,
+}
+
+impl ErrorCode {
+    /// The code as it appears in JSON.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ErrorCode::InvalidRequest => "INVALID_REQUEST",
+            ErrorCode::InvalidMap => "INVALID_MAP",
+            ErrorCode::MapTooLarge => "MAP_TOO_LARGE",
+            ErrorCode::StartOutsideMap => "START_OUTSIDE_MAP",
+            ErrorCode::GoalOutsideMap => "GOAL_OUTSIDE_MAP",
+            ErrorCode::StartOccupied => "START_OCCUPIED",
+            ErrorCode::GoalOccupied => "GOAL_OCCUPIED",
+            ErrorCode::InvalidParameter => "INVALID_PARAMETER",
+            ErrorCode::UnknownPlanner => "UNKNOWN_PLANNER",
+            ErrorCode::Internal => "INTERNAL",
+        }
+    }
+
+    /// The HTTP status this code answers with.
+    pub fn http_status(self) -> u16 {
+        match self {
+            ErrorCode::InvalidRequest => 400,
+            ErrorCode::MapTooLarge => 413,
+            ErrorCode::InvalidMap
+            | ErrorCode::StartOutsideMap
+            | ErrorCode::GoalOutsideMap
+            | ErrorCode::StartOccupied
+            | ErrorCode::GoalOccupied
+            | ErrorCode::InvalidParameter
+            | ErrorCode::UnknownPlanner => 422,
+            ErrorCode::Internal => 500,
+        }
+    }
+
+    /// A short human-readable summary.
+    pub fn title(self) -> &'static str {
+        match self {
+            ErrorCode::InvalidRequest => "The request is malformed",
+            ErrorCode::InvalidMap => "The map is invalid",
+            ErrorCode::MapTooLarge => "The map is too large",
+            ErrorCode::StartOutsideMap => "The start is outside the map",
+            ErrorCode::GoalOutsideMap => "The goal is outside the map",
+            ErrorCode::StartOccupied => "The start is in collision",
+            ErrorCode::GoalOccupied => "The goal is in collision",
+            ErrorCode::InvalidParameter => "A parameter is invalid",
+            ErrorCode::UnknownPlanner => "Unknown planner",
+            ErrorCode::Internal => "Internal error",
+        }
+    }
+}
+
+/// A rejected request: a code plus a human-readable detail.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {detail}", code.as_str())]
+pub struct ApiError {
+    /// The stable code.
+    pub code: ErrorCode,
+    /// What exactly was wrong (safe to show to the client).
+    pub detail: String,
+}
+
+impl ApiError {
+    /// An error with a code and detail.
+    pub fn new(code: ErrorCode, detail: impl Into<String>) -> Self {
+        Self {
+            code,
+            detail: detail.into(),
+        }
+    }
+
+    /// The RFC 9457 body for this error.
+    pub fn to_problem(&self) -> Problem {
+        Problem {
+            r#type: format!("urn:rrtformer:problem:{}", self.code.as_str()),
+            title: self.code.title().to_string(),
+            status: self.code.http_status(),
+            detail: self.detail.clone(),
+            code: self.code,
+        }
+    }
+}
+
+impl From<MapError> for ApiError {
+    fn from(e: MapError) -> Self {
+        match e {
+            MapError::Invalid(_) => ApiError::new(ErrorCode::InvalidMap, e.to_string()),
+            MapError::TooLarge { .. } => ApiError::new(ErrorCode::MapTooLarge, e.to_string()),
+        }
+    }
+}
+
+/// RFC 9457 problem details, plus the stable `code`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Problem {
+    /// A URI naming the problem type.
+    pub r#type: String,
+    /// Summary of the problem type.
+    pub title: String,
+    /// The HTTP status code.
+    pub status: u16,
+    /// This occurrence's explanation.
+    pub detail: String,
+    /// Stable machine-readable code.
+    pub code: ErrorCode,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_serialise_as_their_stable_strings() {
+        for code in [
+            ErrorCode::InvalidRequest,
+            ErrorCode::InvalidMap,
+            ErrorCode::MapTooLarge,
+            ErrorCode::StartOutsideMap,
+            ErrorCode::GoalOutsideMap,
+            ErrorCode::StartOccupied,
+            ErrorCode::GoalOccupied,
+            ErrorCode::InvalidParameter,
+            ErrorCode::UnknownPlanner,
+            ErrorCode::Internal,
+        ] {
+            let json = serde_json::to_value(code).unwrap();
+            assert_eq!(json, serde_json::Value::String(code.as_str().into()));
+        }
+        let p = ApiError::new(ErrorCode::StartOccupied, "x").to_problem();
+        assert_eq!(p.status, 422);
+        assert_eq!(p.r#type, "urn:rrtformer:problem:START_OCCUPIED");
+    }
+}

@@ -1,0 +1,277 @@
+//! The plan request and its parameters, as JSON DTOs, and their validation
+//! into domain values ("parse, don't validate": past [`PlanParams::resolve`]
+//! nothing re-checks).
+
+use serde::{Deserialize, Serialize};
+
+use super::map_spec::MapSpec;
+use super::problem::{ApiError, ErrorCode};
+
+/// `POST /v1/plan` body and `rrtformer plan` input.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanRequest {
+    /// The map, in one of the supported formats.
+    pub map: MapSpec,
+    /// Start, world coordinates (2 or 3 numbers, matching the map).
+    pub start: Vec<f64>,
+    /// Goal, world coordinates.
+    pub goal: Vec<f64>,
+    /// Planner name; see [`super::planners::PlannerKind`]. Default `rrt_star`.
+    #[serde(default)]
+    pub planner: Option<String>,
+    /// Optional parameters; every one has a documented default.
+    #[serde(default)]
+    pub params: PlanParams,
+}
+
+/// Planner parameters as sent; `None` means "use the default".
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanParams {
+    /// Maximum edge length, world units. Default: 4 cells (4 × resolution).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_size: Option<f64>,
+    /// Goal region radius, world units. Default: `step_size`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_tolerance: Option<f64>,
+    /// Probability of sampling the goal. Default 0.05.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_bias: Option<f64>,
+    /// Time budget in milliseconds. Default 200.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_time_ms: Option<f64>,
+    /// Iteration cap (sampler calls). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<u64>,
+    /// Stop at the first solution. Default false (anytime improvement).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop_on_first_solution: Option<bool>,
+    /// Robot radius, world units; obstacles are inflated by it. Default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot_radius: Option<f64>,
+    /// Cell value (0–100) from which a cell is an obstacle. Default 65;
+    /// use 1 for binary 0/1 maps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occupied_threshold: Option<i64>,
+    /// Treat unknown (−1) cells as free. Default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub allow_unknown: Option<bool>,
+    /// Shortcut the path after planning. Default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smooth: Option<bool>,
+    /// RNG seed. Default: a random seed, echoed in the response.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+/// Default time budget.
+pub const DEFAULT_MAX_TIME_MS: f64 = 200.0;
+/// Default goal bias.
+pub const DEFAULT_GOAL_BIAS: f64 = 0.05;
+/// Default step, in cells.
+pub const DEFAULT_STEP_CELLS: f64 = 4.0;
+/// Largest accepted time budget before any service cap (one hour).
+pub const MAX_TIME_MS_LIMIT: f64 = 3_600_000.0;
+/// Seeds are drawn below 2^53 so they survive a round trip through
+/// JavaScript numbers.
+pub const MAX_RANDOM_SEED: u64 = 1 << 53;
+
+/// Validated parameters with defaults applied.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResolvedParams {
+    /// Step, world units.
+    pub step_size: f64,
+    /// Goal tolerance, world units.
+    pub goal_tolerance: f64,
+    /// Goal bias in [0, 1].
+    pub goal_bias: f64,
+    /// Time budget after any cap.
+    pub max_time_ms: f64,
+    /// Iteration cap.
+    pub max_iterations: Option<u64>,
+    /// Stop at the first solution.
+    pub stop_on_first_solution: bool,
+    /// Smooth afterwards.
+    pub smooth: bool,
+    /// The seed actually used.
+    pub seed: u64,
+}
+
+fn invalid(detail: String) -> ApiError {
+    ApiError::new(ErrorCode::InvalidParameter, detail)
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, ApiError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(format!(
+            "{name} must be a positive finite number, got {v}"
+        )))
+    }
+}
+
+impl PlanParams {
+    /// Map-related options (threshold, unknown, robot radius).
+    ///
+    /// # Errors
+    /// `INVALID_PARAMETER` for a threshold outside 0–100 or a negative or
+    /// non-finite robot radius.
+    pub fn map_options(&self) -> Result<crate::map::MapOptions, ApiError> {
+        let defaults = crate::map::MapOptions::default();
+        let occupied_threshold = match self.occupied_threshold {
+            None => defaults.occupied_threshold,
+            Some(t) if (0..=100).contains(&t) => t as i8,
+            Some(t) => {
+                return Err(invalid(format!(
+                    "occupied_threshold must be in 0..=100, got {t}"
+                )))
+            }
+        };
+        let robot_radius = self.robot_radius.unwrap_or(0.0);
+        if !(robot_radius.is_finite() && robot_radius >= 0.0) {
+            return Err(invalid(format!(
+                "robot_radius must be a finite number ≥ 0, got {robot_radius}"
+            )));
+        }
+        Ok(crate::map::MapOptions {
+            occupied_threshold,
+            allow_unknown: self.allow_unknown.unwrap_or(false),
+            robot_radius,
+        })
+    }
+
+    /// Applies defaults for a map of the given resolution and checks ranges.
+    /// `time_cap_ms` (a service's configured maximum) bounds the budget.
+    ///
+    /// # Errors
+    /// `INVALID_PARAMETER` naming the first bad parameter.
+    pub fn resolve(
+        &self,
+        resolution: f64,
+        time_cap_ms: Option<f64>,
+    ) -> Result<ResolvedParams, ApiError> {
+        let step_size = positive(
+            "step_size",
+            self.step_size.unwrap_or(DEFAULT_STEP_CELLS * resolution),
+        )?;
+        let goal_tolerance = positive("goal_tolerance", self.goal_tolerance.unwrap_or(step_size))?;
+        let goal_bias = self.goal_bias.unwrap_or(DEFAULT_GOAL_BIAS);
+        if !(0.0..=1.0).contains(&goal_bias) {
+            return Err(invalid(format!(
+                "goal_bias must be in [0, 1], got {goal_bias}"
+            )));
+        }
+        let mut max_time_ms = positive(
+            "max_time_ms",
+            self.max_time_ms.unwrap_or(DEFAULT_MAX_TIME_MS),
+        )?;
+        if max_time_ms > MAX_TIME_MS_LIMIT {
+            return Err(invalid(format!(
+                "max_time_ms must be at most {MAX_TIME_MS_LIMIT}, got {max_time_ms}"
+            )));
+        }
+        if let Some(cap) = time_cap_ms {
+            max_time_ms = max_time_ms.min(cap);
+        }
+        if self.max_iterations == Some(0) {
+            return Err(invalid("max_iterations must be at least 1".into()));
+        }
+        let seed = match self.seed {
+            Some(s) => s,
+            None => rand::random::<u64>() % MAX_RANDOM_SEED,
+        };
+        Ok(ResolvedParams {
+            step_size,
+            goal_tolerance,
+            goal_bias,
+            max_time_ms,
+            max_iterations: self.max_iterations,
+            stop_on_first_solution: self.stop_on_first_solution.unwrap_or(false),
+            smooth: self.smooth.unwrap_or(false),
+            seed,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_scale_with_resolution() {
+        let r = PlanParams {
+            seed: Some(3),
+            ..PlanParams::default()
+        }
+        .resolve(0.05, None)
+        .unwrap();
+        assert!((r.step_size - 0.2).abs() < 1e-12);
+        assert_eq!(r.goal_tolerance, r.step_size);
+        assert_eq!(r.goal_bias, 0.05);
+        assert_eq!(r.max_time_ms, 200.0);
+        assert_eq!(r.seed, 3);
+        let capped = PlanParams {
+            max_time_ms: Some(50_000.0),
+            ..PlanParams::default()
+        }
+        .resolve(1.0, Some(10_000.0))
+        .unwrap();
+        assert_eq!(capped.max_time_ms, 10_000.0);
+        assert!(capped.seed < MAX_RANDOM_SEED);
+    }
+
+    #[test]
+    fn bad_values_are_invalid_parameter() {
+        let cases = [
+            PlanParams {
+                step_size: Some(0.0),
+                ..Default::default()
+            },
+            PlanParams {
+                step_size: Some(-1.0),
+                ..Default::default()
+            },
+            PlanParams {
+                goal_tolerance: Some(f64::INFINITY),
+                ..Default::default()
+            },
+            PlanParams {
+                goal_bias: Some(1.5),
+                ..Default::default()
+            },
+            PlanParams {
+                max_time_ms: Some(0.0),
+                ..Default::default()
+            },
+            PlanParams {
+                max_iterations: Some(0),
+                ..Default::default()
+            },
+        ];
+        for c in cases {
+            assert_eq!(
+                c.resolve(1.0, None).unwrap_err().code,
+                ErrorCode::InvalidParameter,
+                "{c:?}"
+            );
+        }
+        let bad_map = [
+            PlanParams {
+                occupied_threshold: Some(101),
+                ..Default::default()
+            },
+            PlanParams {
+                robot_radius: Some(-0.1),
+                ..Default::default()
+            },
+        ];
+        for c in bad_map {
+            assert_eq!(
+                c.map_options().unwrap_err().code,
+                ErrorCode::InvalidParameter
+            );
+        }
+    }
+}
