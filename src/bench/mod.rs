@@ -1,0 +1,84 @@
+//! The benchmark runner: scenes × planners under BENCHMARK.md's protocol,
+//! every path checked by the independent validator, results as JSON, a
+//! Markdown report (the paper's Table II layout plus success, medians and
+//! ratios) and a cost-vs-time plot.
+//!
+//! Layout:
+//! - [`runner`]: runs the planners (ours, A*/Theta*, and optionally the
+//!   OMPL peer through `bench/peers/run.sh`) and collects [`ResultRow`]s.
+//! - [`report`]: the Markdown report.
+//! - [`plot`]: the PNG plot.
+
+pub mod plot;
+pub mod report;
+pub mod runner;
+
+use serde::{Deserialize, Serialize};
+
+/// One scene × planner result, with every BENCHMARK.md metric.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResultRow {
+    /// Scene family.
+    pub family: String,
+    /// Scene seed.
+    pub seed: u64,
+    /// Planner name.
+    pub planner: String,
+    /// A validated path was found within the budget.
+    pub success: bool,
+    /// Wall time to the first solution, ms.
+    pub time_to_first_solution_ms: Option<f64>,
+    /// Sampler calls until then.
+    pub iterations_to_first_solution: Option<u64>,
+    /// Tree size (root included) then.
+    pub nodes_at_first_solution: Option<u64>,
+    /// Length of the first path.
+    pub initial_cost: Option<f64>,
+    /// Best cost at 100 ms.
+    pub cost_at_100ms: Option<f64>,
+    /// Best cost at 500 ms.
+    pub cost_at_500ms: Option<f64>,
+    /// Best cost at the end of the budget (no post-processing).
+    pub final_cost: Option<f64>,
+    /// Any-angle (Theta*) reference cost of the scene.
+    pub reference_cost: Option<f64>,
+    /// Wall time of the whole run, ms.
+    pub planning_time_ms: f64,
+    /// Sampler calls in total.
+    pub iterations: Option<u64>,
+    /// Tree nodes at the end.
+    pub nodes: Option<u64>,
+    /// State and motion checks.
+    pub collision_checks: Option<u64>,
+    /// The returned path passed the independent validator (`false` with
+    /// `success == false` means there was no path; with a path it is a
+    /// failure of the run).
+    pub valid: bool,
+    /// Why the path was rejected, if it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub defect: Option<String>,
+    /// `[t_ms, cost]` improvements.
+    pub cost_history: Vec<[f64; 2]>,
+}
+
+/// Best cost known at `t_ms` from an improvement history.
+pub fn cost_at(history: &[[f64; 2]], t_ms: f64) -> Option<f64> {
+    history
+        .iter()
+        .take_while(|h| h[0] <= t_ms)
+        .last()
+        .map(|h| h[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cost_at_takes_the_last_improvement_before_t() {
+        let h = [[0.5, 150.0], [40.0, 140.0], [300.0, 131.0]];
+        assert_eq!(cost_at(&h, 0.1), None);
+        assert_eq!(cost_at(&h, 100.0), Some(140.0));
+        assert_eq!(cost_at(&h, 500.0), Some(131.0));
+    }
+}

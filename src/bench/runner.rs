@@ -1,0 +1,419 @@
+//! Runs scenes × planners and collects [`ResultRow`]s.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use serde::Deserialize;
+
+use super::{cost_at, ResultRow};
+use crate::api::plan::{solve, ExecutionLimits};
+use crate::api::planners::PlannerKind;
+use crate::api::request::ResolvedParams;
+use crate::map::{Grid, MapLimits, MapOptions};
+use crate::planning::GridChecker;
+use crate::scenes::{generate, reference, Family, Scene};
+use crate::validate::validate_path;
+
+/// BENCHMARK.md settings shared by every planner.
+pub const STEP_CELLS: f64 = 4.0;
+/// Goal bias of every planner.
+pub const GOAL_BIAS: f64 = 0.05;
+/// The nav2 maps, in the order `nav2-real` indexes them (seed mod 3).
+pub const NAV2_MAPS: [&str; 3] = ["depot", "tb3_sandbox", "warehouse"];
+
+/// Planner names handled outside the RRT* family.
+pub const GRID_PLANNERS: [&str; 2] = ["astar", "theta_star"];
+/// OMPL peer planners (run by `bench/peers/run.sh`).
+pub const OMPL_PLANNERS: [&str; 2] = ["ompl_rrt_star", "ompl_informed_rrt_star"];
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct BenchConfig {
+    /// Scene family.
+    pub family: Family,
+    /// Number of scenes (seeds `first_seed ..`).
+    pub scenes: u64,
+    /// First seed (evaluation seeds are 0–499).
+    pub first_seed: u64,
+    /// Planner names: ours, `astar`, `theta_star`, `ompl_*`.
+    pub planners: Vec<String>,
+    /// Time budget per scene and planner.
+    pub budget_ms: f64,
+    /// Folder with the nav2 `*.yaml` maps.
+    pub maps_dir: PathBuf,
+    /// The OMPL peer runner script.
+    pub peer_script: PathBuf,
+    /// Output folder (scenes for the peer are written there).
+    pub out_dir: PathBuf,
+    /// Print progress to stderr.
+    pub progress: bool,
+}
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// An unknown planner name.
+    #[error("unknown planner {0:?}")]
+    UnknownPlanner(String),
+    /// A scene could not be generated or loaded.
+    #[error("scene: {0}")]
+    Scene(String),
+    /// Reading or writing files.
+    #[error("io: {0}")]
+    Io(#[from] std::io::Error),
+    /// The OMPL peer failed.
+    #[error("OMPL peer: {0}")]
+    Peer(String),
+}
+
+enum AnyScene {
+    D2(Scene<2>),
+    D3(Scene<3>),
+}
+
+/// Loads the nav2 maps as `map_server` reads them.
+///
+/// # Errors
+/// [`BenchError::Scene`] when a map cannot be read.
+pub fn load_nav2_maps(dir: &Path) -> Result<Vec<Grid<2>>, BenchError> {
+    NAV2_MAPS
+        .iter()
+        .map(|name| {
+            let path = dir.join(format!("{name}.yaml"));
+            crate::map::image::load_map_server_yaml(&path, &MapOptions::default(), &MapLimits::default())
+                .map_err(|e| BenchError::Scene(format!("{}: {e}", path.display())))
+        })
+        .collect()
+}
+
+fn make_scenes(config: &BenchConfig) -> Result<Vec<AnyScene>, BenchError> {
+    let seeds = config.first_seed..config.first_seed + config.scenes;
+    Ok(match config.family {
+        Family::Paper2d => seeds.map(|s| AnyScene::D2(generate::paper2d(s))).collect(),
+        Family::Paper2dFixed => seeds.map(|s| AnyScene::D2(generate::paper2d_fixed(s))).collect(),
+        Family::Paper3d => seeds.map(|s| AnyScene::D3(generate::paper3d(s))).collect(),
+        Family::Nav2Real => {
+            let maps = load_nav2_maps(&config.maps_dir)?;
+            let mut out = Vec::new();
+            for s in seeds {
+                let scene = generate::nav2_real(&maps, s)
+                    .ok_or_else(|| BenchError::Scene(format!("nav2-real seed {s}: no start/goal pair")))?;
+                out.push(AnyScene::D2(scene));
+            }
+            out
+        }
+    })
+}
+
+/// Runs the benchmark and returns one row per scene × planner.
+///
+/// # Errors
+/// [`BenchError`] for unknown planners, scene or peer failures.
+pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
+    let mut ours = Vec::new();
+    let mut grid_planners = Vec::new();
+    let mut ompl = Vec::new();
+    for name in &config.planners {
+        if OMPL_PLANNERS.contains(&name.as_str()) {
+            ompl.push(name.clone());
+        } else if GRID_PLANNERS.contains(&name.as_str()) {
+            grid_planners.push(name.clone());
+        } else {
+            let kind = PlannerKind::from_name(Some(name))
+                .map_err(|_| BenchError::UnknownPlanner(name.clone()))?;
+            ours.push(kind);
+        }
+    }
+    let scenes = make_scenes(config)?;
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    for (i, scene) in scenes.iter().enumerate() {
+        match scene {
+            AnyScene::D2(s) => rows.extend(scene_rows(s, &ours, &grid_planners, config.budget_ms)),
+            AnyScene::D3(s) => rows.extend(scene_rows(s, &ours, &grid_planners, config.budget_ms)),
+        }
+        if config.progress && ((i + 1) % 10 == 0 || i + 1 == scenes.len()) {
+            eprintln!(
+                "[bench] {}/{} scenes, {:.0} s elapsed",
+                i + 1,
+                scenes.len(),
+                started.elapsed().as_secs_f64()
+            );
+        }
+    }
+    if !ompl.is_empty() {
+        rows.extend(run_ompl(config, &scenes, &ompl)?);
+    }
+    Ok(rows)
+}
+
+fn scene_rows<const D: usize>(
+    scene: &Scene<D>,
+    ours: &[PlannerKind],
+    grid_planners: &[String],
+    budget_ms: f64,
+) -> Vec<ResultRow> {
+    let grid = &scene.grid;
+    let family = scene.family.to_string();
+    let t0 = Instant::now();
+    let theta = reference::theta_star(grid, scene.start, scene.goal);
+    let theta_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let reference_cost = theta.as_ref().map(|t| t.1);
+    let mut rows = Vec::new();
+    let base = |planner: &str| ResultRow {
+        family: family.clone(),
+        seed: scene.seed,
+        planner: planner.to_string(),
+        success: false,
+        time_to_first_solution_ms: None,
+        iterations_to_first_solution: None,
+        nodes_at_first_solution: None,
+        initial_cost: None,
+        cost_at_100ms: None,
+        cost_at_500ms: None,
+        final_cost: None,
+        reference_cost,
+        planning_time_ms: 0.0,
+        iterations: None,
+        nodes: None,
+        collision_checks: None,
+        valid: false,
+        defect: None,
+        cost_history: Vec::new(),
+    };
+    let step = STEP_CELLS * grid.resolution();
+    let params = ResolvedParams {
+        step_size: step,
+        goal_tolerance: step,
+        goal_bias: GOAL_BIAS,
+        max_time_ms: budget_ms,
+        max_iterations: None,
+        stop_on_first_solution: false,
+        smooth: false,
+        seed: scene.seed,
+    };
+    let checker = GridChecker::new(grid);
+    for &kind in ours {
+        let out = solve(grid, &checker, kind, scene.start, scene.goal, &params, &ExecutionLimits::default());
+        let mut row = base(kind.name());
+        let s = &out.stats;
+        row.time_to_first_solution_ms = s.time_to_first_solution_ms;
+        row.iterations_to_first_solution = s.iterations_to_first_solution;
+        row.nodes_at_first_solution = s.nodes_at_first_solution.map(|n| n as u64);
+        row.initial_cost = s.initial_cost;
+        row.cost_at_100ms = cost_at(&s.cost_history, 100.0);
+        row.cost_at_500ms = cost_at(&s.cost_history, 500.0);
+        row.planning_time_ms = s.planning_time_ms;
+        row.iterations = Some(s.iterations);
+        row.nodes = Some(s.nodes as u64);
+        row.collision_checks = Some(s.collision_checks);
+        row.cost_history = s.cost_history.clone();
+        let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
+        finish_row(&mut row, grid, scene, &path, out.cost);
+        rows.push(row);
+    }
+    for name in grid_planners {
+        let mut row = base(name);
+        let (path, cost, ms) = if name == "theta_star" {
+            match &theta {
+                Some((p, c)) => (p.clone(), Some(*c), theta_ms),
+                None => (Vec::new(), None, theta_ms),
+            }
+        } else {
+            let t = Instant::now();
+            let (path, cost) = astar_world(grid, scene.start, scene.goal);
+            (path, cost, t.elapsed().as_secs_f64() * 1e3)
+        };
+        row.planning_time_ms = ms;
+        if cost.is_some() {
+            row.time_to_first_solution_ms = Some(ms);
+            row.initial_cost = cost;
+            row.cost_at_100ms = cost.filter(|_| ms <= 100.0);
+            row.cost_at_500ms = cost.filter(|_| ms <= 500.0);
+            row.cost_history = vec![[ms, cost.unwrap_or_default()]];
+        }
+        finish_row(&mut row, grid, scene, &path, cost);
+        rows.push(row);
+    }
+    rows
+}
+
+/// Validates a row's path and fills `success`, `valid`, `final_cost`.
+fn finish_row<const D: usize>(
+    row: &mut ResultRow,
+    grid: &Grid<D>,
+    scene: &Scene<D>,
+    path: &[[f64; D]],
+    cost: Option<f64>,
+) {
+    let Some(cost) = cost else {
+        return;
+    };
+    match validate_path(grid, scene.start, scene.goal, path, cost) {
+        Ok(()) => {
+            row.success = true;
+            row.valid = true;
+            row.final_cost = Some(cost);
+        }
+        Err(defect) => {
+            row.defect = Some(defect.to_string());
+        }
+    }
+}
+
+/// 8/26-connected A* between the cells holding start and goal, as a world
+/// path start → cell centres → goal.
+fn astar_world<const D: usize>(grid: &Grid<D>, start: [f64; D], goal: [f64; D]) -> (Vec<[f64; D]>, Option<f64>) {
+    let cell = |p: [f64; D]| {
+        let c = grid.world_to_cell(p);
+        let mut out = [0usize; D];
+        for a in 0..D {
+            out[a] = c[a].max(0.0) as usize;
+        }
+        out
+    };
+    let Some((cells, _)) = reference::astar(grid, cell(start), cell(goal)) else {
+        return (Vec::new(), None);
+    };
+    let mut path = vec![start];
+    path.extend(cells.iter().map(|c| grid.cell_center(*c)));
+    path.push(goal);
+    let cost = path
+        .windows(2)
+        .map(|w| (0..D).map(|a| (w[1][a] - w[0][a]).powi(2)).sum::<f64>().sqrt())
+        .sum();
+    (path, Some(cost))
+}
+
+/// One scene line for the OMPL peer (`bench/peers/README.md`).
+fn scene_json<const D: usize>(scene: &Scene<D>, budget_ms: f64) -> serde_json::Value {
+    let g = &scene.grid;
+    let blocked: String = g.blocked_cells().iter().map(|&b| if b { '1' } else { '0' }).collect();
+    let step = STEP_CELLS * g.resolution();
+    serde_json::json!({
+        "family": scene.family.to_string(),
+        "seed": scene.seed,
+        "dim": D,
+        "size": g.size().to_vec(),
+        "resolution": g.resolution(),
+        "origin": g.origin().to_vec(),
+        "blocked": blocked,
+        "start": scene.start.to_vec(),
+        "goal": scene.goal.to_vec(),
+        "step": step,
+        "goal_tolerance": step,
+        "goal_bias": GOAL_BIAS,
+        "budget_ms": budget_ms,
+        "rng_seed": scene.seed,
+    })
+}
+
+#[derive(Deserialize)]
+struct PeerLine {
+    seed: u64,
+    planner: String,
+    time_to_first_solution_ms: Option<f64>,
+    iterations_at_first_solution: Option<u64>,
+    nodes_at_first_solution: Option<u64>,
+    initial_cost: Option<f64>,
+    final_cost: Option<f64>,
+    planning_time_ms: f64,
+    nodes: Option<u64>,
+    iterations: Option<u64>,
+    #[serde(default)]
+    cost_history: Vec<[f64; 2]>,
+    #[serde(default)]
+    path: Vec<Vec<f64>>,
+}
+
+fn run_ompl(config: &BenchConfig, scenes: &[AnyScene], planners: &[String]) -> Result<Vec<ResultRow>, BenchError> {
+    std::fs::create_dir_all(&config.out_dir)?;
+    let scenes_path = config.out_dir.join("scenes.jsonl");
+    let results_path = config.out_dir.join("ompl_results.jsonl");
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&scenes_path)?);
+        for s in scenes {
+            let line = match s {
+                AnyScene::D2(s) => scene_json(s, config.budget_ms),
+                AnyScene::D3(s) => scene_json(s, config.budget_ms),
+            };
+            writeln!(f, "{line}")?;
+        }
+    }
+    if config.progress {
+        eprintln!("[bench] running the OMPL peer ({}) …", planners.join(","));
+    }
+    let status = Command::new("bash")
+        .arg(&config.peer_script)
+        .arg(&scenes_path)
+        .arg(&results_path)
+        .arg("--planners")
+        .arg(planners.join(","))
+        .arg("--budget-ms")
+        .arg(format!("{}", config.budget_ms))
+        .status()
+        .map_err(|e| BenchError::Peer(format!("cannot start {}: {e}", config.peer_script.display())))?;
+    if !status.success() {
+        return Err(BenchError::Peer(format!("{} exited with {status}", config.peer_script.display())));
+    }
+    let text = std::fs::read_to_string(&results_path)?;
+    let mut rows = Vec::new();
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        let peer: PeerLine =
+            serde_json::from_str(line).map_err(|e| BenchError::Peer(format!("bad result line: {e}")))?;
+        let Some(idx) = peer.seed.checked_sub(config.first_seed).map(|i| i as usize) else {
+            continue;
+        };
+        let Some(scene) = scenes.get(idx) else {
+            continue;
+        };
+        rows.push(match scene {
+            AnyScene::D2(s) => peer_row(s, peer),
+            AnyScene::D3(s) => peer_row(s, peer),
+        });
+    }
+    Ok(rows)
+}
+
+fn peer_row<const D: usize>(scene: &Scene<D>, peer: PeerLine) -> ResultRow {
+    let reference_cost = reference::theta_star(&scene.grid, scene.start, scene.goal).map(|t| t.1);
+    let mut row = ResultRow {
+        family: scene.family.to_string(),
+        seed: scene.seed,
+        planner: peer.planner,
+        success: false,
+        time_to_first_solution_ms: peer.time_to_first_solution_ms,
+        iterations_to_first_solution: peer.iterations_at_first_solution,
+        nodes_at_first_solution: peer.nodes_at_first_solution,
+        initial_cost: peer.initial_cost,
+        cost_at_100ms: cost_at(&peer.cost_history, 100.0),
+        cost_at_500ms: cost_at(&peer.cost_history, 500.0),
+        final_cost: None,
+        reference_cost,
+        planning_time_ms: peer.planning_time_ms,
+        iterations: peer.iterations,
+        nodes: peer.nodes,
+        collision_checks: None,
+        valid: false,
+        defect: None,
+        cost_history: peer.cost_history,
+    };
+    let path: Vec<[f64; D]> = peer
+        .path
+        .iter()
+        .filter(|p| p.len() == D)
+        .map(|p| {
+            let mut a = [0.0; D];
+            a.copy_from_slice(p);
+            a
+        })
+        .collect();
+    if path.len() == peer.path.len() {
+        finish_row(&mut row, &scene.grid, scene, &path, peer.final_cost);
+    } else {
+        row.defect = Some("path has points of the wrong dimension".into());
+    }
+    row
+}
