@@ -17,3 +17,4 @@
 //! `planning` or `map` knows about HTTP, async or ONNX.
 
 pub mod map;
+pub mod scenes;
