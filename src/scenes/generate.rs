@@ -112,10 +112,10 @@ fn rasterise<const D: usize>(side: usize, balls: &[Ball<D>]) -> Grid<D> {
             let mut d2 = 0.0;
             let mut idx = 0usize;
             let mut stride = 1usize;
-            for axis in 0..D {
-                let d = k[axis] as f64 + 0.5 - b.centre[axis];
+            for (&ki, &ci) in k.iter().zip(&b.centre) {
+                let d = ki as f64 + 0.5 - ci;
                 d2 += d * d;
-                idx += k[axis] * stride;
+                idx += ki * stride;
                 stride *= side;
             }
             if d2 <= r2 {

@@ -28,6 +28,10 @@ use crate::map::Grid;
 /// test, so that exact edge/corner contacts count as collisions.
 pub const LOS_EPS: f64 = 1e-9;
 
+/// The largest dimension the grid planners accept (the 3^D neighbourhood
+/// must stay small); above it they report no path.
+pub const MAX_DIM: usize = 6;
+
 /// Component label of a blocked cell in [`free_components`].
 pub const BLOCKED: usize = usize::MAX;
 
@@ -297,13 +301,14 @@ fn cell_index<const D: usize>(grid: &Grid<D>, cell: [usize; D]) -> Option<usize>
 /// blocked, or no path exists. The heuristic is the octile distance
 /// generalised to D dimensions, which is admissible (never overestimates) and
 /// consistent, so the cost is optimal. Uses a binary heap and flat per-cell
-/// arrays, so memory is O(cells) and a 1.7 M-cell map is fine.
+/// arrays, so memory is O(cells) and a 1.7 M-cell map is fine. `D` must be
+/// 1 to [`MAX_DIM`] (2 and 3 are the ones in use); otherwise `None`.
 pub fn astar<const D: usize>(
     grid: &Grid<D>,
     start: [usize; D],
     goal: [usize; D],
 ) -> Option<(Vec<[usize; D]>, f64)> {
-    if D == 0 {
+    if D == 0 || D > MAX_DIM {
         return None;
     }
     let s = cell_index(grid, start)?;
@@ -374,11 +379,12 @@ pub fn astar<const D: usize>(
 /// (the same as [`astar`]'s: 8-connected in 2D, 26-connected in 3D, no corner
 /// cutting). One label per cell, row-major like the grid; [`BLOCKED`] for
 /// obstacle cells. Two free cells get the same label iff [`astar`] finds a
-/// path between them. Iterative flood fill, O(cells).
+/// path between them. Iterative flood fill, O(cells). Every cell is labelled
+/// [`BLOCKED`] when `D` is 0 or above [`MAX_DIM`].
 pub fn free_components<const D: usize>(grid: &Grid<D>) -> Vec<usize> {
     let n = grid.cell_count();
     let mut label = vec![BLOCKED; n];
-    if D == 0 {
+    if D == 0 || D > MAX_DIM {
         return label;
     }
     let blocked = grid.blocked_cells();
@@ -456,13 +462,14 @@ fn centre<const D: usize>(cell: [usize; D]) -> [f64; D] {
 /// returned.
 ///
 /// The search heuristic is the Euclidean distance to the goal cell's centre,
-/// which never overestimates any any-angle path.
+/// which never overestimates any any-angle path. `D` must be 1 to
+/// [`MAX_DIM`]; otherwise `None`.
 pub fn theta_star<const D: usize>(
     grid: &Grid<D>,
     start: [f64; D],
     goal: [f64; D],
 ) -> Option<(Vec<[f64; D]>, f64)> {
-    if D == 0 {
+    if D == 0 || D > MAX_DIM {
         return None;
     }
     let res = grid.resolution();
@@ -827,13 +834,10 @@ mod tests {
             let mut done = vec![false; g.cell_count()];
             dist[s] = 0.0;
             let mut nb = vec![false; 9];
-            loop {
-                let Some(u) = (0..g.cell_count())
-                    .filter(|&i| !done[i] && dist[i].is_finite())
-                    .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
-                else {
-                    break;
-                };
+            while let Some(u) = (0..g.cell_count())
+                .filter(|&i| !done[i] && dist[i].is_finite())
+                .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+            {
                 done[u] = true;
                 let c = g.cell_of_index(u);
                 fill_neighbourhood(&g, c, &mut nb);
