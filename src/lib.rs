@@ -17,7 +17,9 @@
 //! `planning` or `map` knows about HTTP, async or ONNX.
 
 pub mod api;
+pub mod bench;
 pub mod map;
 pub mod planning;
 pub mod render;
+pub mod scenes;
 pub mod validate;
