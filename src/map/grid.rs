@@ -142,6 +142,11 @@ impl<const D: usize> Grid<D> {
         cell
     }
 
+    /// Mutable obstacle flags, row-major, x fastest (the length is fixed).
+    pub fn blocked_cells_mut(&mut self) -> &mut [bool] {
+        &mut self.blocked
+    }
+
     /// Whether a cell is an obstacle; cells outside the map count as obstacles.
     #[inline]
     pub fn is_blocked(&self, cell: [i64; D]) -> bool {

@@ -4,8 +4,17 @@
 //!
 //! Layout:
 //! - [`grid`]: the grid type and world ↔ cell coordinates.
+//! - [`values`]: ROS `nav_msgs/OccupancyGrid` values (−1, 0–100) → obstacles.
+//! - [`inflate`]: exact Euclidean inflation by the robot radius.
+//! - [`rasterize`]: circles/rectangles and spheres/boxes → grid.
+//! - [`image`]: PGM/PNG images and map_server YAML, read like nav2's
+//!   `map_server`.
 
 pub mod grid;
+pub mod image;
+pub mod inflate;
+pub mod rasterize;
+pub mod values;
 
 pub use grid::{AnyGrid, Grid};
 
