@@ -16,4 +16,5 @@
 //! Dependency direction: `api`/`bench` → `planning` → `map`. Nothing in
 //! `planning` or `map` knows about HTTP, async or ONNX.
 
+pub mod api;
 pub mod map;

@@ -1,0 +1,1017 @@
+//! The `"map"` object of a plan request: four JSON map formats, internally
+//! tagged by `"format"`, and their conversion to an [`AnyGrid`].
+//!
+//! | `format` | shape |
+//! |---|---|
+//! | `grid` | `{"size":[w,h(,d)],"resolution":1.0,"origin":[..],"cells":[..]}` or `"cells_base64"` |
+//! | `occupancy_grid` | ROS `nav_msgs/OccupancyGrid` as rosbridge serialises it |
+//! | `image` | a base64 PGM/PNG plus map_server fields, or plus `"yaml"` |
+//! | `obstacles` | `bounds`, `resolution` and circles/rectangles or spheres/boxes |
+//!
+//! Conventions shared by all formats:
+//! - cells are row-major with **x fastest** and **y up**: value `i` is cell
+//!   `(i % w, i / w)` (3D: `(i % w, (i / w) % h, i / (w·h))`), and cell
+//!   `(0, 0)` sits at `origin` (its lower-left corner);
+//! - cell values are ROS occupancy values, interpreted by
+//!   [`crate::map::values::grid_from_values`] with the caller's
+//!   [`MapOptions`] (threshold, unknown handling); obstacles are then
+//!   inflated by `MapOptions::robot_radius`;
+//! - [`MapLimits`] are checked from the declared sizes before cell arrays
+//!   are decoded or allocated (note that a JSON `cells`/`data` array has
+//!   already been parsed by then: large maps should use the base64 forms,
+//!   and request bodies should be size-limited by the transport).
+//!
+//! `occupancy_grid` details: `header`, `info.map_load_time` and any other
+//! extra fields are accepted and ignored. `info.origin.position.z` is
+//! ignored. A non-identity `orientation` (|x|, |y| or |z| > 1e-9, or
+//! ||w| − 1| > 1e-9) is rejected. rosbridge only base64-encodes `uint8[]` and
+//! `char[]` fields, so `int8[] data` normally arrives as a JSON array of
+//! numbers; a base64 string of the int8 bytes is accepted as well.
+//!
+//! `image` defaults: `origin` `[0, 0, 0]`, `negate` 0, `occupied_thresh`
+//! 0.65, `free_thresh` 0.25, `mode` `trinary`; `resolution` is required (see
+//! [`crate::map::image`] for the pixel semantics). With `"yaml"`, the fields
+//! come from the YAML text (its `image` key is ignored) and the separate
+//! fields must be absent.
+//!
+//! `obstacles`: `bounds` is `[[min…], [max…]]` with 2 or 3 numbers per corner,
+//! which fixes the dimension; rectangles are `[x, y, w, h]` (lower-left
+//! corner, width, height) and boxes `[x, y, z, w, h, d]` (see
+//! [`crate::map::rasterize`]).
+
+use base64::engine::general_purpose::{GeneralPurpose, GeneralPurposeConfig};
+use base64::engine::DecodePaddingMode;
+use base64::Engine;
+use serde::{Deserialize, Serialize};
+
+use crate::map::image::{grid_from_map_image, max_image_bytes, MapMode, MapServerMeta, NegateFlag};
+use crate::map::inflate::inflate;
+use crate::map::rasterize::{rasterize_2d, rasterize_3d};
+use crate::map::values::grid_from_values;
+use crate::map::{AnyGrid, MapError, MapLimits, MapOptions};
+
+/// A map in one of the supported request formats.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "format", rename_all = "snake_case")]
+pub enum MapSpec {
+    /// Raw ROS values on a 2D or 3D grid.
+    Grid(GridSpec),
+    /// A ROS `nav_msgs/OccupancyGrid` (rosbridge JSON).
+    OccupancyGrid(OccupancyGridSpec),
+    /// A map_server image (PGM/PNG) and its metadata.
+    Image(ImageSpec),
+    /// Geometric obstacles rasterised onto a grid.
+    Obstacles(ObstaclesSpec),
+}
+
+fn default_resolution() -> f64 {
+    1.0
+}
+
+/// `{"format":"grid", …}`: explicit cell values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Cells per axis: `[w, h]` or `[w, h, d]`.
+    pub size: Vec<u64>,
+    /// World units per cell (default 1).
+    #[serde(default = "default_resolution")]
+    pub resolution: f64,
+    /// Lower corner of cell 0 (default zeros).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<Vec<f64>>,
+    /// ROS values (−1, 0–100), row-major, x fastest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cells: Option<Vec<i8>>,
+    /// The same values as base64 of the int8 bytes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cells_base64: Option<String>,
+}
+
+/// `{"format":"occupancy_grid", …}`: ROS `nav_msgs/OccupancyGrid`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OccupancyGridSpec {
+    /// `std_msgs/Header`; ignored.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub header: Option<serde_json::Value>,
+    /// `nav_msgs/MapMetaData`.
+    pub info: MapMetaData,
+    /// ROS values, row-major, x fastest, y up.
+    pub data: OccupancyData,
+}
+
+/// ROS `nav_msgs/MapMetaData`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapMetaData {
+    /// Ignored.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_load_time: Option<serde_json::Value>,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// Cells along x.
+    pub width: u64,
+    /// Cells along y.
+    pub height: u64,
+    /// Pose of cell (0, 0)'s lower-left corner.
+    pub origin: Pose,
+}
+
+/// ROS `geometry_msgs/Pose`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Position.
+    pub position: Point,
+    /// Orientation; must be the identity.
+    #[serde(default)]
+    pub orientation: Quaternion,
+}
+
+/// ROS `geometry_msgs/Point`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Point {
+    /// x.
+    #[serde(default)]
+    pub x: f64,
+    /// y.
+    #[serde(default)]
+    pub y: f64,
+    /// z (ignored).
+    #[serde(default)]
+    pub z: f64,
+}
+
+/// ROS `geometry_msgs/Quaternion`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    /// x.
+    #[serde(default)]
+    pub x: f64,
+    /// y.
+    #[serde(default)]
+    pub y: f64,
+    /// z.
+    #[serde(default)]
+    pub z: f64,
+    /// w.
+    #[serde(default = "default_resolution")]
+    pub w: f64,
+}
+
+impl Default for Quaternion {
+    fn default() -> Self {
+        Self {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        }
+    }
+}
+
+/// `OccupancyGrid.data`: a JSON array or a base64 string of the int8 bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum OccupancyData {
+    /// `[0, 100, -1, …]`.
+    Values(Vec<i8>),
+    /// Base64 of the int8 bytes.
+    Base64(String),
+}
+
+/// `{"format":"image", …}`: a map_server image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageSpec {
+    /// Base64 of the PGM (P5/P2) or PNG file bytes.
+    pub image_base64: String,
+    /// map_server YAML text, instead of the separate fields below.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaml: Option<String>,
+    /// Metres per pixel (required without `yaml`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution: Option<f64>,
+    /// `[x, y, yaw]` (or `[x, y]`); default zeros; yaw must be 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<Vec<f64>>,
+    /// 0/1 or false/true; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub negate: Option<NegateFlag>,
+    /// Default 0.65.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occupied_thresh: Option<f64>,
+    /// Default 0.25.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_thresh: Option<f64>,
+    /// Default trinary.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<MapMode>,
+}
+
+/// `{"format":"obstacles", …}`: shapes rasterised onto a grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstaclesSpec {
+    /// `[[xmin, ymin(, zmin)], [xmax, ymax(, zmax)]]`.
+    pub bounds: Vec<Vec<f64>>,
+    /// World units per cell (default 1).
+    #[serde(default = "default_resolution")]
+    pub resolution: f64,
+    /// 2D: `[x, y, r]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub circles: Vec<Vec<f64>>,
+    /// 2D: `[x, y, w, h]`, lower-left corner, width, height.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rectangles: Vec<Vec<f64>>,
+    /// 3D: `[x, y, z, r]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spheres: Vec<Vec<f64>>,
+    /// 3D: `[x, y, z, w, h, d]`, lower corner and extents.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub boxes: Vec<Vec<f64>>,
+}
+
+/// Standard alphabet, padding optional.
+const B64: GeneralPurpose = GeneralPurpose::new(
+    &base64::alphabet::STANDARD,
+    GeneralPurposeConfig::new().with_decode_padding_mode(DecodePaddingMode::Indifferent),
+);
+
+/// The longest base64 text that can decode to `bytes` bytes (padded).
+fn b64_len_for(bytes: u64) -> u64 {
+    bytes.div_ceil(3).saturating_mul(4)
+}
+
+/// Decodes base64 of exactly `cells` int8 values; the text length is
+/// checked before decoding.
+fn decode_cells_b64(text: &str, cells: u64, field: &str) -> Result<Vec<i8>, MapError> {
+    let max = b64_len_for(cells);
+    if text.len() as u64 > max {
+        return Err(MapError::Invalid(format!(
+            "{field} has {} characters but {cells} cells need at most {max}",
+            text.len()
+        )));
+    }
+    let bytes = B64
+        .decode(text)
+        .map_err(|e| MapError::Invalid(format!("{field} is not valid base64: {e}")))?;
+    if bytes.len() as u64 != cells {
+        return Err(MapError::Invalid(format!(
+            "{field} decodes to {} values but the map has {cells} cells",
+            bytes.len()
+        )));
+    }
+    Ok(bytes.into_iter().map(|b| b as i8).collect())
+}
+
+/// Product of sizes; overflow counts as too large for dimension `dim`.
+fn checked_cells(size: &[u64], dim: usize, limits: &MapLimits) -> Result<u64, MapError> {
+    let cells = size
+        .iter()
+        .try_fold(1u64, |acc, &s| acc.checked_mul(s))
+        .unwrap_or(u64::MAX);
+    limits.check(dim, cells)?;
+    Ok(cells)
+}
+
+fn to_usize(v: u64) -> Result<usize, MapError> {
+    usize::try_from(v).map_err(|_| MapError::Invalid(format!("size {v} does not fit in memory")))
+}
+
+fn finite(name: &str, v: &[f64]) -> Result<(), MapError> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(MapError::Invalid(format!(
+            "{name} must be finite numbers, got {v:?}"
+        )));
+    }
+    Ok(())
+}
+
+/// Converts shape lists with arity checks.
+fn shapes<const N: usize>(
+    kind: &str,
+    form: &str,
+    list: &[Vec<f64>],
+) -> Result<Vec<[f64; N]>, MapError> {
+    list.iter()
+        .enumerate()
+        .map(|(i, s)| {
+            <[f64; N]>::try_from(s.as_slice()).map_err(|_| {
+                MapError::Invalid(format!(
+                    "{kind} {i} has {} numbers, expected {N}: {form}",
+                    s.len()
+                ))
+            })
+        })
+        .collect()
+}
+
+impl GridSpec {
+    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
+        let dim = self.size.len();
+        if dim != 2 && dim != 3 {
+            return Err(MapError::Invalid(format!(
+                "grid size must have 2 or 3 entries, got {}",
+                dim
+            )));
+        }
+        let cells = checked_cells(&self.size, dim, limits)?;
+        let origin = match &self.origin {
+            None => vec![0.0; dim],
+            Some(o) if o.len() == dim => o.clone(),
+            Some(o) => {
+                return Err(MapError::Invalid(format!(
+                    "grid origin has {} numbers but the size has {dim}",
+                    o.len()
+                )))
+            }
+        };
+        finite("grid origin", &origin)?;
+        let decoded;
+        let values: &[i8] = match (&self.cells, &self.cells_base64) {
+            (Some(c), None) => c,
+            (None, Some(b)) => {
+                decoded = decode_cells_b64(b, cells, "cells_base64")?;
+                &decoded
+            }
+            (Some(_), Some(_)) => {
+                return Err(MapError::Invalid(
+                    "grid has both cells and cells_base64; give exactly one".into(),
+                ))
+            }
+            (None, None) => {
+                return Err(MapError::Invalid("grid needs cells or cells_base64".into()))
+            }
+        };
+        if values.len() as u64 != cells {
+            return Err(MapError::Invalid(format!(
+                "grid has {} cells but size {:?} needs {cells}",
+                values.len(),
+                self.size
+            )));
+        }
+        if dim == 2 {
+            let size = [to_usize(self.size[0])?, to_usize(self.size[1])?];
+            let g = grid_from_values(size, self.resolution, [origin[0], origin[1]], values, opts)?;
+            Ok(AnyGrid::D2(inflate(&g, opts.robot_radius)))
+        } else {
+            let size = [
+                to_usize(self.size[0])?,
+                to_usize(self.size[1])?,
+                to_usize(self.size[2])?,
+            ];
+            let g = grid_from_values(
+                size,
+                self.resolution,
+                [origin[0], origin[1], origin[2]],
+                values,
+                opts,
+            )?;
+            Ok(AnyGrid::D3(inflate(&g, opts.robot_radius)))
+        }
+    }
+}
+
+impl OccupancyGridSpec {
+    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
+        let info = &self.info;
+        let q = info.origin.orientation;
+        finite("info.origin.orientation", &[q.x, q.y, q.z, q.w])?;
+        if q.x.abs() > 1e-9
+            || q.y.abs() > 1e-9
+            || q.z.abs() > 1e-9
+            || (q.w.abs() - 1.0).abs() > 1e-9
+        {
+            return Err(MapError::Invalid(format!(
+                "rotated map origins are not supported; info.origin.orientation must be the \
+                 identity quaternion, got (x {}, y {}, z {}, w {})",
+                q.x, q.y, q.z, q.w
+            )));
+        }
+        let p = info.origin.position;
+        finite("info.origin.position", &[p.x, p.y, p.z])?;
+        let cells = checked_cells(&[info.width, info.height], 2, limits)?;
+        let decoded;
+        let values: &[i8] = match &self.data {
+            OccupancyData::Values(v) => v,
+            OccupancyData::Base64(b) => {
+                decoded = decode_cells_b64(b, cells, "data")?;
+                &decoded
+            }
+        };
+        if values.len() as u64 != cells {
+            return Err(MapError::Invalid(format!(
+                "occupancy grid data has {} values but width·height is {cells}",
+                values.len()
+            )));
+        }
+        let size = [to_usize(info.width)?, to_usize(info.height)?];
+        let g = grid_from_values(size, info.resolution, [p.x, p.y], values, opts)?;
+        Ok(AnyGrid::D2(inflate(&g, opts.robot_radius)))
+    }
+}
+
+impl ImageSpec {
+    /// The metadata from `yaml` or from the separate fields.
+    ///
+    /// # Errors
+    /// [`MapError::Invalid`] when both or neither source is usable, or the
+    /// metadata is invalid.
+    pub fn meta(&self) -> Result<MapServerMeta, MapError> {
+        let separate = self.resolution.is_some()
+            || self.origin.is_some()
+            || self.negate.is_some()
+            || self.occupied_thresh.is_some()
+            || self.free_thresh.is_some()
+            || self.mode.is_some();
+        match &self.yaml {
+            Some(_) if separate => Err(MapError::Invalid(
+                "image map has both yaml and separate map_server fields; give one".into(),
+            )),
+            Some(y) => MapServerMeta::from_yaml(y),
+            None => MapServerMeta::from_parts(
+                None,
+                self.resolution,
+                self.origin.as_deref(),
+                self.negate,
+                self.occupied_thresh,
+                self.free_thresh,
+                self.mode,
+            ),
+        }
+    }
+
+    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
+        let meta = self.meta()?;
+        let max = b64_len_for(max_image_bytes(limits));
+        if self.image_base64.len() as u64 > max {
+            return Err(MapError::Invalid(format!(
+                "image_base64 has {} characters, more than a map within the limits can need ({max})",
+                self.image_base64.len()
+            )));
+        }
+        let bytes = B64
+            .decode(&self.image_base64)
+            .map_err(|e| MapError::Invalid(format!("image_base64 is not valid base64: {e}")))?;
+        Ok(AnyGrid::D2(grid_from_map_image(
+            &bytes, &meta, opts, limits,
+        )?))
+    }
+}
+
+impl ObstaclesSpec {
+    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
+        let [lo, hi] = self.bounds.as_slice() else {
+            return Err(MapError::Invalid(format!(
+                "obstacles bounds must be [[min…], [max…]], got {} corners",
+                self.bounds.len()
+            )));
+        };
+        finite("obstacles bounds", lo)?;
+        finite("obstacles bounds", hi)?;
+        match (lo.as_slice(), hi.as_slice()) {
+            (&[x0, y0], &[x1, y1]) => {
+                if !(self.spheres.is_empty() && self.boxes.is_empty()) {
+                    return Err(MapError::Invalid(
+                        "2D obstacles (2-number bounds) cannot have spheres or boxes".into(),
+                    ));
+                }
+                let circles = shapes::<3>("circle", "[x, y, r]", &self.circles)?;
+                let rects = shapes::<4>("rectangle", "[x, y, w, h]", &self.rectangles)?;
+                let g = rasterize_2d(
+                    ([x0, y0], [x1, y1]),
+                    self.resolution,
+                    &circles,
+                    &rects,
+                    limits,
+                )?;
+                Ok(AnyGrid::D2(inflate(&g, opts.robot_radius)))
+            }
+            (&[x0, y0, z0], &[x1, y1, z1]) => {
+                if !(self.circles.is_empty() && self.rectangles.is_empty()) {
+                    return Err(MapError::Invalid(
+                        "3D obstacles (3-number bounds) cannot have circles or rectangles".into(),
+                    ));
+                }
+                let spheres = shapes::<4>("sphere", "[x, y, z, r]", &self.spheres)?;
+                let boxes = shapes::<6>("box", "[x, y, z, w, h, d]", &self.boxes)?;
+                let g = rasterize_3d(
+                    ([x0, y0, z0], [x1, y1, z1]),
+                    self.resolution,
+                    &spheres,
+                    &boxes,
+                    limits,
+                )?;
+                Ok(AnyGrid::D3(inflate(&g, opts.robot_radius)))
+            }
+            _ => Err(MapError::Invalid(format!(
+                "obstacles bounds corners must both have 2 or both have 3 numbers, got {} and {}",
+                lo.len(),
+                hi.len()
+            ))),
+        }
+    }
+}
+
+impl MapSpec {
+    /// Builds the grid: values → obstacles under `opts`, then inflation by
+    /// `opts.robot_radius`; limits are checked before decoding/allocating.
+    ///
+    /// # Errors
+    /// - [`MapError::Invalid`] for malformed input: size/cell-count
+    ///   mismatch, bad base64, a bad image or YAML, wrong number of corner
+    ///   or shape coordinates, non-finite numbers, rotated origins, cell
+    ///   values outside −1..=100, or a negative/non-finite
+    ///   `opts.robot_radius`;
+    /// - [`MapError::TooLarge`] when the map exceeds `limits`.
+    pub fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
+        if !(opts.robot_radius.is_finite() && opts.robot_radius >= 0.0) {
+            return Err(MapError::Invalid(format!(
+                "robot_radius must be a finite number >= 0, got {}",
+                opts.robot_radius
+            )));
+        }
+        match self {
+            MapSpec::Grid(g) => g.to_grid(opts, limits),
+            MapSpec::OccupancyGrid(g) => g.to_grid(opts, limits),
+            MapSpec::Image(i) => i.to_grid(opts, limits),
+            MapSpec::Obstacles(o) => o.to_grid(opts, limits),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::image::tests::{p5, png_bytes};
+    use crate::map::Grid;
+    use serde_json::json;
+
+    fn parse(v: serde_json::Value) -> MapSpec {
+        serde_json::from_value(v).unwrap()
+    }
+
+    fn build(v: serde_json::Value) -> Result<AnyGrid, MapError> {
+        parse(v).to_grid(&MapOptions::default(), &MapLimits::default())
+    }
+
+    fn g2(r: Result<AnyGrid, MapError>) -> Grid<2> {
+        match r.unwrap() {
+            AnyGrid::D2(g) => g,
+            AnyGrid::D3(_) => panic!("expected 2D"),
+        }
+    }
+
+    fn g3(r: Result<AnyGrid, MapError>) -> Grid<3> {
+        match r.unwrap() {
+            AnyGrid::D3(g) => g,
+            AnyGrid::D2(_) => panic!("expected 3D"),
+        }
+    }
+
+    fn invalid(r: Result<AnyGrid, MapError>) -> String {
+        match r {
+            Err(MapError::Invalid(m)) => m,
+            other => panic!("expected Invalid, got {other:?}"),
+        }
+    }
+
+    fn too_large(r: Result<AnyGrid, MapError>) {
+        assert!(matches!(r, Err(MapError::TooLarge { .. })), "{r:?}");
+    }
+
+    fn b64(bytes: &[u8]) -> String {
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    }
+
+    fn round_trip(spec: &MapSpec) {
+        let text = serde_json::to_string(spec).unwrap();
+        let back: MapSpec = serde_json::from_str(&text).unwrap();
+        assert_eq!(&back, spec);
+    }
+
+    #[test]
+    fn grid_2d_is_x_fastest_y_up() {
+        let spec = parse(json!({
+            "format": "grid", "size": [3, 2], "resolution": 0.5, "origin": [1.0, -1.0],
+            "cells": [0, 100, 0, -1, 0, 64]
+        }));
+        round_trip(&spec);
+        let g = g2(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert_eq!(g.size(), [3, 2]);
+        assert!(g.is_blocked([1, 0]));
+        assert!(g.is_blocked([0, 1]), "unknown blocks by default");
+        assert!(!g.is_blocked([2, 1]), "64 < 65");
+        assert_eq!(g.blocked_count(), 2);
+        // Cell (0, 1) is the upper-left one: world y above the origin.
+        assert_eq!(g.cell_center([0, 1]), [1.25, -0.25]);
+    }
+
+    #[test]
+    fn grid_defaults_binary_and_allow_unknown() {
+        let v = json!({"format": "grid", "size": [2, 2], "cells": [0, 1, -1, 0]});
+        let g = g2(build(v.clone()));
+        assert_eq!(g.resolution(), 1.0);
+        assert_eq!(g.origin(), [0.0, 0.0]);
+        assert_eq!(g.blocked_cells(), &[false, false, true, false]);
+        let binary = MapOptions {
+            occupied_threshold: 1,
+            ..MapOptions::default()
+        };
+        let g = g2(parse(v.clone()).to_grid(&binary, &MapLimits::default()));
+        assert_eq!(g.blocked_cells(), &[false, true, true, false]);
+        let lenient = MapOptions {
+            occupied_threshold: 1,
+            allow_unknown: true,
+            robot_radius: 0.0,
+        };
+        let g = g2(parse(v).to_grid(&lenient, &MapLimits::default()));
+        assert_eq!(g.blocked_cells(), &[false, true, false, false]);
+    }
+
+    #[test]
+    fn grid_3d_base64() {
+        let mut cells = vec![0u8; 4 * 3 * 2];
+        cells[1 + 4 * 2 + 12] = 100;
+        cells[0] = 0xff; // −1
+        let spec = parse(json!({
+            "format": "grid", "size": [4, 3, 2], "origin": [0, 0, 10],
+            "cells_base64": b64(&cells)
+        }));
+        round_trip(&spec);
+        let g = g3(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert!(g.is_blocked([1, 2, 1]) && g.is_blocked([0, 0, 0]));
+        assert_eq!(g.blocked_count(), 2);
+        assert_eq!(g.origin(), [0.0, 0.0, 10.0]);
+        // Unpadded base64 is accepted too.
+        let unpadded = b64(&cells[..22]).trim_end_matches('=').to_string();
+        assert!(
+            build(json!({"format": "grid", "size": [11, 2], "cells_base64": unpadded})).is_ok()
+        );
+    }
+
+    #[test]
+    fn grid_robot_radius_inflates() {
+        let mut cells = vec![0i8; 49];
+        cells[3 + 7 * 3] = 100;
+        let spec =
+            parse(json!({"format": "grid", "size": [7, 7], "resolution": 0.1, "cells": cells}));
+        let opts = MapOptions {
+            robot_radius: 0.2,
+            ..MapOptions::default()
+        };
+        let g = g2(spec.to_grid(&opts, &MapLimits::default()));
+        assert_eq!(g.blocked_count(), 13);
+        assert!(g.is_blocked([5, 3]) && !g.is_blocked([5, 4]));
+        let bad = MapOptions {
+            robot_radius: -1.0,
+            ..MapOptions::default()
+        };
+        invalid(spec.to_grid(&bad, &MapLimits::default()));
+    }
+
+    #[test]
+    fn grid_errors() {
+        invalid(build(
+            json!({"format": "grid", "size": [2, 2], "cells": [0, 0, 0]}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [2, 2, 2, 2], "cells": []}),
+        ));
+        invalid(build(json!({"format": "grid", "size": [2, 2]})));
+        invalid(build(
+            json!({"format": "grid", "size": [1, 1], "cells": [0], "cells_base64": "AA=="}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [2, 2], "cells_base64": "!!!!"}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [2, 2], "cells_base64": "AAAAAAAAAAAAAAAAAAAA"}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [2, 2], "cells_base64": "AAA="}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [1, 1], "cells": [101]}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [1, 1], "origin": [0], "cells": [0]}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [0, 1], "cells": []}),
+        ));
+        invalid(build(
+            json!({"format": "grid", "size": [1, 1], "resolution": -1, "cells": [0]}),
+        ));
+        too_large(build(
+            json!({"format": "grid", "size": [100000, 100000], "cells_base64": "AAAA"}),
+        ));
+        too_large(build(
+            json!({"format": "grid", "size": [300, 300, 300], "cells": []}),
+        ));
+        too_large(build(
+            json!({"format": "grid", "size": [u64::MAX, 3], "cells": []}),
+        ));
+        // Unknown fields and wrong types are parse errors.
+        assert!(serde_json::from_value::<MapSpec>(
+            json!({"format": "grid", "size": [1, 1], "cells": [0], "extra": 1})
+        )
+        .is_err());
+        assert!(serde_json::from_value::<MapSpec>(json!({"format": "hexgrid"})).is_err());
+        assert!(serde_json::from_value::<MapSpec>(
+            json!({"format": "grid", "size": [1, 1], "cells": [200]})
+        )
+        .is_err());
+    }
+
+    fn rosbridge(data: serde_json::Value, orientation: serde_json::Value) -> serde_json::Value {
+        json!({
+            "format": "occupancy_grid",
+            "header": {"stamp": {"sec": 12, "nanosec": 5}, "frame_id": "map"},
+            "info": {
+                "map_load_time": {"sec": 0, "nanosec": 0},
+                "resolution": 0.05, "width": 3, "height": 2,
+                "origin": {"position": {"x": -1.0, "y": 2.0, "z": 0.0}, "orientation": orientation}
+            },
+            "data": data
+        })
+    }
+
+    #[test]
+    fn occupancy_grid_rosbridge() {
+        let id = json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0});
+        let spec = parse(rosbridge(json!([0, 0, 100, -1, 0, 0]), id.clone()));
+        round_trip(&spec);
+        let g = g2(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert_eq!(g.size(), [3, 2]);
+        assert_eq!(g.origin(), [-1.0, 2.0]);
+        assert_eq!(g.resolution(), 0.05);
+        assert!(g.is_blocked([2, 0]) && g.is_blocked([0, 1]));
+        assert_eq!(g.blocked_count(), 2);
+        let c = g.cell_center([0, 1]);
+        assert!((c[0] + 0.975).abs() < 1e-12 && (c[1] - 2.075).abs() < 1e-12);
+        // Base64 data and w = −1 (also the identity rotation).
+        let spec = parse(rosbridge(
+            json!(b64(&[0, 0, 100, 0xff, 0, 0])),
+            json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": -1.0}),
+        ));
+        round_trip(&spec);
+        assert_eq!(
+            g2(spec.to_grid(&MapOptions::default(), &MapLimits::default())),
+            g
+        );
+        // Missing orientation defaults to identity; extra fields ignored.
+        let mut v = rosbridge(json!([0, 0, 0, 0, 0, 0]), id);
+        v["info"]["origin"]
+            .as_object_mut()
+            .unwrap()
+            .remove("orientation");
+        v["extra"] = json!("ignored");
+        assert!(build(v).is_ok());
+    }
+
+    #[test]
+    fn occupancy_grid_errors() {
+        let id = json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0});
+        let m = invalid(build(rosbridge(
+            json!([0, 0, 0, 0, 0, 0]),
+            json!({"x": 0.0, "y": 0.0, "z": 0.3826834, "w": 0.9238795}),
+        )));
+        assert!(m.contains("rotated map origins are not supported"), "{m}");
+        invalid(build(rosbridge(json!([0, 0, 0, 0, 0]), id.clone())));
+        invalid(build(rosbridge(json!([0, 0, 0, 0, 0, 120]), id.clone())));
+        invalid(build(rosbridge(json!("not base64!"), id.clone())));
+        invalid(build(rosbridge(json!(b64(&[0; 5])), id.clone())));
+        let mut v = rosbridge(json!([]), id.clone());
+        v["info"]["width"] = json!(1_000_000);
+        v["info"]["height"] = json!(1_000_000);
+        too_large(build(v));
+        let mut v = rosbridge(json!([0, 0, 0, 0, 0, 0]), id);
+        v["info"]["resolution"] = json!(0.0);
+        invalid(build(v));
+    }
+
+    fn pgm_2x2() -> Vec<u8> {
+        // Top row: occupied, free; bottom row: free, unknown.
+        p5(&[&[0, 254], &[254, 150]])
+    }
+
+    #[test]
+    fn image_fields_and_row_flip() {
+        let spec = parse(json!({
+            "format": "image", "image_base64": b64(&pgm_2x2()), "resolution": 0.5,
+            "origin": [-1.0, -2.0, 0.0], "negate": 0, "occupied_thresh": 0.65,
+            "free_thresh": 0.25, "mode": "trinary"
+        }));
+        round_trip(&spec);
+        let g = g2(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert_eq!(g.size(), [2, 2]);
+        assert_eq!(g.origin(), [-1.0, -2.0]);
+        // Image row 0 (top) ↔ grid y = 1.
+        assert!(g.is_blocked([0, 1]));
+        assert!(!g.is_blocked([1, 1]));
+        assert!(!g.is_blocked([0, 0]));
+        assert!(g.is_blocked([1, 0]), "unknown");
+        let lenient = MapOptions {
+            allow_unknown: true,
+            ..MapOptions::default()
+        };
+        let g = g2(spec.to_grid(&lenient, &MapLimits::default()));
+        assert_eq!(g.blocked_count(), 1);
+        // Defaults: only resolution needed.
+        let g = g2(build(
+            json!({"format": "image", "image_base64": b64(&pgm_2x2()), "resolution": 1}),
+        ));
+        assert_eq!(g.origin(), [0.0, 0.0]);
+        assert_eq!(g.blocked_count(), 2);
+        // negate as a bool.
+        let g = g2(build(
+            json!({"format": "image", "image_base64": b64(&pgm_2x2()), "resolution": 1, "negate": true}),
+        ));
+        assert!(!g.is_blocked([0, 1]) && g.is_blocked([1, 1]));
+    }
+
+    #[test]
+    fn image_yaml_and_png() {
+        let yaml = "image: x.pgm\nmode: trinary\nresolution: 0.05\norigin: [-10.000000, -10.000000, 0.000000]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let spec = parse(json!({"format": "image", "image_base64": b64(&pgm_2x2()), "yaml": yaml}));
+        round_trip(&spec);
+        let g = g2(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert_eq!(g.origin(), [-10.0, -10.0]);
+        assert_eq!(g.resolution(), 0.05);
+        assert!(g.is_blocked([0, 1]) && !g.is_blocked([0, 0]));
+        let png = png_bytes(
+            2,
+            2,
+            png::ColorType::Grayscale,
+            png::BitDepth::Eight,
+            &[0, 254, 254, 150],
+            None,
+        );
+        let g_png = g2(build(
+            json!({"format": "image", "image_base64": b64(&png), "yaml": yaml}),
+        ));
+        assert_eq!(g_png, g);
+    }
+
+    #[test]
+    fn image_errors() {
+        let img = b64(&pgm_2x2());
+        invalid(build(json!({"format": "image", "image_base64": img})));
+        invalid(build(
+            json!({"format": "image", "image_base64": img, "yaml": "resolution: 1", "resolution": 1}),
+        ));
+        invalid(build(
+            json!({"format": "image", "image_base64": img, "yaml": "resolution: [1"}),
+        ));
+        let m = invalid(build(
+            json!({"format": "image", "image_base64": img, "resolution": 1, "origin": [0, 0, 1.57]}),
+        ));
+        assert!(m.contains("rotated map origins are not supported"), "{m}");
+        invalid(build(
+            json!({"format": "image", "image_base64": img, "resolution": 1, "free_thresh": 0.9}),
+        ));
+        invalid(build(
+            json!({"format": "image", "image_base64": img, "resolution": 1, "negate": 3}),
+        ));
+        invalid(build(
+            json!({"format": "image", "image_base64": "%%%", "resolution": 1}),
+        ));
+        invalid(build(
+            json!({"format": "image", "image_base64": b64(b"GIF89a...."), "resolution": 1}),
+        ));
+        invalid(build(
+            json!({"format": "image", "image_base64": b64(b"P5\n4 4\n255\n\0\0"), "resolution": 1}),
+        ));
+        too_large(build(
+            json!({"format": "image", "image_base64": b64(b"P5\n99999 99999\n255\n"), "resolution": 1}),
+        ));
+        let tiny = MapLimits {
+            max_cells_2d: 1,
+            max_cells_3d: 1,
+        };
+        // Text far longer than any map within the limits could need.
+        let long = "A".repeat(30 << 20);
+        let spec = parse(json!({"format": "image", "image_base64": long, "resolution": 1}));
+        invalid(spec.to_grid(&MapOptions::default(), &tiny));
+        assert!(serde_json::from_value::<MapSpec>(
+            json!({"format": "image", "image_base64": img, "resolution": 1, "scale": 2})
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn obstacles_2d_and_3d() {
+        let spec = parse(json!({
+            "format": "obstacles", "bounds": [[0, 0], [10, 5]], "resolution": 0.5,
+            "circles": [[2.0, 2.0, 1.0]], "rectangles": [[6.0, 0.0, 1.0, 3.0]]
+        }));
+        round_trip(&spec);
+        let g = g2(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert_eq!(g.size(), [20, 10]);
+        assert!(g.is_blocked([3, 3]) && g.is_blocked([4, 4]));
+        assert!(g.is_blocked([12, 0]) && g.is_blocked([13, 5]) && !g.is_blocked([13, 6]));
+        assert!(!g.is_blocked([0, 9]));
+        let spec = parse(json!({
+            "format": "obstacles", "bounds": [[0, 0, 0], [4, 4, 4]],
+            "spheres": [[0.5, 0.5, 0.5, 0.1]], "boxes": [[2, 0, 0, 1, 4, 4]]
+        }));
+        round_trip(&spec);
+        let g = g3(spec.to_grid(&MapOptions::default(), &MapLimits::default()));
+        assert_eq!(g.size(), [4, 4, 4]);
+        assert!(g.is_blocked([0, 0, 0]) && g.is_blocked([2, 3, 3]));
+        assert_eq!(g.blocked_count(), 1 + 16);
+    }
+
+    #[test]
+    fn obstacles_errors() {
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1, 1]], "spheres": [[0, 0, 0, 1]]}),
+        ));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0, 0], [1, 1, 1]], "circles": [[0, 0, 1]]}),
+        ));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1, 1, 1]]}),
+        ));
+        invalid(build(json!({"format": "obstacles", "bounds": [[0, 0]]})));
+        invalid(build(json!({"format": "obstacles", "bounds": [[0], [1]]})));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1, 1]], "circles": [[0, 0]]}),
+        ));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1, 1]], "rectangles": [[0, 0, 1]]}),
+        ));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1, 1]], "circles": [[0, 0, -1]]}),
+        ));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[1, 0], [1, 1]]}),
+        ));
+        invalid(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1, 1]], "resolution": 0}),
+        ));
+        too_large(build(
+            json!({"format": "obstacles", "bounds": [[0, 0], [1e6, 1e6]], "resolution": 0.01}),
+        ));
+        too_large(build(
+            json!({"format": "obstacles", "bounds": [[0, 0, 0], [1000, 1000, 1000]]}),
+        ));
+    }
+
+    fn cell_of(g: &[f64], origin: &[f64], res: f64) -> Vec<i64> {
+        g.iter()
+            .zip(origin)
+            .map(|(p, o)| ((p - o) / res).floor() as i64)
+            .collect()
+    }
+
+    /// Every `examples/*.json` map parses and its start/goal are inside the
+    /// map, in free cells with a free 1-cell neighbourhood.
+    #[test]
+    fn example_requests_parse() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().and_then(|e| e.to_str()) != Some("json") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            let req: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let spec: MapSpec = serde_json::from_value(req["map"].clone())
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            round_trip(&spec);
+            let grid = spec
+                .to_grid(&MapOptions::default(), &MapLimits::default())
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let points: Vec<Vec<f64>> = ["start", "goal"]
+                .iter()
+                .map(|k| serde_json::from_value(req[*k].clone()).unwrap())
+                .collect();
+            for p in &points {
+                let ok = match &grid {
+                    AnyGrid::D2(g) => {
+                        assert_eq!(p.len(), 2, "{}", path.display());
+                        let c = cell_of(p, &g.origin(), g.resolution());
+                        assert!(g.contains_world([p[0], p[1]]));
+                        (-1..=1).all(|dx| (-1..=1).all(|dy| !g.is_blocked([c[0] + dx, c[1] + dy])))
+                    }
+                    AnyGrid::D3(g) => {
+                        assert_eq!(p.len(), 3, "{}", path.display());
+                        let c = cell_of(p, &g.origin(), g.resolution());
+                        assert!(g.contains_world([p[0], p[1], p[2]]));
+                        (-1..=1).all(|dx| {
+                            (-1..=1).all(|dy| {
+                                (-1..=1).all(|dz| !g.is_blocked([c[0] + dx, c[1] + dy, c[2] + dz]))
+                            })
+                        })
+                    }
+                };
+                assert!(ok, "{}: {p:?} is not clear", path.display());
+            }
+            assert_eq!(req["planner"], "rrt_star");
+            seen += 1;
+        }
+        assert!(seen >= 8, "only {seen} examples");
+    }
+}
