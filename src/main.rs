@@ -9,7 +9,9 @@ use clap::{Parser, Subcommand};
 use rrtformer::api::plan::{execute, ExecutionLimits};
 use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
+use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
 use rrtformer::render;
+use rrtformer::scenes::Family;
 
 #[derive(Parser)]
 #[command(
@@ -35,6 +37,39 @@ enum Command {
         #[arg(long)]
         pretty: bool,
     },
+    /// Run scenes × planners (BENCHMARK.md) and write results.json,
+    /// report.md and cost_vs_time.png to the output folder.
+    Bench {
+        /// Scene family: paper2d, paper2d-fixed, paper3d, nav2-real.
+        #[arg(long, default_value = "paper2d")]
+        family: Family,
+        /// Number of scenes (evaluation seeds first-seed..first-seed+N).
+        #[arg(long, default_value_t = 500)]
+        scenes: u64,
+        /// First seed.
+        #[arg(long, default_value_t = 0)]
+        first_seed: u64,
+        /// Comma-separated planners: rrt_star, informed_rrt_star, astar,
+        /// theta_star, ompl_rrt_star, ompl_informed_rrt_star.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "rrt_star,informed_rrt_star"
+        )]
+        planners: Vec<String>,
+        /// Time budget per scene and planner, ms.
+        #[arg(long, default_value_t = 1000.0)]
+        budget_ms: f64,
+        /// Output folder.
+        #[arg(long, default_value = "bench-out")]
+        out: PathBuf,
+        /// Folder holding the nav2 maps (depot, tb3_sandbox, warehouse).
+        #[arg(long, default_value = "../shared/maps/nav2")]
+        maps_dir: PathBuf,
+        /// The OMPL peer runner (used for ompl_* planners).
+        #[arg(long, default_value = "bench/peers/run.sh")]
+        peer_script: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -45,7 +80,108 @@ fn main() -> ExitCode {
             svg,
             pretty,
         } => plan(request, svg, pretty),
+        Command::Bench {
+            family,
+            scenes,
+            first_seed,
+            planners,
+            budget_ms,
+            out,
+            maps_dir,
+            peer_script,
+        } => run_bench(BenchConfig {
+            family,
+            scenes,
+            first_seed,
+            planners,
+            budget_ms,
+            maps_dir,
+            peer_script,
+            out_dir: out,
+            progress: true,
+        }),
     }
+}
+
+fn run_bench(config: BenchConfig) -> ExitCode {
+    if !(config.budget_ms.is_finite() && config.budget_ms > 0.0) {
+        eprintln!("error: --budget-ms must be positive");
+        return ExitCode::from(2);
+    }
+    let rows = match bench::runner::run(&config) {
+        Ok(rows) => rows,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let prov = Provenance {
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        commit: command_output("git", &["describe", "--always", "--dirty"]),
+        machine: machine_description(),
+        date: command_output("date", &["-u", "+%Y-%m-%dT%H:%M:%SZ"]),
+        family: config.family.to_string(),
+        scenes: config.scenes,
+        budget_ms: config.budget_ms,
+    };
+    let out = &config.out_dir;
+    let results = serde_json::json!({
+        "command": prov.command,
+        "commit": prov.commit,
+        "machine": prov.machine,
+        "date": prov.date,
+        "family": prov.family,
+        "budget_ms": prov.budget_ms,
+        "rows": rows,
+    });
+    let written = std::fs::create_dir_all(out)
+        .and_then(|_| std::fs::write(out.join("results.json"), results.to_string()))
+        .and_then(|_| std::fs::write(out.join("report.md"), bench::report::markdown(&rows, &prov)));
+    if let Err(e) = written {
+        eprintln!("error: cannot write to {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    if let Err(e) =
+        bench::plot::cost_vs_time_png(&rows, config.budget_ms, &out.join("cost_vs_time.png"))
+    {
+        eprintln!("warning: plot not written: {e}");
+    }
+    eprintln!(
+        "[bench] wrote {}/results.json, report.md, cost_vs_time.png",
+        out.display()
+    );
+    let invalid = rows.iter().filter(|r| r.defect.is_some()).count();
+    if invalid > 0 {
+        eprintln!("error: {invalid} paths failed the independent validator");
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}
+
+fn command_output(cmd: &str, args: &[&str]) -> String {
+    std::process::Command::new(cmd)
+        .args(args)
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+fn machine_description() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    format!("{cpu}, {cores} cores, {}", std::env::consts::OS)
 }
 
 fn print_problem(err: &ApiError) {

@@ -61,7 +61,10 @@ pub fn cost_vs_time_png(rows: &[ResultRow], budget_ms: f64, path: &Path) -> Resu
     let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&root)
-        .caption("Mean best cost / reference cost vs. time", ("sans-serif", 24))
+        .caption(
+            "Mean best cost / reference cost vs. time",
+            ("sans-serif", 24),
+        )
         .margin(16)
         .x_label_area_size(48)
         .y_label_area_size(64)
@@ -79,7 +82,9 @@ pub fn cost_vs_time_png(rows: &[ResultRow], budget_ms: f64, path: &Path) -> Resu
             .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
             .map_err(|e| err(&e))?
             .label(format!("{name} ({solved}/{total} solved)"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
     }
     chart
         .configure_series_labels()

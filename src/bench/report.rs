@@ -36,11 +36,19 @@ fn median(v: &[f64]) -> Option<f64> {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let n = s.len();
-    Some(if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) })
+    Some(if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    })
 }
 
 fn geo_mean(v: &[f64]) -> Option<f64> {
-    let v: Vec<f64> = v.iter().copied().filter(|x| *x > 0.0 && x.is_finite()).collect();
+    let v: Vec<f64> = v
+        .iter()
+        .copied()
+        .filter(|x| *x > 0.0 && x.is_finite())
+        .collect();
     (!v.is_empty()).then(|| (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp())
 }
 
@@ -65,7 +73,11 @@ pub fn planner_names(rows: &[ResultRow]) -> Vec<String> {
 /// Renders the report.
 pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Benchmark: `{}`, {} scenes, {} ms budget\n", prov.family, prov.scenes, prov.budget_ms);
+    let _ = writeln!(
+        s,
+        "# Benchmark: `{}`, {} scenes, {} ms budget\n",
+        prov.family, prov.scenes, prov.budget_ms
+    );
     let _ = writeln!(s, "- command: `{}`", prov.command);
     let _ = writeln!(s, "- commit: `{}`", prov.commit);
     let _ = writeln!(s, "- machine: {}", prov.machine);
@@ -74,10 +86,13 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     let _ = writeln!(
         s,
         "- independent validator: {} paths checked, {invalid} invalid\n",
-        rows.iter().filter(|r| r.success || r.defect.is_some()).count()
+        rows.iter()
+            .filter(|r| r.success || r.defect.is_some())
+            .count()
     );
     let names = planner_names(rows);
-    let by = |name: &str| -> Vec<&ResultRow> { rows.iter().filter(|r| r.planner == name).collect() };
+    let by =
+        |name: &str| -> Vec<&ResultRow> { rows.iter().filter(|r| r.planner == name).collect() };
 
     let _ = writeln!(s, "## Table II layout (means over successful scenes)\n");
     let _ = writeln!(s, "| method | success | time to first solution (s) | nodes | iterations | initial cost | final cost | final / reference |");
@@ -85,7 +100,9 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     for name in &names {
         let rs = by(name);
         let ok: Vec<&&ResultRow> = rs.iter().filter(|r| r.success).collect();
-        let col = |f: &dyn Fn(&ResultRow) -> Option<f64>| mean(&ok.iter().filter_map(|r| f(r)).collect::<Vec<_>>());
+        let col = |f: &dyn Fn(&ResultRow) -> Option<f64>| {
+            mean(&ok.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+        };
         let _ = writeln!(
             s,
             "| {name} | {:.1} % ({}/{}) | {} | {} | {} | {} | {} | {} |",
@@ -94,7 +111,10 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
             rs.len(),
             fmt(col(&|r| r.time_to_first_solution_ms.map(|t| t / 1e3)), 5),
             fmt(col(&|r| r.nodes_at_first_solution.map(|n| n as f64)), 1),
-            fmt(col(&|r| r.iterations_to_first_solution.map(|n| n as f64)), 1),
+            fmt(
+                col(&|r| r.iterations_to_first_solution.map(|n| n as f64)),
+                1
+            ),
             fmt(col(&|r| r.initial_cost), 2),
             fmt(col(&|r| r.final_cost), 2),
             fmt(col(&|r| Some(r.final_cost? / r.reference_cost?)), 4),
@@ -107,12 +127,17 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     for name in &names {
         let rs = by(name);
         let ok: Vec<&&ResultRow> = rs.iter().filter(|r| r.success).collect();
-        let vals = |f: &dyn Fn(&ResultRow) -> Option<f64>| ok.iter().filter_map(|r| f(r)).collect::<Vec<_>>();
+        let vals = |f: &dyn Fn(&ResultRow) -> Option<f64>| {
+            ok.iter().filter_map(|r| f(r)).collect::<Vec<_>>()
+        };
         let _ = writeln!(
             s,
             "| {name} | {} | {} | {} | {} | {} | {} | {} |",
             fmt(median(&vals(&|r| r.time_to_first_solution_ms)), 3),
-            fmt(median(&vals(&|r| r.iterations_to_first_solution.map(|n| n as f64))), 0),
+            fmt(
+                median(&vals(&|r| r.iterations_to_first_solution.map(|n| n as f64))),
+                0
+            ),
             fmt(median(&vals(&|r| r.initial_cost)), 2),
             fmt(mean(&vals(&|r| r.cost_at_100ms)), 2),
             fmt(mean(&vals(&|r| r.cost_at_500ms)), 2),
@@ -137,7 +162,10 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
                 n += 1;
                 let pairs = [
                     (r.time_to_first_solution_ms, b.time_to_first_solution_ms),
-                    (r.iterations_to_first_solution.map(|x| x as f64), b.iterations_to_first_solution.map(|x| x as f64)),
+                    (
+                        r.iterations_to_first_solution.map(|x| x as f64),
+                        b.iterations_to_first_solution.map(|x| x as f64),
+                    ),
                     (r.initial_cost, b.initial_cost),
                     (r.final_cost, b.final_cost),
                 ];
@@ -162,7 +190,13 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     if invalid > 0 {
         let _ = writeln!(s, "\n## Invalid paths (the run fails)\n");
         for r in rows.iter().filter(|r| r.defect.is_some()) {
-            let _ = writeln!(s, "- {} seed {}: {}", r.planner, r.seed, r.defect.as_deref().unwrap_or(""));
+            let _ = writeln!(
+                s,
+                "- {} seed {}: {}",
+                r.planner,
+                r.seed,
+                r.defect.as_deref().unwrap_or("")
+            );
         }
     }
     let _ = writeln!(
@@ -221,8 +255,14 @@ mod tests {
         };
         let md = markdown(&rows, &prov);
         // Ratios 2 and 0.5 → geometric mean 1.000.
-        assert!(md.contains("| other | 2 | 1.000 | 1.000 | 1.0000 | 1.0000 |"), "{md}");
-        assert!(md.contains("| rrt_star | 100.0 % (2/2) | 0.00250 |"), "{md}");
+        assert!(
+            md.contains("| other | 2 | 1.000 | 1.000 | 1.0000 | 1.0000 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| rrt_star | 100.0 % (2/2) | 0.00250 |"),
+            "{md}"
+        );
         assert!(md.contains("0 invalid"));
     }
 }

@@ -82,8 +82,12 @@ pub fn load_nav2_maps(dir: &Path) -> Result<Vec<Grid<2>>, BenchError> {
         .iter()
         .map(|name| {
             let path = dir.join(format!("{name}.yaml"));
-            crate::map::image::load_map_server_yaml(&path, &MapOptions::default(), &MapLimits::default())
-                .map_err(|e| BenchError::Scene(format!("{}: {e}", path.display())))
+            crate::map::image::load_map_server_yaml(
+                &path,
+                &MapOptions::default(),
+                &MapLimits::default(),
+            )
+            .map_err(|e| BenchError::Scene(format!("{}: {e}", path.display())))
         })
         .collect()
 }
@@ -92,14 +96,17 @@ fn make_scenes(config: &BenchConfig) -> Result<Vec<AnyScene>, BenchError> {
     let seeds = config.first_seed..config.first_seed + config.scenes;
     Ok(match config.family {
         Family::Paper2d => seeds.map(|s| AnyScene::D2(generate::paper2d(s))).collect(),
-        Family::Paper2dFixed => seeds.map(|s| AnyScene::D2(generate::paper2d_fixed(s))).collect(),
+        Family::Paper2dFixed => seeds
+            .map(|s| AnyScene::D2(generate::paper2d_fixed(s)))
+            .collect(),
         Family::Paper3d => seeds.map(|s| AnyScene::D3(generate::paper3d(s))).collect(),
         Family::Nav2Real => {
             let maps = load_nav2_maps(&config.maps_dir)?;
             let mut out = Vec::new();
             for s in seeds {
-                let scene = generate::nav2_real(&maps, s)
-                    .ok_or_else(|| BenchError::Scene(format!("nav2-real seed {s}: no start/goal pair")))?;
+                let scene = generate::nav2_real(&maps, s).ok_or_else(|| {
+                    BenchError::Scene(format!("nav2-real seed {s}: no start/goal pair"))
+                })?;
                 out.push(AnyScene::D2(scene));
             }
             out
@@ -196,7 +203,15 @@ fn scene_rows<const D: usize>(
     };
     let checker = GridChecker::new(grid);
     for &kind in ours {
-        let out = solve(grid, &checker, kind, scene.start, scene.goal, &params, &ExecutionLimits::default());
+        let out = solve(
+            grid,
+            &checker,
+            kind,
+            scene.start,
+            scene.goal,
+            &params,
+            &ExecutionLimits::default(),
+        );
         let mut row = base(kind.name());
         let s = &out.stats;
         row.time_to_first_solution_ms = s.time_to_first_solution_ms;
@@ -265,7 +280,11 @@ fn finish_row<const D: usize>(
 
 /// 8/26-connected A* between the cells holding start and goal, as a world
 /// path start → cell centres → goal.
-fn astar_world<const D: usize>(grid: &Grid<D>, start: [f64; D], goal: [f64; D]) -> (Vec<[f64; D]>, Option<f64>) {
+fn astar_world<const D: usize>(
+    grid: &Grid<D>,
+    start: [f64; D],
+    goal: [f64; D],
+) -> (Vec<[f64; D]>, Option<f64>) {
     let cell = |p: [f64; D]| {
         let c = grid.world_to_cell(p);
         let mut out = [0usize; D];
@@ -282,7 +301,12 @@ fn astar_world<const D: usize>(grid: &Grid<D>, start: [f64; D], goal: [f64; D]) 
     path.push(goal);
     let cost = path
         .windows(2)
-        .map(|w| (0..D).map(|a| (w[1][a] - w[0][a]).powi(2)).sum::<f64>().sqrt())
+        .map(|w| {
+            (0..D)
+                .map(|a| (w[1][a] - w[0][a]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
         .sum();
     (path, Some(cost))
 }
@@ -290,7 +314,11 @@ fn astar_world<const D: usize>(grid: &Grid<D>, start: [f64; D], goal: [f64; D]) 
 /// One scene line for the OMPL peer (`bench/peers/README.md`).
 fn scene_json<const D: usize>(scene: &Scene<D>, budget_ms: f64) -> serde_json::Value {
     let g = &scene.grid;
-    let blocked: String = g.blocked_cells().iter().map(|&b| if b { '1' } else { '0' }).collect();
+    let blocked: String = g
+        .blocked_cells()
+        .iter()
+        .map(|&b| if b { '1' } else { '0' })
+        .collect();
     let step = STEP_CELLS * g.resolution();
     serde_json::json!({
         "family": scene.family.to_string(),
@@ -328,7 +356,11 @@ struct PeerLine {
     path: Vec<Vec<f64>>,
 }
 
-fn run_ompl(config: &BenchConfig, scenes: &[AnyScene], planners: &[String]) -> Result<Vec<ResultRow>, BenchError> {
+fn run_ompl(
+    config: &BenchConfig,
+    scenes: &[AnyScene],
+    planners: &[String],
+) -> Result<Vec<ResultRow>, BenchError> {
     std::fs::create_dir_all(&config.out_dir)?;
     let scenes_path = config.out_dir.join("scenes.jsonl");
     let results_path = config.out_dir.join("ompl_results.jsonl");
@@ -354,15 +386,23 @@ fn run_ompl(config: &BenchConfig, scenes: &[AnyScene], planners: &[String]) -> R
         .arg("--budget-ms")
         .arg(format!("{}", config.budget_ms))
         .status()
-        .map_err(|e| BenchError::Peer(format!("cannot start {}: {e}", config.peer_script.display())))?;
+        .map_err(|e| {
+            BenchError::Peer(format!(
+                "cannot start {}: {e}",
+                config.peer_script.display()
+            ))
+        })?;
     if !status.success() {
-        return Err(BenchError::Peer(format!("{} exited with {status}", config.peer_script.display())));
+        return Err(BenchError::Peer(format!(
+            "{} exited with {status}",
+            config.peer_script.display()
+        )));
     }
     let text = std::fs::read_to_string(&results_path)?;
     let mut rows = Vec::new();
     for line in text.lines().filter(|l| !l.trim().is_empty()) {
-        let peer: PeerLine =
-            serde_json::from_str(line).map_err(|e| BenchError::Peer(format!("bad result line: {e}")))?;
+        let peer: PeerLine = serde_json::from_str(line)
+            .map_err(|e| BenchError::Peer(format!("bad result line: {e}")))?;
         let Some(idx) = peer.seed.checked_sub(config.first_seed).map(|i| i as usize) else {
             continue;
         };
