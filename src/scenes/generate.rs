@@ -332,7 +332,9 @@ pub fn paper3d(seed: u64) -> Scene<3> {
 /// Minimum start/goal clearance of `nav2-real`, world units (metres).
 pub const NAV2_MIN_CLEARANCE: f64 = 0.3;
 /// Minimum start–goal distance of `nav2-real` as a fraction of the map
-/// diagonal.
+/// diagonal — measured over the mapped area (the bounding box of the free
+/// cells), since a map_server image is often mostly unknown padding
+/// (tb3_sandbox: 19.2 m square image, 5.4 m × 5 m of free space).
 pub const NAV2_MIN_DISTANCE_FRACTION: f64 = 0.4;
 
 /// The `nav2-real` scene of `seed` on `maps[seed % maps.len()]` (the caller
@@ -342,7 +344,8 @@ pub const NAV2_MIN_DISTANCE_FRACTION: f64 = 0.4;
 /// start — a free cell `free[random_range(0..free.len())]` (free cells in
 /// index order) and a point uniform in it, one `random::<f64>()` per axis —
 /// then the goal the same way, so points are uniform over free space. The pair
-/// is accepted when the distance is ≥ 40 % of the map diagonal (world units),
+/// is accepted when the distance is ≥ 40 % of the diagonal of the free
+/// cells' bounding box (world units),
 /// both points have clearance ≥ 0.3 world units, and the cells containing
 /// them are in the same 8-connected component (computed once per call, moves
 /// as in [`astar`], so A* finds a path). `None` when `maps` is empty, the map
@@ -361,8 +364,15 @@ pub fn nav2_real(maps: &[Grid<2>], seed: u64) -> Option<Scene<2>> {
         return None;
     }
     let labels = free_components(grid);
-    let (lo, hi) = grid.world_bounds();
-    let min_distance = NAV2_MIN_DISTANCE_FRACTION * dist(lo, hi);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for &i in &free {
+        let cell = grid.cell_of_index(i);
+        for axis in 0..2 {
+            lo[axis] = lo[axis].min(cell[axis] as f64);
+            hi[axis] = hi[axis].max(cell[axis] as f64 + 1.0);
+        }
+    }
+    let min_distance = NAV2_MIN_DISTANCE_FRACTION * dist(lo, hi) * grid.resolution();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ SALT_NAV2_REAL);
     let sample = |rng: &mut ChaCha8Rng| {
         let cell = grid.cell_of_index(free[rng.random_range(0..free.len())]);
