@@ -1,0 +1,55 @@
+//! Time to first solution of `rrt_star` on fixed `paper2d`/`paper3d` seeds,
+//! for profiling (`perf record cargo run --release --example first_solution`).
+//! Usage: first_solution [paper2d|paper3d] [scenes] [repeats]
+
+use rrtformer::api::plan::{solve, ExecutionLimits};
+use rrtformer::api::planners::PlannerKind;
+use rrtformer::api::request::ResolvedParams;
+use rrtformer::planning::GridChecker;
+use rrtformer::scenes::{generate, Scene};
+
+fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
+    let mut times = Vec::new();
+    for _ in 0..repeats {
+        for s in scenes {
+            let step = 4.0 * s.grid.resolution();
+            let params = ResolvedParams {
+                step_size: step,
+                goal_tolerance: step,
+                goal_bias: 0.05,
+                max_time_ms: 1000.0,
+                max_iterations: None,
+                stop_on_first_solution: true,
+                smooth: false,
+                seed: s.seed,
+            };
+            let checker = GridChecker::new(&s.grid);
+            let out = solve(&s.grid, &checker, PlannerKind::RrtStar, s.start, s.goal, &params, &ExecutionLimits::default());
+            times.push(out.stats.time_to_first_solution_ms.unwrap_or(f64::NAN));
+        }
+    }
+    times
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let family = args.get(1).map(String::as_str).unwrap_or("paper2d");
+    let n: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(200);
+    let repeats: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(20);
+    let mut times = if family == "paper3d" {
+        let scenes: Vec<_> = (0..n).map(generate::paper3d).collect();
+        run(&scenes, repeats)
+    } else {
+        let scenes: Vec<_> = (0..n).map(generate::paper2d).collect();
+        run(&scenes, repeats)
+    };
+    times.sort_by(f64::total_cmp);
+    let mean = times.iter().sum::<f64>() / times.len() as f64;
+    println!(
+        "{family}: {} runs, median {:.4} ms, mean {:.4} ms, p90 {:.4} ms",
+        times.len(),
+        times[times.len() / 2],
+        mean,
+        times[times.len() * 9 / 10]
+    );
+}
