@@ -32,7 +32,7 @@ impl<const D: usize> Grid<D> {
         origin: [f64; D],
         blocked: Vec<bool>,
     ) -> Result<Self, MapError> {
-        if size.iter().any(|&s| s == 0) {
+        if size.contains(&0) {
             return Err(MapError::Invalid(format!(
                 "map size must be positive on every axis, got {size:?}"
             )));
@@ -121,13 +121,12 @@ impl<const D: usize> Grid<D> {
     pub fn index(&self, cell: [i64; D]) -> Option<usize> {
         let mut idx = 0usize;
         let mut stride = 1usize;
-        for axis in 0..D {
-            let c = cell[axis];
-            if c < 0 || c as usize >= self.size[axis] {
+        for (&c, &n) in cell.iter().zip(&self.size) {
+            if c < 0 || c as usize >= n {
                 return None;
             }
             idx += c as usize * stride;
-            stride *= self.size[axis];
+            stride *= n;
         }
         Some(idx)
     }
@@ -135,9 +134,9 @@ impl<const D: usize> Grid<D> {
     /// Cell coordinates of a flat index.
     pub fn cell_of_index(&self, mut idx: usize) -> [usize; D] {
         let mut cell = [0usize; D];
-        for axis in 0..D {
-            cell[axis] = idx % self.size[axis];
-            idx /= self.size[axis];
+        for (c, &n) in cell.iter_mut().zip(&self.size) {
+            *c = idx % n;
+            idx /= n;
         }
         cell
     }

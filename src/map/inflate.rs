@@ -108,8 +108,8 @@ fn edt_1d(f: &[f64], d: &mut [f64], v: &mut Vec<usize>, z: &mut Vec<f64>) {
 /// or NaN returns an unchanged clone. Never fails.
 pub fn inflate<const D: usize>(grid: &Grid<D>, radius: f64) -> Grid<D> {
     let mut out = grid.clone();
-    // `!(radius > 0.0)` also catches NaN.
-    if !(radius > 0.0) || grid.blocked_count() == 0 {
+    // NaN compares as neither greater nor less, so it is caught here too.
+    if radius.is_nan() || radius <= 0.0 || grid.blocked_count() == 0 {
         return out;
     }
     let r_cells = radius / grid.resolution();

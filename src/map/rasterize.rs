@@ -95,7 +95,7 @@ fn axis_range(a: f64, b: f64, origin: f64, resolution: f64, n: usize) -> Option<
     let hi = ((b + EPS - origin) / resolution - 0.5).floor();
     let lo = lo.max(0.0);
     let hi = hi.min(n as f64 - 1.0);
-    if !(lo <= hi) {
+    if lo.is_nan() || hi.is_nan() || lo > hi {
         return None;
     }
     Some((lo as usize, hi as usize))
