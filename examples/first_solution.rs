@@ -24,7 +24,15 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 seed: s.seed,
             };
             let checker = GridChecker::new(&s.grid);
-            let out = solve(&s.grid, &checker, PlannerKind::RrtStar, s.start, s.goal, &params, &ExecutionLimits::default());
+            let out = solve(
+                &s.grid,
+                &checker,
+                PlannerKind::RrtStar,
+                s.start,
+                s.goal,
+                &params,
+                &ExecutionLimits::default(),
+            );
             times.push(out.stats.time_to_first_solution_ms.unwrap_or(f64::NAN));
         }
     }

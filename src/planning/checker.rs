@@ -91,8 +91,8 @@ impl<'g, const D: usize> GridChecker<'g, D> {
             (b[axis], a[axis])
         };
         // Cells j whose closed [j, j+1] meets the widened [lo, hi].
-        let first = (lo - CONTACT_EPS).ceil() as i64 - 1;
-        let last = (hi + CONTACT_EPS).floor() as i64;
+        let first = fast_ceil(lo - CONTACT_EPS) - 1;
+        let last = fast_floor(hi + CONTACT_EPS);
         if first < 0 || last >= self.size[axis] {
             return false; // touches the outside of the map
         }
@@ -120,6 +120,29 @@ impl<'g, const D: usize> GridChecker<'g, D> {
             }
         }
         true
+    }
+}
+
+/// `floor` without a libm call (baseline x86-64 has no `roundsd`); exact
+/// for |x| < 2^52, and saturating casts keep huge values out of range.
+#[inline]
+fn fast_floor(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
+}
+
+/// `ceil` counterpart of [`fast_floor`].
+#[inline]
+fn fast_ceil(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) < x {
+        t + 1
+    } else {
+        t
     }
 }
 
@@ -157,6 +180,25 @@ mod tests {
 
     fn p(x: f64, y: f64) -> Point<2> {
         Point::<2>::new(x, y)
+    }
+
+    #[test]
+    fn fast_floor_and_ceil_match_std() {
+        for x in [
+            -2.5,
+            -2.0,
+            -1e-12,
+            0.0,
+            1e-12,
+            0.5,
+            1.0,
+            3.999_999,
+            4.0,
+            1e15 + 0.5,
+        ] {
+            assert_eq!(fast_floor(x), x.floor() as i64, "{x}");
+            assert_eq!(fast_ceil(x), x.ceil() as i64, "{x}");
+        }
     }
 
     #[test]

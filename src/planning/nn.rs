@@ -11,6 +11,9 @@ use super::Point;
 /// Most buckets the index allocates; the bucket side grows to respect it.
 const MAX_BUCKETS: usize = 1 << 20;
 
+/// Below this many points a linear scan beats walking buckets.
+const LINEAR_BELOW: usize = 64;
+
 /// A dynamic point set with nearest and radius queries.
 #[derive(Debug, Clone)]
 pub struct GridIndex<const D: usize> {
@@ -130,7 +133,7 @@ impl<const D: usize> GridIndex<D> {
             return None;
         }
         let q: [f64; D] = (*q).into();
-        if self.entries.len() <= 32 {
+        if self.entries.len() <= LINEAR_BELOW {
             return self.linear_nearest(&q);
         }
         let center = self.bucket_coords(&q);
@@ -167,30 +170,43 @@ impl<const D: usize> GridIndex<D> {
     }
 
     fn linear_nearest(&self, q: &[f64; D]) -> Option<u32> {
-        self.entries
-            .iter()
-            .map(|(id, p)| (dist2(p, q), *id))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, id)| id)
+        // A plain `<` loop: several times faster than `min_by(total_cmp)`;
+        // distances are never NaN for finite stored points.
+        let mut best = f64::INFINITY;
+        let mut best_id = None;
+        for (id, p) in &self.entries {
+            let d = dist2(p, q);
+            if d < best {
+                best = d;
+                best_id = Some(*id);
+            }
+        }
+        best_id.or_else(|| self.entries.first().map(|e| e.0))
     }
 
     /// Appends to `out` every stored point within distance `r` of `q`.
     pub fn within(&self, q: &Point<D>, r: f64, out: &mut Vec<u32>) {
         let q: [f64; D] = (*q).into();
         let r2 = r * r;
-        let mut lo_b = [0usize; D];
-        let mut hi_b = [0usize; D];
-        let mut ql = q;
-        let mut qh = q;
+        let (mut ql, mut qh) = (q, q);
         for a in 0..D {
             ql[a] -= r;
             qh[a] += r;
         }
-        let bl = self.bucket_coords(&ql);
-        let bh = self.bucket_coords(&qh);
-        lo_b[..D].copy_from_slice(&bl[..D]);
-        hi_b[..D].copy_from_slice(&bh[..D]);
-        let mut cur = lo_b;
+        let lo = self.bucket_coords(&ql);
+        let hi = self.bucket_coords(&qh);
+        let buckets: usize = (0..D).map(|a| hi[a] - lo[a] + 1).product();
+        if buckets >= self.entries.len() {
+            // Fewer points than buckets to visit: scan the points.
+            out.extend(
+                self.entries
+                    .iter()
+                    .filter(|(_, p)| dist2(p, &q) <= r2)
+                    .map(|(id, _)| *id),
+            );
+            return;
+        }
+        let mut cur = lo;
         loop {
             let flat = self.flat(&cur);
             for &(id, p) in &self.buckets[flat] {
@@ -204,11 +220,11 @@ impl<const D: usize> GridIndex<D> {
                 if axis == D {
                     return;
                 }
-                if cur[axis] < hi_b[axis] {
+                if cur[axis] < hi[axis] {
                     cur[axis] += 1;
                     break;
                 }
-                cur[axis] = lo_b[axis];
+                cur[axis] = lo[axis];
                 axis += 1;
             }
         }

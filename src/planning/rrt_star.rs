@@ -142,7 +142,13 @@ where
     let c_min = (problem.goal - problem.start).norm();
 
     let mut tree = Tree::new(problem.start);
-    let mut index = GridIndex::new(problem.bounds.lo.into(), problem.bounds.hi.into(), step);
+    // Buckets of two steps: near queries (radius ≤ 5 steps, usually 1–3)
+    // then touch a handful of buckets.
+    let mut index = GridIndex::new(
+        problem.bounds.lo.into(),
+        problem.bounds.hi.into(),
+        2.0 * step,
+    );
     index.insert(0, &problem.start);
 
     let mut stats = PlanStats::default();
@@ -216,7 +222,7 @@ where
                 candidates.push((tree.cost(c) + (x_new - tree.pos(c)).norm(), c, false));
             }
         }
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut parent = nearest;
         for cand in candidates.iter_mut() {
             if !cand.2 {
