@@ -16,6 +16,10 @@
 //! Dependency direction: `api`/`bench` → `planning` → `map`. Nothing in
 //! `planning` or `map` knows about HTTP, async or ONNX.
 
+// Geometry over `[f64; D]` indexes several arrays by axis in one loop;
+// iterator zips would hide that, so index loops are the house style here.
+#![allow(clippy::needless_range_loop)]
+
 pub mod api;
 pub mod bench;
 pub mod map;
