@@ -1,7 +1,8 @@
 //! SVG drawings of a plan: obstacles, tree, path, start and goal.
 //!
 //! 3D maps are drawn as their top view (a column is dark when any cell in
-//! it is blocked, shaded by how many are). World y points up, as in ROS.
+//! it is blocked, shaded by how many are). World y points up, as in ROS. The
+//! view is cropped to the free cells' bounding box plus a margin.
 
 use std::fmt::Write;
 
@@ -57,11 +58,31 @@ fn render(
     occupancy: impl Fn(usize, usize) -> f64,
 ) -> String {
     let [w, h] = size;
-    let scale = CANVAS / (w.max(h) as f64);
-    let (pw, ph) = (w as f64 * scale, h as f64 * scale);
+    // View: the free cells' bounding box (ROS maps are often mostly unknown
+    // padding) grown by a margin, in cells.
+    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            if occupancy(x, y) < 1.0 {
+                x0 = x0.min(x);
+                y0 = y0.min(y);
+                x1 = x1.max(x + 1);
+                y1 = y1.max(y + 1);
+            }
+        }
+    }
+    if x0 >= x1 || y0 >= y1 {
+        (x0, y0, x1, y1) = (0, 0, w, h);
+    }
+    let margin = ((x1 - x0).max(y1 - y0) / 20).max(1);
+    let (x0, y0) = (x0.saturating_sub(margin), y0.saturating_sub(margin));
+    let (x1, y1) = ((x1 + margin).min(w), (y1 + margin).min(h));
+    let (vw, vh) = (x1 - x0, y1 - y0);
+    let scale = CANVAS / (vw.max(vh) as f64);
+    let (pw, ph) = (vw as f64 * scale, vh as f64 * scale);
     let px = |p: &[f64]| -> (f64, f64) {
-        let cx = (p[0] - origin[0]) / res;
-        let cy = (p[1] - origin[1]) / res;
+        let cx = (p[0] - origin[0]) / res - x0 as f64;
+        let cy = (p[1] - origin[1]) / res - y0 as f64;
         (cx * scale, ph - cy * scale)
     };
     let mut s = String::new();
@@ -70,31 +91,38 @@ fn render(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{pw:.0}" height="{ph:.0}" viewBox="0 0 {pw:.1} {ph:.1}">"#
     );
     let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
-    // Obstacles as horizontal runs of equal shade.
-    let _ = writeln!(s, r#"<g shape-rendering="crispEdges">"#);
-    for y in 0..h {
-        let mut x = 0;
-        while x < w {
+    // Obstacles: one path per shade made of horizontal runs, so no seams
+    // appear between neighbouring cells.
+    let mut shades: std::collections::BTreeMap<u8, String> = Default::default();
+    for y in y0..y1 {
+        let mut x = x0;
+        while x < x1 {
             let v = occupancy(x, y);
             let mut end = x + 1;
-            while end < w && (occupancy(end, y) - v).abs() < 1e-9 {
+            while end < x1 && (occupancy(end, y) - v).abs() < 1e-9 {
                 end += 1;
             }
             if v > 0.0 {
                 let shade = (200.0 - 160.0 * v).clamp(0.0, 255.0) as u8;
-                let _ = writeln!(
-                    s,
-                    r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="rgb({shade},{shade},{shade})"/>"#,
-                    x as f64 * scale,
-                    ph - (y + 1) as f64 * scale,
+                let _ = write!(
+                    shades.entry(shade).or_default(),
+                    "M{:.2} {:.2}h{:.2}v{:.2}h{:.2}z",
+                    (x - x0) as f64 * scale,
+                    ph - (y + 1 - y0) as f64 * scale,
                     (end - x) as f64 * scale,
-                    scale
+                    scale,
+                    -((end - x) as f64 * scale)
                 );
             }
             x = end;
         }
     }
-    let _ = writeln!(s, "</g>");
+    for (shade, path) in shades {
+        let _ = writeln!(
+            s,
+            r#"<path fill="rgb({shade},{shade},{shade})" d="{path}"/>"#
+        );
+    }
     let _ = writeln!(
         s,
         r##"<g stroke="#7fa7d9" stroke-width="0.8" fill="none">"##

@@ -215,7 +215,9 @@ pub fn solve<const D: usize>(
     params: &ResolvedParams,
     limits: &ExecutionLimits,
 ) -> Outcome<D> {
-    let (lo, hi) = grid.world_bounds();
+    let (lo, hi) = grid
+        .free_world_bounds()
+        .unwrap_or_else(|| grid.world_bounds());
     let problem = Problem {
         start: Point::<D>::from(start),
         goal: Point::<D>::from(goal),

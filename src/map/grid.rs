@@ -191,6 +191,36 @@ impl<const D: usize> Grid<D> {
         self.cell_to_world(c)
     }
 
+    /// World-space bounds of the free cells (`None` when every cell is
+    /// blocked). No free point lies outside them, so a sampler loses nothing
+    /// by staying inside — and on ROS maps, which are often mostly unknown
+    /// padding, it wastes far fewer samples.
+    pub fn free_world_bounds(&self) -> Option<([f64; D], [f64; D])> {
+        let mut lo = [usize::MAX; D];
+        let mut hi = [0usize; D];
+        let mut any = false;
+        for (i, &b) in self.blocked.iter().enumerate() {
+            if !b {
+                any = true;
+                let c = self.cell_of_index(i);
+                for a in 0..D {
+                    lo[a] = lo[a].min(c[a]);
+                    hi[a] = hi[a].max(c[a] + 1);
+                }
+            }
+        }
+        if !any {
+            return None;
+        }
+        let mut wlo = [0.0; D];
+        let mut whi = [0.0; D];
+        for a in 0..D {
+            wlo[a] = self.origin[a] + lo[a] as f64 * self.resolution;
+            whi[a] = self.origin[a] + hi[a] as f64 * self.resolution;
+        }
+        Some((wlo, whi))
+    }
+
     /// Whether a world point lies inside the map's (half-open) extent.
     pub fn contains_world(&self, p: [f64; D]) -> bool {
         let c = self.world_to_cell(p);
@@ -239,6 +269,15 @@ mod tests {
         assert!((c[0] - 0.5).abs() < 1e-9 && (c[1] - 0.5).abs() < 1e-9);
         assert!(g.contains_world([-1.0, 2.0]));
         assert!(!g.contains_world([-0.5, 2.5]));
+    }
+
+    #[test]
+    fn free_bounds_cover_exactly_the_free_cells() {
+        let mut g = Grid::<2>::from_blocked([4, 3], 0.5, [1.0, 1.0], vec![true; 12]).unwrap();
+        assert_eq!(g.free_world_bounds(), None);
+        g.set_blocked([1, 1], false);
+        g.set_blocked([2, 2], false);
+        assert_eq!(g.free_world_bounds(), Some(([1.5, 1.5], [2.5, 2.5])));
     }
 
     #[test]
