@@ -183,10 +183,7 @@ mod tests {
         });
         assert!(s.starts_with("<svg"));
         // Cell (0, 0) is drawn at the bottom-left: y = 800 − 80.
-        assert!(
-            s.contains(r#"<rect x="0.00" y="720.00" width="80.00" height="80.00""#),
-            "{s}"
-        );
+        assert!(s.contains(r#"d="M0.00 720.00h80.00v80.00h-80.00z""#), "{s}");
         assert!(s.contains("<polyline points=\"120.00,680.00 680.00,120.00\""));
         assert_eq!(s.matches("<circle").count(), 2);
     }
