@@ -15,6 +15,26 @@
 //!
 //! Dependency direction: `api`/`bench` → `planning` → `map`. Nothing in
 //! `planning` or `map` knows about HTTP, async or ONNX.
+//!
+//! # Example
+//!
+//! A request, exactly as `rrtformer plan` or `POST /v1/plan` takes it:
+//!
+//! ```
+//! use rrtformer::api::plan::{execute, ExecutionLimits};
+//! use rrtformer::api::request::PlanRequest;
+//! use rrtformer::api::response::PlanStatus;
+//!
+//! let req: PlanRequest = serde_json::from_str(r#"{
+//!     "map": {"format": "obstacles", "bounds": [[0, 0], [20, 20]], "resolution": 0.5,
+//!             "circles": [[10, 10, 4]]},
+//!     "start": [2, 2], "goal": [18, 18],
+//!     "params": {"max_iterations": 2000, "seed": 1}
+//! }"#).unwrap();
+//! let run = execute(&req, &ExecutionLimits::default()).unwrap();
+//! assert_eq!(run.response.status, PlanStatus::Solved);
+//! assert_eq!(run.response.path.last().unwrap(), &vec![18.0, 18.0]);
+//! ```
 
 // Geometry over `[f64; D]` indexes several arrays by axis in one loop;
 // iterator zips would hide that, so index loops are the house style here.

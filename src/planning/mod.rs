@@ -11,6 +11,44 @@
 //! - [`tree`]: the search tree with consistent costs.
 //! - [`rrt_star`]: RRT* / Informed RRT*.
 //! - [`smoothing`]: shortcut post-processing.
+//!
+//! # Example
+//!
+//! Any [`Sampler`] plugs into the same planner:
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use rrtformer::map::Grid;
+//! use rrtformer::planning::*;
+//!
+//! /// Samples only the right half of the map.
+//! struct RightHalf;
+//! impl Sampler<2> for RightHalf {
+//!     fn sample(&mut self, ctx: &SampleContext<'_, 2>, rng: &mut PlannerRng) -> Point<2> {
+//!         let mut p = ctx.bounds.sample_uniform(rng);
+//!         p.x = 0.5 * (p.x + ctx.bounds.hi.x);
+//!         p
+//!     }
+//! }
+//!
+//! let grid = Grid::<2>::empty([40, 20], 0.5, [0.0, 0.0]).unwrap();
+//! let problem = Problem {
+//!     start: Point::<2>::new(1.0, 1.0),
+//!     goal: Point::<2>::new(19.0, 9.0),
+//!     bounds: Bounds::new([0.0, 0.0], [20.0, 10.0]),
+//!     free_volume: 200.0,
+//! };
+//! let outcome = plan(
+//!     &problem,
+//!     &GridChecker::new(&grid),
+//!     &mut GoalBiased { inner: RightHalf, bias: 0.05 },
+//!     &RrtStarConfig::new(2.0),
+//!     &Termination::default().with_max_iterations(Some(3000)),
+//!     &mut PlannerRng::seed_from_u64(7),
+//! );
+//! assert!(outcome.solved());
+//! assert_eq!(outcome.stop_reason, StopReason::MaxIterations);
+//! ```
 
 pub mod checker;
 pub mod nn;
