@@ -1,4 +1,5 @@
-//! The `rrtformer` command line: `plan` (one request), `bench` (benchmarks).
+//! The `rrtformer` command line: `serve` (the HTTP service), `plan` (one
+//! request), `bench` (benchmarks).
 //! It only parses arguments and calls the library.
 
 use std::path::PathBuf;
@@ -10,6 +11,8 @@ use rrtformer::api::plan::{execute, ExecutionLimits};
 use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
+use rrtformer::http::config::{CliOverrides, Config, LogFormat};
+use rrtformer::http::{server, AppState};
 use rrtformer::render;
 use rrtformer::scenes::Family;
 
@@ -26,6 +29,27 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run the HTTP/JSON planning service.
+    Serve {
+        /// Listen address (default 127.0.0.1:8080).
+        #[arg(long)]
+        addr: Option<std::net::SocketAddr>,
+        /// TOML configuration file.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Planning worker threads (0 = one per core).
+        #[arg(long)]
+        workers: Option<usize>,
+        /// Requests that may wait for a worker before 503.
+        #[arg(long)]
+        queue_capacity: Option<usize>,
+        /// Cap on any request's max_time_ms.
+        #[arg(long)]
+        max_time_ms: Option<f64>,
+        /// Log one JSON object per line.
+        #[arg(long)]
+        log_json: bool,
+    },
     /// Plan one request (JSON file, or `-` for stdin) and print the response.
     Plan {
         /// The request file.
@@ -75,6 +99,23 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Serve {
+            addr,
+            config,
+            workers,
+            queue_capacity,
+            max_time_ms,
+            log_json,
+        } => serve(
+            config,
+            CliOverrides {
+                addr,
+                workers,
+                queue_capacity,
+                max_time_ms,
+                log_json,
+            },
+        ),
         Command::Plan {
             request,
             svg,
@@ -184,6 +225,66 @@ fn machine_description() -> String {
     format!("{cpu}, {cores} cores, {}", std::env::consts::OS)
 }
 
+fn serve(config_file: Option<PathBuf>, cli: CliOverrides) -> ExitCode {
+    let config = match Config::load(config_file.as_deref(), std::env::vars(), &cli) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(ansi);
+    match config.log_format {
+        LogFormat::Json => builder.json().init(),
+        LogFormat::Text => builder.init(),
+    }
+    let runtime = match tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+    {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: cannot start the async runtime: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    runtime.block_on(async move {
+        let listener = match tokio::net::TcpListener::bind(config.addr).await {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("error: cannot listen on {}: {e}", config.addr);
+                return ExitCode::from(2);
+            }
+        };
+        let local = listener
+            .local_addr()
+            .map(|a| a.to_string())
+            .unwrap_or_default();
+        let state = AppState::new(config);
+        tracing::info!(
+            addr = %local,
+            workers = state.pool.size(),
+            queue = state.config.queue_capacity,
+            auth = !state.config.api_keys.is_empty(),
+            "rrtformer listening"
+        );
+        println!("rrtformer listening on http://{local}");
+        match server::run(listener, state, server::shutdown_signal()).await {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        }
+    })
+}
+
 fn print_problem(err: &ApiError) {
     let body = serde_json::to_string_pretty(&err.to_problem()).unwrap_or_else(|_| err.to_string());
     eprintln!("{body}");
@@ -213,7 +314,11 @@ fn plan(request: PathBuf, svg: Option<PathBuf>, pretty: bool) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let run = match execute(&req, &ExecutionLimits::default()) {
+    let limits = ExecutionLimits {
+        keep_tree: svg.is_some(),
+        ..ExecutionLimits::default()
+    };
+    let run = match execute(&req, &limits) {
         Ok(r) => r,
         Err(e) => {
             print_problem(&e);

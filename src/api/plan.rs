@@ -31,6 +31,8 @@ pub struct ExecutionLimits {
     pub max_time_ms_cap: Option<f64>,
     /// Raised to cancel the run early.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Keep the tree's edges in [`PlanRun::tree_edges`] (for drawing).
+    pub keep_tree: bool,
 }
 
 /// A finished plan: the response plus what a drawing needs.
@@ -40,7 +42,7 @@ pub struct PlanRun {
     pub response: PlanResponse,
     /// The parsed (inflated) map.
     pub grid: AnyGrid,
-    /// Tree edges, world coordinates (flattened per point).
+    /// Tree edges, world coordinates (only with `keep_tree`).
     pub tree_edges: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
@@ -187,11 +189,15 @@ fn run_dim<const D: usize>(
                 .unwrap_or_default(),
         },
     };
-    let tree_edges = outcome
-        .tree
-        .edges()
-        .map(|(a, b)| (a.iter().copied().collect(), b.iter().copied().collect()))
-        .collect();
+    let tree_edges = if limits.keep_tree {
+        outcome
+            .tree
+            .edges()
+            .map(|(a, b)| (a.iter().copied().collect(), b.iter().copied().collect()))
+            .collect()
+    } else {
+        Vec::new()
+    };
     Ok(PlanRun {
         response,
         grid: wrap(grid),

@@ -66,3 +66,122 @@ impl PlannerKind {
             })
     }
 }
+
+/// One request parameter as `GET /v1/planners` lists it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, utoipa::ToSchema)]
+pub struct ParameterSpec {
+    /// The key in `params`.
+    pub name: &'static str,
+    /// JSON type: `number`, `integer` or `boolean`.
+    pub r#type: &'static str,
+    /// The default, as text (some depend on the map).
+    pub default: &'static str,
+    /// Smallest accepted value, if bounded.
+    pub minimum: Option<f64>,
+    /// Largest accepted value, if bounded.
+    pub maximum: Option<f64>,
+    /// What it does.
+    pub description: &'static str,
+}
+
+/// The parameters every RRT*-family planner takes.
+pub fn parameters() -> Vec<ParameterSpec> {
+    let p = |name, r#type, default, minimum, maximum, description| ParameterSpec {
+        name,
+        r#type,
+        default,
+        minimum,
+        maximum,
+        description,
+    };
+    vec![
+        p(
+            "step_size",
+            "number",
+            "4 × map resolution",
+            Some(0.0),
+            None,
+            "maximum steering step, world units (exclusive minimum)",
+        ),
+        p(
+            "goal_tolerance",
+            "number",
+            "step_size",
+            Some(0.0),
+            None,
+            "goal region radius, world units; the final edge must be free",
+        ),
+        p(
+            "goal_bias",
+            "number",
+            "0.05",
+            Some(0.0),
+            Some(1.0),
+            "probability of sampling the goal",
+        ),
+        p(
+            "max_time_ms",
+            "number",
+            "200",
+            Some(0.0),
+            Some(super::request::MAX_TIME_MS_LIMIT),
+            "time budget (capped by the service's max_time_ms)",
+        ),
+        p(
+            "max_iterations",
+            "integer",
+            "none",
+            Some(1.0),
+            None,
+            "cap on sampler calls",
+        ),
+        p(
+            "stop_on_first_solution",
+            "boolean",
+            "false",
+            None,
+            None,
+            "stop at the first solution instead of improving until the budget ends",
+        ),
+        p(
+            "robot_radius",
+            "number",
+            "0",
+            Some(0.0),
+            None,
+            "obstacles are inflated by this, world units",
+        ),
+        p(
+            "occupied_threshold",
+            "integer",
+            "65",
+            Some(0.0),
+            Some(100.0),
+            "cell values at or above this are obstacles (1 for binary maps)",
+        ),
+        p(
+            "allow_unknown",
+            "boolean",
+            "false",
+            None,
+            None,
+            "treat unknown (-1) cells as free",
+        ),
+        p(
+            "smooth",
+            "boolean",
+            "false",
+            None,
+            None,
+            "shortcut the path after planning",
+        ),
+        p(
+            "seed",
+            "integer",
+            "random, echoed",
+            Some(0.0),
+            None,
+            "RNG seed",
+        ),
+    ]
+}

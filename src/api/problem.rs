@@ -29,11 +29,43 @@ pub enum ErrorCode {
     InvalidParameter,
     /// The planner name is not known.
     UnknownPlanner,
+    /// The body's media type or encoding is not supported (HTTP).
+    UnsupportedMediaType,
+    /// The body (or its decompressed form) exceeds the limit (HTTP).
+    PayloadTooLarge,
+    /// No such route or resource (HTTP).
+    NotFound,
+    /// The route exists but not for this method (HTTP).
+    MethodNotAllowed,
+    /// The planning queue is full; retry after `Retry-After` (HTTP).
+    Overloaded,
+    /// Missing or wrong API key (HTTP).
+    Unauthorized,
     /// A bug: details are in the log, not in the response.
     Internal,
 }
 
 impl ErrorCode {
+    /// Every code, for documentation and tests.
+    pub const ALL: [ErrorCode; 16] = [
+        ErrorCode::InvalidRequest,
+        ErrorCode::InvalidMap,
+        ErrorCode::MapTooLarge,
+        ErrorCode::StartOutsideMap,
+        ErrorCode::GoalOutsideMap,
+        ErrorCode::StartOccupied,
+        ErrorCode::GoalOccupied,
+        ErrorCode::InvalidParameter,
+        ErrorCode::UnknownPlanner,
+        ErrorCode::UnsupportedMediaType,
+        ErrorCode::PayloadTooLarge,
+        ErrorCode::NotFound,
+        ErrorCode::MethodNotAllowed,
+        ErrorCode::Overloaded,
+        ErrorCode::Unauthorized,
+        ErrorCode::Internal,
+    ];
+
     /// The code as it appears in JSON.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -46,6 +78,12 @@ impl ErrorCode {
             ErrorCode::GoalOccupied => "GOAL_OCCUPIED",
             ErrorCode::InvalidParameter => "INVALID_PARAMETER",
             ErrorCode::UnknownPlanner => "UNKNOWN_PLANNER",
+            ErrorCode::UnsupportedMediaType => "UNSUPPORTED_MEDIA_TYPE",
+            ErrorCode::PayloadTooLarge => "PAYLOAD_TOO_LARGE",
+            ErrorCode::NotFound => "NOT_FOUND",
+            ErrorCode::MethodNotAllowed => "METHOD_NOT_ALLOWED",
+            ErrorCode::Overloaded => "OVERLOADED",
+            ErrorCode::Unauthorized => "UNAUTHORIZED",
             ErrorCode::Internal => "INTERNAL",
         }
     }
@@ -54,7 +92,12 @@ impl ErrorCode {
     pub fn http_status(self) -> u16 {
         match self {
             ErrorCode::InvalidRequest => 400,
-            ErrorCode::MapTooLarge => 413,
+            ErrorCode::Unauthorized => 401,
+            ErrorCode::NotFound => 404,
+            ErrorCode::MethodNotAllowed => 405,
+            ErrorCode::MapTooLarge | ErrorCode::PayloadTooLarge => 413,
+            ErrorCode::UnsupportedMediaType => 415,
+            ErrorCode::Overloaded => 503,
             ErrorCode::InvalidMap
             | ErrorCode::StartOutsideMap
             | ErrorCode::GoalOutsideMap
@@ -78,6 +121,12 @@ impl ErrorCode {
             ErrorCode::GoalOccupied => "The goal is in collision",
             ErrorCode::InvalidParameter => "A parameter is invalid",
             ErrorCode::UnknownPlanner => "Unknown planner",
+            ErrorCode::UnsupportedMediaType => "Unsupported media type",
+            ErrorCode::PayloadTooLarge => "Payload too large",
+            ErrorCode::NotFound => "Not found",
+            ErrorCode::MethodNotAllowed => "Method not allowed",
+            ErrorCode::Overloaded => "Service overloaded",
+            ErrorCode::Unauthorized => "Unauthorized",
             ErrorCode::Internal => "Internal error",
         }
     }
@@ -144,21 +193,14 @@ mod tests {
 
     #[test]
     fn codes_serialise_as_their_stable_strings() {
-        for code in [
-            ErrorCode::InvalidRequest,
-            ErrorCode::InvalidMap,
-            ErrorCode::MapTooLarge,
-            ErrorCode::StartOutsideMap,
-            ErrorCode::GoalOutsideMap,
-            ErrorCode::StartOccupied,
-            ErrorCode::GoalOccupied,
-            ErrorCode::InvalidParameter,
-            ErrorCode::UnknownPlanner,
-            ErrorCode::Internal,
-        ] {
+        for code in ErrorCode::ALL {
             let json = serde_json::to_value(code).unwrap();
             assert_eq!(json, serde_json::Value::String(code.as_str().into()));
         }
+        let mut names: Vec<&str> = ErrorCode::ALL.iter().map(|c| c.as_str()).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), ErrorCode::ALL.len());
         let p = ApiError::new(ErrorCode::StartOccupied, "x").to_problem();
         assert_eq!(p.status, 422);
         assert_eq!(p.r#type, "urn:rrtformer:problem:START_OCCUPIED");

@@ -1,0 +1,30 @@
+# Multi-stage build of the rrtformer planning service.
+# Build from the repository root:  docker build -f docker/Dockerfile -t rrtformer .
+# (Not built on the development machines, which run no Docker engine.)
+
+FROM rust:1.85-bookworm AS build
+WORKDIR /src
+# Dependencies first, for layer caching.
+COPY Cargo.toml Cargo.lock ./
+RUN mkdir src && echo 'fn main() {}' > src/main.rs && echo '' > src/lib.rs \
+    && cargo build --release --locked || true
+COPY . .
+RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin rrtformer
+
+FROM debian:bookworm-slim AS runtime
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends ca-certificates curl \
+    && rm -rf /var/lib/apt/lists/* \
+    && useradd --system --uid 10001 --home /app rrtformer
+WORKDIR /app
+COPY --from=build /src/target/release/rrtformer /usr/local/bin/rrtformer
+COPY --from=build /src/models /app/models
+COPY --from=build /src/examples /app/examples
+USER rrtformer
+ENV RRTFORMER_ADDR=0.0.0.0:8080 \
+    RRTFORMER_LOG_FORMAT=json
+EXPOSE 8080
+HEALTHCHECK --interval=10s --timeout=2s --start-period=5s --retries=3 \
+    CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
+ENTRYPOINT ["rrtformer"]
+CMD ["serve"]

@@ -1,0 +1,323 @@
+//! Service configuration: one typed struct, layered as
+//! defaults → optional TOML file (`--config`) → `RRTFORMER_*` environment
+//! variables → command-line flags, validated once at start-up.
+
+use std::net::SocketAddr;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// How log lines are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LogFormat {
+    /// Human-readable lines.
+    Text,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Everything the service can be told.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Listen address.
+    pub addr: SocketAddr,
+    /// Planning worker threads; 0 = one per core.
+    pub workers: usize,
+    /// Requests that may wait for a worker; more get 503 `OVERLOADED`.
+    pub queue_capacity: usize,
+    /// Largest request body, also after gzip decompression, in bytes.
+    pub max_body_bytes: usize,
+    /// Cap on any request's `max_time_ms`.
+    pub max_time_ms: f64,
+    /// Largest 2D map, cells.
+    pub max_cells_2d: u64,
+    /// Largest 3D map, cells.
+    pub max_cells_3d: u64,
+    /// API keys; when non-empty, `/v1` routes need `Authorization: Bearer <key>`.
+    pub api_keys: Vec<String>,
+    /// Paths that stay open when auth is on.
+    pub auth_exempt: Vec<String>,
+    /// Log line format.
+    pub log_format: LogFormat,
+    /// How long shutdown waits for in-flight requests, ms.
+    pub shutdown_grace_ms: u64,
+    /// `Retry-After` seconds sent with `OVERLOADED`.
+    pub retry_after_s: u64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            addr: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            workers: 0,
+            queue_capacity: 64,
+            max_body_bytes: 64 * 1024 * 1024,
+            max_time_ms: 10_000.0,
+            max_cells_2d: 4096 * 4096,
+            max_cells_3d: 256 * 256 * 256,
+            api_keys: Vec::new(),
+            auth_exempt: vec!["/healthz".into(), "/readyz".into(), "/metrics".into()],
+            log_format: LogFormat::Text,
+            shutdown_grace_ms: 15_000,
+            retry_after_s: 1,
+        }
+    }
+}
+
+/// A configuration that cannot be used; the message names the setting.
+#[derive(Debug, thiserror::Error)]
+#[error("invalid configuration: {0}")]
+pub struct ConfigError(pub String);
+
+/// The environment variables the service reads, with the field each sets.
+pub const ENV_VARS: [(&str, &str); 12] = [
+    ("RRTFORMER_ADDR", "addr"),
+    ("RRTFORMER_WORKERS", "workers"),
+    ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
+    ("RRTFORMER_MAX_BODY_BYTES", "max_body_bytes"),
+    ("RRTFORMER_MAX_TIME_MS", "max_time_ms"),
+    ("RRTFORMER_MAX_CELLS_2D", "max_cells_2d"),
+    ("RRTFORMER_MAX_CELLS_3D", "max_cells_3d"),
+    ("RRTFORMER_API_KEYS", "api_keys"),
+    ("RRTFORMER_AUTH_EXEMPT", "auth_exempt"),
+    ("RRTFORMER_LOG_FORMAT", "log_format"),
+    ("RRTFORMER_SHUTDOWN_GRACE_MS", "shutdown_grace_ms"),
+    ("RRTFORMER_RETRY_AFTER_S", "retry_after_s"),
+];
+
+/// Overrides given on the command line (`None` = not given).
+#[derive(Debug, Clone, Default)]
+pub struct CliOverrides {
+    /// `--addr`.
+    pub addr: Option<SocketAddr>,
+    /// `--workers`.
+    pub workers: Option<usize>,
+    /// `--queue-capacity`.
+    pub queue_capacity: Option<usize>,
+    /// `--max-time-ms`.
+    pub max_time_ms: Option<f64>,
+    /// `--log-json`.
+    pub log_json: bool,
+}
+
+fn parse_env<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, ConfigError>
+where
+    T::Err: std::fmt::Display,
+{
+    value
+        .trim()
+        .parse()
+        .map_err(|e| ConfigError(format!("{name}={value:?}: {e}")))
+}
+
+fn list(value: &str) -> Vec<String> {
+    value
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
+}
+
+impl Config {
+    /// Loads the layers in order and validates the result.
+    ///
+    /// # Errors
+    /// [`ConfigError`] for an unreadable or malformed file, an unknown
+    /// `RRTFORMER_*` variable, an unparsable value, or a value out of range.
+    pub fn load(
+        file: Option<&Path>,
+        env: impl IntoIterator<Item = (String, String)>,
+        cli: &CliOverrides,
+    ) -> Result<Self, ConfigError> {
+        let mut c = match file {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| ConfigError(format!("cannot read {}: {e}", path.display())))?;
+                toml::from_str(&text)
+                    .map_err(|e| ConfigError(format!("{}: {e}", path.display())))?
+            }
+            None => Config::default(),
+        };
+        for (name, value) in env {
+            if !name.starts_with("RRTFORMER_") {
+                continue;
+            }
+            match name.as_str() {
+                "RRTFORMER_ADDR" => c.addr = parse_env(&name, &value)?,
+                "RRTFORMER_WORKERS" => c.workers = parse_env(&name, &value)?,
+                "RRTFORMER_QUEUE_CAPACITY" => c.queue_capacity = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_BODY_BYTES" => c.max_body_bytes = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_TIME_MS" => c.max_time_ms = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_CELLS_2D" => c.max_cells_2d = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_CELLS_3D" => c.max_cells_3d = parse_env(&name, &value)?,
+                "RRTFORMER_API_KEYS" => c.api_keys = list(&value),
+                "RRTFORMER_AUTH_EXEMPT" => c.auth_exempt = list(&value),
+                "RRTFORMER_LOG_FORMAT" => {
+                    c.log_format = match value.trim() {
+                        "text" => LogFormat::Text,
+                        "json" => LogFormat::Json,
+                        other => {
+                            return Err(ConfigError(format!(
+                                "{name}={other:?}: expected text or json"
+                            )))
+                        }
+                    }
+                }
+                "RRTFORMER_SHUTDOWN_GRACE_MS" => c.shutdown_grace_ms = parse_env(&name, &value)?,
+                "RRTFORMER_RETRY_AFTER_S" => c.retry_after_s = parse_env(&name, &value)?,
+                _ => {
+                    let known: Vec<&str> = ENV_VARS.iter().map(|v| v.0).collect();
+                    return Err(ConfigError(format!(
+                        "unknown environment variable {name}; known: {}",
+                        known.join(", ")
+                    )));
+                }
+            }
+        }
+        if let Some(a) = cli.addr {
+            c.addr = a;
+        }
+        if let Some(w) = cli.workers {
+            c.workers = w;
+        }
+        if let Some(q) = cli.queue_capacity {
+            c.queue_capacity = q;
+        }
+        if let Some(t) = cli.max_time_ms {
+            c.max_time_ms = t;
+        }
+        if cli.log_json {
+            c.log_format = LogFormat::Json;
+        }
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks ranges.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the first bad setting.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.max_time_ms.is_finite() && self.max_time_ms > 0.0) {
+            return Err(ConfigError(format!(
+                "max_time_ms must be positive, got {}",
+                self.max_time_ms
+            )));
+        }
+        if self.max_body_bytes < 1024 {
+            return Err(ConfigError(format!(
+                "max_body_bytes must be at least 1024, got {}",
+                self.max_body_bytes
+            )));
+        }
+        if self.workers > 1024 {
+            return Err(ConfigError(format!(
+                "workers must be at most 1024, got {}",
+                self.workers
+            )));
+        }
+        if self.max_cells_2d == 0 || self.max_cells_3d == 0 {
+            return Err(ConfigError(
+                "max_cells_2d and max_cells_3d must be positive".into(),
+            ));
+        }
+        if self.api_keys.iter().any(|k| k.len() < 16) {
+            return Err(ConfigError(
+                "every API key must be at least 16 characters".into(),
+            ));
+        }
+        if self.auth_exempt.iter().any(|p| p.starts_with("/v1")) {
+            return Err(ConfigError("auth_exempt may not open /v1 routes".into()));
+        }
+        Ok(())
+    }
+
+    /// Worker threads after resolving 0 to the core count.
+    pub fn worker_count(&self) -> usize {
+        if self.workers == 0 {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        } else {
+            self.workers
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+        pairs
+            .iter()
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn layers_apply_in_order() {
+        let dir = std::env::temp_dir().join(format!("rrtformer-cfg-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("c.toml");
+        std::fs::write(
+            &file,
+            "workers = 3\nqueue_capacity = 5\nmax_time_ms = 2000.0\n",
+        )
+        .unwrap();
+        let c = Config::load(
+            Some(&file),
+            env(&[("RRTFORMER_QUEUE_CAPACITY", "7"), ("PATH", "/bin")]),
+            &CliOverrides {
+                max_time_ms: Some(500.0),
+                ..CliOverrides::default()
+            },
+        )
+        .unwrap();
+        assert_eq!((c.workers, c.queue_capacity, c.max_time_ms), (3, 7, 500.0));
+        assert_eq!(c.addr, Config::default().addr);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn bad_configuration_fails_with_the_setting_named() {
+        let e = Config::load(
+            None,
+            env(&[("RRTFORMER_WORKERS", "many")]),
+            &CliOverrides::default(),
+        )
+        .unwrap_err();
+        assert!(e.0.contains("RRTFORMER_WORKERS"), "{e}");
+        let e = Config::load(
+            None,
+            env(&[("RRTFORMER_WORKRES", "2")]),
+            &CliOverrides::default(),
+        )
+        .unwrap_err();
+        assert!(e.0.contains("unknown environment variable"), "{e}");
+        let e = Config::load(
+            None,
+            env(&[("RRTFORMER_API_KEYS", "short")]),
+            &CliOverrides::default(),
+        )
+        .unwrap_err();
+        assert!(e.0.contains("16 characters"), "{e}");
+        let e = Config::load(
+            None,
+            env(&[("RRTFORMER_MAX_TIME_MS", "-1")]),
+            &CliOverrides::default(),
+        )
+        .unwrap_err();
+        assert!(e.0.contains("max_time_ms"), "{e}");
+        let keys = Config::load(
+            None,
+            env(&[("RRTFORMER_API_KEYS", "0123456789abcdef, fedcba9876543210")]),
+            &CliOverrides::default(),
+        )
+        .unwrap();
+        assert_eq!(keys.api_keys.len(), 2);
+    }
+}

@@ -1,0 +1,51 @@
+//! Errors as HTTP responses: RFC 9457 `application/problem+json` with the
+//! stable `code`; the status comes from [`ErrorCode::http_status`], an
+//! exhaustive match, so a new code forces a decision. 5xx bodies say little;
+//! the details go to the log.
+
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+
+use crate::api::problem::{ApiError, ErrorCode};
+
+/// The problem media type.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// `Retry-After` seconds for `OVERLOADED`, set once from the configuration.
+static RETRY_AFTER_S: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+
+/// Sets the `Retry-After` value (first call wins; default 1 s).
+pub fn set_retry_after(seconds: u64) {
+    let _ = RETRY_AFTER_S.set(seconds);
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        let mut err = self;
+        if err.code == ErrorCode::Internal {
+            tracing::error!(detail = %err.detail, "internal error");
+            err.detail = "the request could not be completed; see the service log".into();
+        }
+        let problem = err.to_problem();
+        let status =
+            StatusCode::from_u16(problem.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+        let body = serde_json::to_vec(&problem).unwrap_or_default();
+        let mut resp = (status, body).into_response();
+        resp.headers_mut()
+            .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        match err.code {
+            ErrorCode::Overloaded => {
+                let secs = RETRY_AFTER_S.get().copied().unwrap_or(1);
+                if let Ok(v) = HeaderValue::from_str(&secs.to_string()) {
+                    resp.headers_mut().insert(header::RETRY_AFTER, v);
+                }
+            }
+            ErrorCode::Unauthorized => {
+                resp.headers_mut()
+                    .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+            }
+            _ => {}
+        }
+        resp
+    }
+}

@@ -1,0 +1,105 @@
+//! The HTTP/JSON service: `rrtformer serve`.
+//!
+//! Layout:
+//! - [`config`]: the typed, layered configuration.
+//! - [`server`]: binding, serving and graceful shutdown.
+//! - [`routes`]: thin handlers.
+//! - [`extract`]: the JSON body extractor (media type, gzip, limits).
+//! - [`error`]: problem+json responses.
+//! - [`middleware`]: request ids, tracing, metrics, auth.
+//! - [`pool`]: the bounded planning worker pool.
+//! - [`metrics`]: Prometheus metrics.
+//!
+//! The engine (`api`, `planning`, `map`) knows nothing of this module.
+
+pub mod config;
+pub mod error;
+pub mod extract;
+pub mod metrics;
+pub mod middleware;
+pub mod pool;
+pub mod routes;
+pub mod server;
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use axum::routing::{get, post};
+use axum::Router;
+
+use crate::api::plan::{execute, ExecutionLimits, PlanRun};
+use crate::api::problem::ApiError;
+use crate::api::request::PlanRequest;
+use crate::map::MapLimits;
+use config::Config;
+use metrics::Metrics;
+use pool::WorkerPool;
+
+/// What runs a plan request on a worker; tests inject failing ones.
+pub type Executor =
+    Arc<dyn Fn(&PlanRequest, &ExecutionLimits) -> Result<PlanRun, ApiError> + Send + Sync>;
+
+/// Shared state of the service.
+#[derive(Clone)]
+pub struct AppState {
+    /// The configuration it was started with.
+    pub config: Arc<Config>,
+    /// Map size limits from the configuration.
+    pub map_limits: MapLimits,
+    /// Planning workers.
+    pub pool: Arc<WorkerPool>,
+    /// Metrics registry.
+    pub metrics: Arc<Metrics>,
+    /// Raised when shutdown begins (readiness turns false).
+    pub shutting_down: Arc<AtomicBool>,
+    /// The plan executor (the engine's `execute` outside tests).
+    pub executor: Executor,
+}
+
+impl AppState {
+    /// State for `config` with the real engine.
+    pub fn new(config: Config) -> Self {
+        Self::with_executor(config, Arc::new(execute))
+    }
+
+    /// State with a custom executor (tests).
+    pub fn with_executor(config: Config, executor: Executor) -> Self {
+        error::set_retry_after(config.retry_after_s);
+        let pool = WorkerPool::new(config.worker_count(), config.queue_capacity);
+        Self {
+            map_limits: MapLimits {
+                max_cells_2d: config.max_cells_2d,
+                max_cells_3d: config.max_cells_3d,
+            },
+            config: Arc::new(config),
+            pool: Arc::new(pool),
+            metrics: Arc::new(Metrics::default()),
+            shutting_down: Arc::new(AtomicBool::new(false)),
+            executor,
+        }
+    }
+}
+
+/// The router with every route and layer.
+pub fn app(state: AppState) -> Router {
+    Router::new()
+        .route("/v1/plan", post(routes::plan))
+        .route("/v1/planners", get(routes::planners))
+        .route("/healthz", get(routes::healthz))
+        .route("/readyz", get(routes::readyz))
+        .route("/metrics", get(routes::metrics))
+        .fallback(routes::not_found)
+        .method_not_allowed_fallback(routes::method_not_allowed)
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            middleware::auth,
+        ))
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            middleware::observe,
+        ))
+        // Our extractor enforces the limit (also on gzip output); disable
+        // axum's default 2 MB cap so it does not answer first.
+        .layer(axum::extract::DefaultBodyLimit::disable())
+        .with_state(state)
+}

@@ -1,0 +1,201 @@
+//! The planning worker pool: a fixed number of OS threads behind a bounded
+//! queue. CPU-bound planning never runs on the async executor; when the queue
+//! is full, [`WorkerPool::submit`] fails at once so the caller can answer
+//! 503 instead of piling requests up. A panic in a job is caught and
+//! reported to that job's caller only; the worker keeps serving.
+
+use std::panic::AssertUnwindSafe;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{sync_channel, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+use tokio::sync::oneshot;
+
+type Job = Box<dyn FnOnce() + Send + 'static>;
+
+/// Gauges the pool keeps up to date.
+#[derive(Debug, Default)]
+pub struct PoolGauges {
+    /// Jobs waiting for a worker.
+    pub queued: AtomicUsize,
+    /// Jobs running.
+    pub running: AtomicUsize,
+}
+
+/// The queue is full.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Overloaded;
+
+/// A job panicked; the message, if it was a string.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JobPanicked(pub String);
+
+/// Bounded pool of planning threads.
+pub struct WorkerPool {
+    sender: Mutex<Option<SyncSender<Job>>>,
+    workers: Mutex<Vec<JoinHandle<()>>>,
+    gauges: Arc<PoolGauges>,
+    size: usize,
+}
+
+impl std::fmt::Debug for WorkerPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WorkerPool")
+            .field("size", &self.size)
+            .finish()
+    }
+}
+
+impl WorkerPool {
+    /// Starts `size` workers (at least 1) with room for `queue` waiting jobs.
+    pub fn new(size: usize, queue: usize) -> Self {
+        let size = size.max(1);
+        let (tx, rx) = sync_channel::<Job>(queue);
+        let rx = Arc::new(Mutex::new(rx));
+        let gauges = Arc::new(PoolGauges::default());
+        let workers = (0..size)
+            .map(|i| {
+                let rx = rx.clone();
+                std::thread::Builder::new()
+                    .name(format!("planner-{i}"))
+                    .spawn(move || loop {
+                        // Hold the lock only while taking a job.
+                        let job = match rx.lock() {
+                            Ok(guard) => guard.recv(),
+                            Err(_) => return,
+                        };
+                        match job {
+                            Ok(job) => job(),
+                            Err(_) => return, // the pool was shut down
+                        }
+                    })
+                    .expect("spawning a planner thread at start-up")
+            })
+            .collect();
+        Self {
+            sender: Mutex::new(Some(tx)),
+            workers: Mutex::new(workers),
+            gauges,
+            size,
+        }
+    }
+
+    /// Number of worker threads.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Queue depth and running jobs.
+    pub fn gauges(&self) -> &PoolGauges {
+        &self.gauges
+    }
+
+    /// Whether the pool accepts jobs.
+    pub fn is_up(&self) -> bool {
+        self.sender.lock().map(|s| s.is_some()).unwrap_or(false)
+    }
+
+    /// Queues `f`; the receiver yields its result, or the panic message.
+    ///
+    /// # Errors
+    /// [`Overloaded`] when the queue is full or the pool is shut down.
+    pub fn submit<F, R>(
+        &self,
+        f: F,
+    ) -> Result<oneshot::Receiver<Result<R, JobPanicked>>, Overloaded>
+    where
+        F: FnOnce() -> R + Send + 'static,
+        R: Send + 'static,
+    {
+        let (tx, rx) = oneshot::channel();
+        let gauges = self.gauges.clone();
+        let span = tracing::Span::current();
+        let job: Job = Box::new(move || {
+            gauges.queued.fetch_sub(1, Ordering::Relaxed);
+            gauges.running.fetch_add(1, Ordering::Relaxed);
+            let _entered = span.enter();
+            let result = std::panic::catch_unwind(AssertUnwindSafe(f)).map_err(|payload| {
+                let msg = payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "non-string panic".into());
+                JobPanicked(msg)
+            });
+            gauges.running.fetch_sub(1, Ordering::Relaxed);
+            let _ = tx.send(result);
+        });
+        let guard = self.sender.lock().map_err(|_| Overloaded)?;
+        let Some(sender) = guard.as_ref() else {
+            return Err(Overloaded);
+        };
+        self.gauges.queued.fetch_add(1, Ordering::Relaxed);
+        match sender.try_send(job) {
+            Ok(()) => Ok(rx),
+            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
+                self.gauges.queued.fetch_sub(1, Ordering::Relaxed);
+                Err(Overloaded)
+            }
+        }
+    }
+
+    /// Stops accepting jobs, lets queued and running ones finish, and joins
+    /// the workers.
+    pub fn shutdown(&self) {
+        if let Ok(mut s) = self.sender.lock() {
+            s.take();
+        }
+        let handles = self
+            .workers
+            .lock()
+            .map(|mut w| std::mem::take(&mut *w))
+            .unwrap_or_default();
+        for h in handles {
+            let _ = h.join();
+        }
+    }
+}
+
+impl Drop for WorkerPool {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicBool;
+    use std::time::Duration;
+
+    #[tokio::test]
+    async fn runs_jobs_rejects_when_full_and_survives_panics() {
+        let pool = WorkerPool::new(1, 1);
+        let gate = Arc::new(AtomicBool::new(false));
+        let g = gate.clone();
+        // Occupy the worker, then fill the one queue slot.
+        let first = pool
+            .submit(move || {
+                while !g.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                1
+            })
+            .unwrap();
+        while pool.gauges().running.load(Ordering::Relaxed) == 0 {
+            tokio::time::sleep(Duration::from_millis(1)).await;
+        }
+        let second = pool.submit(|| 2).unwrap();
+        assert_eq!(pool.submit(|| 3).unwrap_err(), Overloaded);
+        gate.store(true, Ordering::Relaxed);
+        assert_eq!(first.await.unwrap(), Ok(1));
+        assert_eq!(second.await.unwrap(), Ok(2));
+        let boom = pool.submit(|| -> i32 { panic!("injected") }).unwrap();
+        assert_eq!(boom.await.unwrap(), Err(JobPanicked("injected".into())));
+        assert_eq!(pool.submit(|| 4).unwrap().await.unwrap(), Ok(4));
+        pool.shutdown();
+        assert!(!pool.is_up());
+        assert_eq!(pool.submit(|| 5).unwrap_err(), Overloaded);
+    }
+}
