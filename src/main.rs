@@ -158,7 +158,7 @@ fn run_bench(config: BenchConfig) -> ExitCode {
     };
     let prov = Provenance {
         command: std::env::args().collect::<Vec<_>>().join(" "),
-        commit: command_output("git", &["describe", "--always", "--dirty"]),
+        commit: env!("RRTFORMER_GIT_COMMIT").to_string(),
         machine: machine_description(),
         date: command_output("date", &["-u", "+%Y-%m-%dT%H:%M:%SZ"]),
         family: config.family.to_string(),
