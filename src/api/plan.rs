@@ -22,6 +22,10 @@ use crate::validate::validate_path;
 /// Shortcut attempts when `smooth` is set.
 const SMOOTHING_ROUNDS: usize = 200;
 
+/// Tree size cap of every request (about 150 MB of tree and index): long
+/// budgets on large maps stop with `max_nodes` instead of exhausting memory.
+pub const MAX_TREE_NODES: usize = 1_000_000;
+
 /// What the caller (CLI or service) imposes on every request.
 #[derive(Debug, Clone, Default)]
 pub struct ExecutionLimits {
@@ -235,6 +239,7 @@ pub fn solve<const D: usize>(
     config.prune = kind.informed();
     let mut termination = Termination::after(Duration::from_secs_f64(params.max_time_ms / 1e3))
         .with_max_iterations(params.max_iterations)
+        .with_max_nodes(Some(MAX_TREE_NODES))
         .stop_on_first_solution(params.stop_on_first_solution);
     if let Some(flag) = &limits.cancel {
         termination = termination.with_cancel(flag.clone());

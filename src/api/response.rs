@@ -55,7 +55,7 @@ pub struct ResponseStats {
     pub collision_checks: u64,
     /// `[t_ms, cost]` at every improvement; costs never increase.
     pub cost_history: Vec<[f64; 2]>,
-    /// Why planning stopped (`time_budget`, `max_iterations`,
+    /// Why planning stopped (`time_budget`, `max_iterations`, `max_nodes`,
     /// `first_solution`, `cost_threshold`, `cancelled`).
     pub stop_reason: String,
 }

@@ -160,7 +160,9 @@ where
     let mut stack: Vec<u32> = Vec::new();
 
     let stop_reason = loop {
-        if let Some(reason) = termination.check(started, stats.iterations, best.map(|b| b.0)) {
+        if let Some(reason) =
+            termination.check(started, stats.iterations, tree.len(), best.map(|b| b.0))
+        {
             break reason;
         }
         let ctx = SampleContext {

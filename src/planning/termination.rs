@@ -1,7 +1,7 @@
 //! Composable termination conditions (OMPL's `PlannerTerminationCondition`).
 //!
 //! A planner stops at the first condition that holds: time budget, iteration
-//! cap, first solution, cost threshold, or an external cancellation flag
+//! cap, node cap, first solution, cost threshold, or an external cancellation flag
 //! (set by a server on shutdown or client disconnect).
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,6 +16,8 @@ pub enum StopReason {
     TimeBudget,
     /// The iteration cap was reached.
     MaxIterations,
+    /// The tree reached its node cap (a memory bound).
+    MaxNodes,
     /// A first solution was found and `stop_on_first_solution` was set.
     FirstSolution,
     /// A solution at or below the cost threshold was found.
@@ -31,6 +33,8 @@ pub struct Termination {
     pub time_budget: Option<Duration>,
     /// Maximum sampler calls.
     pub max_iterations: Option<u64>,
+    /// Maximum tree size (bounds memory on long runs over large maps).
+    pub max_nodes: Option<usize>,
     /// Stop as soon as any solution exists.
     pub stop_on_first_solution: bool,
     /// Stop once the best cost is at or below this.
@@ -54,6 +58,12 @@ impl Termination {
         self
     }
 
+    /// Adds a node cap.
+    pub fn with_max_nodes(mut self, n: Option<usize>) -> Self {
+        self.max_nodes = n;
+        self
+    }
+
     /// Stops at the first solution when `yes`.
     pub fn stop_on_first_solution(mut self, yes: bool) -> Self {
         self.stop_on_first_solution = yes;
@@ -71,6 +81,7 @@ impl Termination {
         &self,
         started: Instant,
         iterations: u64,
+        nodes: usize,
         best_cost: Option<f64>,
     ) -> Option<StopReason> {
         if let Some(flag) = &self.cancel {
@@ -88,6 +99,9 @@ impl Termination {
         }
         if self.max_iterations.is_some_and(|m| iterations >= m) {
             return Some(StopReason::MaxIterations);
+        }
+        if self.max_nodes.is_some_and(|m| nodes >= m) {
+            return Some(StopReason::MaxNodes);
         }
         if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
             return Some(StopReason::TimeBudget);
@@ -113,10 +127,10 @@ mod tests {
         );
         let flag = Arc::new(AtomicBool::new(false));
         let t = Termination::after(Duration::from_secs(60)).with_cancel(flag.clone());
-        assert_eq!(t.check(start, 0, None), None);
+        assert_eq!(t.check(start, 0, 1, None), None);
         flag.store(true, Ordering::Relaxed);
-        assert_eq!(t.check(start, 0, None), Some(StopReason::Cancelled));
+        assert_eq!(t.check(start, 0, 1, None), Some(StopReason::Cancelled));
         let t = Termination::after(Duration::ZERO);
-        assert_eq!(t.check(start, 0, None), Some(StopReason::TimeBudget));
+        assert_eq!(t.check(start, 0, 1, None), Some(StopReason::TimeBudget));
     }
 }
