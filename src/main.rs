@@ -1,5 +1,5 @@
 //! The `rrtformer` command line: `serve` (the HTTP service), `plan` (one
-//! request), `bench` (benchmarks).
+//! request), `bench` (benchmarks), `openapi` (the service's OpenAPI document).
 //! It only parses arguments and calls the library.
 
 use std::path::PathBuf;
@@ -12,7 +12,7 @@ use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
 use rrtformer::http::config::{CliOverrides, Config, LogFormat};
-use rrtformer::http::{server, AppState};
+use rrtformer::http::{openapi, server, AppState};
 use rrtformer::render;
 use rrtformer::scenes::Family;
 
@@ -94,6 +94,9 @@ enum Command {
         #[arg(long, default_value = "bench/peers/run.sh")]
         peer_script: PathBuf,
     },
+    /// Print the HTTP service's OpenAPI 3.1 document (pretty JSON), as
+    /// committed in openapi/openapi.json and served at /openapi.json.
+    Openapi,
 }
 
 fn main() -> ExitCode {
@@ -141,6 +144,22 @@ fn main() -> ExitCode {
             out_dir: out,
             progress: true,
         }),
+        Command::Openapi => print_openapi(),
+    }
+}
+
+fn print_openapi() -> ExitCode {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out
+        .write_all(openapi::document_json().as_bytes())
+        .and_then(|_| out.flush())
+    {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: cannot write the document: {e}");
+            ExitCode::from(2)
+        }
     }
 }
 

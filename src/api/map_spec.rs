@@ -51,7 +51,7 @@ use crate::map::values::grid_from_values;
 use crate::map::{AnyGrid, MapError, MapLimits, MapOptions};
 
 /// A map in one of the supported request formats.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(tag = "format", rename_all = "snake_case")]
 pub enum MapSpec {
     /// Raw ROS values on a 2D or 3D grid.
@@ -68,14 +68,19 @@ fn default_resolution() -> f64 {
     1.0
 }
 
-/// `{"format":"grid", …}`: explicit cell values.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `{"format":"grid", …}`: explicit cell values, 2D or 3D. Give exactly one
+/// of `cells` and `cells_base64`. Cells are row-major with x fastest and y
+/// up: value `i` is cell `(i % w, i / w)` (3D: `(i % w, (i / w) % h,
+/// i / (w·h))`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GridSpec {
     /// Cells per axis: `[w, h]` or `[w, h, d]`.
+    #[schema(min_items = 2, max_items = 3, example = json!([20, 15]))]
     pub size: Vec<u64>,
     /// World units per cell (default 1).
     #[serde(default = "default_resolution")]
+    #[schema(default = 1.0, exclusive_minimum = 0.0)]
     pub resolution: f64,
     /// Lower corner of cell 0 (default zeros).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -88,8 +93,9 @@ pub struct GridSpec {
     pub cells_base64: Option<String>,
 }
 
-/// `{"format":"occupancy_grid", …}`: ROS `nav_msgs/OccupancyGrid`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `{"format":"occupancy_grid", …}`: ROS `nav_msgs/OccupancyGrid` as
+/// rosbridge serialises it; `header` and other extra fields are ignored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct OccupancyGridSpec {
     /// `std_msgs/Header`; ignored.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -101,7 +107,7 @@ pub struct OccupancyGridSpec {
 }
 
 /// ROS `nav_msgs/MapMetaData`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct MapMetaData {
     /// Ignored.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -117,7 +123,7 @@ pub struct MapMetaData {
 }
 
 /// ROS `geometry_msgs/Pose`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Pose {
     /// Position.
     pub position: Point,
@@ -127,7 +133,7 @@ pub struct Pose {
 }
 
 /// ROS `geometry_msgs/Point`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Point {
     /// x.
     #[serde(default)]
@@ -141,7 +147,7 @@ pub struct Point {
 }
 
 /// ROS `geometry_msgs/Quaternion`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Quaternion {
     /// x.
     #[serde(default)]
@@ -154,6 +160,7 @@ pub struct Quaternion {
     pub z: f64,
     /// w.
     #[serde(default = "default_resolution")]
+    #[schema(default = 1.0)]
     pub w: f64,
 }
 
@@ -169,7 +176,7 @@ impl Default for Quaternion {
 }
 
 /// `OccupancyGrid.data`: a JSON array or a base64 string of the int8 bytes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(untagged)]
 pub enum OccupancyData {
     /// `[0, 100, -1, …]`.
@@ -178,8 +185,9 @@ pub enum OccupancyData {
     Base64(String),
 }
 
-/// `{"format":"image", …}`: a map_server image.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `{"format":"image", …}`: a map_server image (PGM or PNG, base64) with
+/// its metadata, either as separate fields or as the map_server YAML text.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ImageSpec {
     /// Base64 of the PGM (P5/P2) or PNG file bytes.
@@ -198,23 +206,27 @@ pub struct ImageSpec {
     pub negate: Option<NegateFlag>,
     /// Default 0.65.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = 0.65)]
     pub occupied_thresh: Option<f64>,
     /// Default 0.25.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(default = 0.25)]
     pub free_thresh: Option<f64>,
     /// Default trinary.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode: Option<MapMode>,
 }
 
-/// `{"format":"obstacles", …}`: shapes rasterised onto a grid.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `{"format":"obstacles", …}`: shapes rasterised onto a grid. `bounds` fixes
+/// the dimension: circles and rectangles for 2D, spheres and boxes for 3D.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ObstaclesSpec {
     /// `[[xmin, ymin(, zmin)], [xmax, ymax(, zmax)]]`.
     pub bounds: Vec<Vec<f64>>,
     /// World units per cell (default 1).
     #[serde(default = "default_resolution")]
+    #[schema(default = 1.0, exclusive_minimum = 0.0)]
     pub resolution: f64,
     /// 2D: `[x, y, r]`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -77,8 +77,10 @@ pub struct ParameterSpec {
     /// The default, as text (some depend on the map).
     pub default: &'static str,
     /// Smallest accepted value, if bounded.
+    #[schema(required = true)]
     pub minimum: Option<f64>,
     /// Largest accepted value, if bounded.
+    #[schema(required = true)]
     pub maximum: Option<f64>,
     /// What it does.
     pub description: &'static str,

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::map::MapError;
 
 /// Stable, machine-readable error codes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "SCREAMING_SNAKE_CASE")]
 pub enum ErrorCode {
     /// Malformed JSON, missing fields, wrong dimension.
@@ -173,13 +173,22 @@ impl From<MapError> for ApiError {
 }
 
 /// RFC 9457 problem details, plus the stable `code`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(example = json!({
+    "type": "urn:rrtformer:problem:START_OCCUPIED",
+    "title": "The start is in collision",
+    "status": 422,
+    "detail": "start (2.5, 2.5) is in an occupied cell",
+    "code": "START_OCCUPIED"
+}))]
 pub struct Problem {
-    /// A URI naming the problem type.
+    /// A URI naming the problem type: `urn:rrtformer:problem:<code>`.
+    #[schema(example = "urn:rrtformer:problem:START_OCCUPIED")]
     pub r#type: String,
     /// Summary of the problem type.
     pub title: String,
     /// The HTTP status code.
+    #[schema(example = 422)]
     pub status: u16,
     /// This occurrence's explanation.
     pub detail: String,

@@ -8,51 +8,62 @@ use super::map_spec::MapSpec;
 use super::problem::{ApiError, ErrorCode};
 
 /// `POST /v1/plan` body and `rrtformer plan` input.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
     /// The map, in one of the supported formats.
     pub map: MapSpec,
     /// Start, world coordinates (2 or 3 numbers, matching the map).
+    #[schema(min_items = 2, max_items = 3, example = json!([2.5, 2.5]))]
     pub start: Vec<f64>,
     /// Goal, world coordinates.
+    #[schema(min_items = 2, max_items = 3, example = json!([17.5, 2.5]))]
     pub goal: Vec<f64>,
     /// Planner name; see [`super::planners::PlannerKind`]. Default `rrt_star`.
     #[serde(default)]
+    #[schema(example = "rrt_star")]
     pub planner: Option<String>,
     /// Optional parameters; every one has a documented default.
     #[serde(default)]
     pub params: PlanParams,
 }
 
-/// Planner parameters as sent; `None` means "use the default".
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+/// Planner parameters as sent; an absent key means "use the default".
+/// Out-of-range values are answered with 422 `INVALID_PARAMETER`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanParams {
     /// Maximum edge length, world units. Default: 4 cells (4 × resolution).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
     pub step_size: Option<f64>,
     /// Goal region radius, world units. Default: `step_size`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
     pub goal_tolerance: Option<f64>,
     /// Probability of sampling the goal. Default 0.05.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 1.0)]
     pub goal_bias: Option<f64>,
     /// Time budget in milliseconds. Default 200.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 3_600_000.0, example = 200)]
     pub max_time_ms: Option<f64>,
     /// Iteration cap (sampler calls). Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1)]
     pub max_iterations: Option<u64>,
     /// Stop at the first solution. Default false (anytime improvement).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop_on_first_solution: Option<bool>,
     /// Robot radius, world units; obstacles are inflated by it. Default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0)]
     pub robot_radius: Option<f64>,
     /// Cell value (0–100) from which a cell is an obstacle. Default 65;
     /// use 1 for binary 0/1 maps.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, maximum = 100)]
     pub occupied_threshold: Option<i64>,
     /// Treat unknown (−1) cells as free. Default false.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -62,6 +73,7 @@ pub struct PlanParams {
     pub smooth: Option<bool>,
     /// RNG seed. Default: a random seed, echoed in the response.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 7)]
     pub seed: Option<u64>,
 }
 

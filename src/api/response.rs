@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Whether a path was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PlanStatus {
     /// A validated path from start to goal is in `path`.
@@ -13,13 +13,14 @@ pub enum PlanStatus {
 }
 
 /// `POST /v1/plan` response and `rrtformer plan` output.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PlanResponse {
     /// Solved or not.
     pub status: PlanStatus,
     /// Waypoints in world coordinates, start first, goal last.
     pub path: Vec<Vec<f64>>,
     /// Length of `path` (world units); `null` when there is no path.
+    #[schema(required = true)]
     pub cost: Option<f64>,
     /// The planner that ran.
     pub planner: String,
@@ -30,17 +31,22 @@ pub struct PlanResponse {
 }
 
 /// Statistics of a run (times in milliseconds, costs in world units).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ResponseStats {
     /// Wall time from the start of planning to the first solution.
+    #[schema(required = true)]
     pub time_to_first_solution_ms: Option<f64>,
     /// Sampler calls until the first solution.
+    #[schema(required = true)]
     pub iterations_to_first_solution: Option<u64>,
     /// Tree size (root included) at the first solution.
+    #[schema(required = true)]
     pub nodes_at_first_solution: Option<usize>,
     /// Cost of the first solution.
+    #[schema(required = true)]
     pub initial_cost: Option<f64>,
     /// Best cost at the end, before smoothing.
+    #[schema(required = true)]
     pub final_cost: Option<f64>,
     /// Cost after smoothing (only with `smooth: true`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

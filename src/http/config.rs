@@ -37,7 +37,8 @@ pub struct Config {
     pub max_cells_3d: u64,
     /// API keys; when non-empty, `/v1` routes need `Authorization: Bearer <key>`.
     pub api_keys: Vec<String>,
-    /// Paths that stay open when auth is on.
+    /// Paths that stay open when auth is on. `/docs` also opens everything
+    /// under `/docs/` (the page's assets).
     pub auth_exempt: Vec<String>,
     /// Log line format.
     pub log_format: LogFormat,
@@ -58,7 +59,13 @@ impl Default for Config {
             max_cells_2d: 4096 * 4096,
             max_cells_3d: 256 * 256 * 256,
             api_keys: Vec::new(),
-            auth_exempt: vec!["/healthz".into(), "/readyz".into(), "/metrics".into()],
+            auth_exempt: vec![
+                "/healthz".into(),
+                "/readyz".into(),
+                "/metrics".into(),
+                "/openapi.json".into(),
+                "/docs".into(),
+            ],
             log_format: LogFormat::Text,
             shutdown_grace_ms: 15_000,
             retry_after_s: 1,

@@ -53,7 +53,8 @@ pub async fn observe(State(state): State<AppState>, mut req: Request, next: Next
 }
 
 /// API-key auth: with keys configured, every path not in `auth_exempt`
-/// (and always every `/v1` path) needs `Authorization: Bearer <key>`. Keys
+/// (and always every `/v1` path) needs `Authorization: Bearer <key>`; an
+/// exempt `/docs` also exempts the paths under `/docs/`. Keys
 /// are compared in constant time and never logged.
 pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Response {
     let keys = &state.config.api_keys;
@@ -61,7 +62,12 @@ pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Re
         return next.run(req).await;
     }
     let path = req.uri().path();
-    let exempt = !path.starts_with("/v1") && state.config.auth_exempt.iter().any(|p| p == path);
+    let exempt = !path.starts_with("/v1")
+        && state
+            .config
+            .auth_exempt
+            .iter()
+            .any(|p| p == path || (p == "/docs" && path.starts_with("/docs/")));
     if exempt {
         return next.run(req).await;
     }

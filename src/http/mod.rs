@@ -9,14 +9,18 @@
 //! - [`middleware`]: request ids, tracing, metrics, auth.
 //! - [`pool`]: the bounded planning worker pool.
 //! - [`metrics`]: Prometheus metrics.
+//! - [`openapi`]: the OpenAPI 3.1 document (`/openapi.json`).
+//! - [`docs`]: the offline Swagger UI page (`/docs`).
 //!
 //! The engine (`api`, `planning`, `map`) knows nothing of this module.
 
 pub mod config;
+pub mod docs;
 pub mod error;
 pub mod extract;
 pub mod metrics;
 pub mod middleware;
+pub mod openapi;
 pub mod pool;
 pub mod routes;
 pub mod server;
@@ -81,13 +85,21 @@ impl AppState {
 }
 
 /// The router with every route and layer.
+///
+/// Also builds the OpenAPI document (once per process) so that no request
+/// ever does.
 pub fn app(state: AppState) -> Router {
+    let _ = openapi::document_json();
     Router::new()
         .route("/v1/plan", post(routes::plan))
         .route("/v1/planners", get(routes::planners))
         .route("/healthz", get(routes::healthz))
         .route("/readyz", get(routes::readyz))
         .route("/metrics", get(routes::metrics))
+        .route("/openapi.json", get(routes::openapi_json))
+        .route("/docs", get(routes::docs))
+        .route("/docs/swagger-ui-bundle.js", get(routes::docs_bundle_js))
+        .route("/docs/swagger-ui.css", get(routes::docs_css))
         .fallback(routes::not_found)
         .method_not_allowed_fallback(routes::method_not_allowed)
         .layer(axum::middleware::from_fn_with_state(

@@ -10,7 +10,11 @@ use axum::Json;
 use serde::Serialize;
 
 use super::extract::JsonBody;
-use super::AppState;
+use super::openapi::{
+    BadRequest, Internal, Overloaded, PayloadTooLarge, Unauthorized, Unprocessable,
+    UnsupportedMediaType,
+};
+use super::{docs, AppState};
 use crate::api::plan::ExecutionLimits;
 use crate::api::planners::{parameters, ParameterSpec, PlannerKind};
 use crate::api::problem::{ApiError, ErrorCode};
@@ -33,6 +37,51 @@ impl Drop for CancelOnDrop {
 }
 
 /// `POST /v1/plan`.
+#[utoipa::path(
+    post,
+    path = "/v1/plan",
+    tag = "planning",
+    operation_id = "plan",
+    summary = "Plan a path",
+    description = "Validates the map, start, goal and parameters, plans on a worker thread \
+                   within `params.max_time_ms` (capped by the service's `max_time_ms`), \
+                   checks the path independently and returns it. `status` is `no_path` \
+                   (still 200) when the budget ran out without a solution. The body may be \
+                   gzip-compressed (`Content-Encoding: gzip`).",
+    params(
+        ("Content-Encoding" = Option<String>, Header,
+         description = "`gzip` or `identity` (default). The size limit also applies after decompression."),
+    ),
+    request_body(
+        content = PlanRequest,
+        content_type = "application/json",
+        description = "The map, start, goal, planner and parameters. The examples are the \
+                       repository's `examples/*.json` files.",
+        examples(
+            ("grid_2d" = (summary = "grid: a 20×15 grid of ROS cell values",
+                          value = json!(super::openapi::plan_example("grid_2d")))),
+            ("obstacles_2d" = (summary = "obstacles: circles and rectangles on a 20×20 m map",
+                               value = json!(super::openapi::plan_example("obstacles_2d")))),
+            ("occupancy_grid" = (summary = "occupancy_grid: a ROS nav_msgs/OccupancyGrid as rosbridge sends it",
+                                 value = json!(super::openapi::plan_example("occupancy_grid")))),
+            ("obstacles_3d" = (summary = "obstacles: spheres and boxes in a 10 m cube (3D)",
+                               value = json!(super::openapi::plan_example("obstacles_3d")))),
+        ),
+    ),
+    responses(
+        (status = 200, description = "Planned: `solved` with a validated path, or `no_path` \
+                                      within the budget.",
+         body = PlanResponse, example = json!(super::openapi::plan_response_example())),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+        (status = 500, response = Internal),
+        (status = 503, response = Overloaded),
+    ),
+    security((), ("api_key" = [])),
+)]
 pub async fn plan(
     State(state): State<AppState>,
     JsonBody(req): JsonBody<PlanRequest>,
@@ -112,6 +161,20 @@ pub struct PlannersResponse {
 }
 
 /// `GET /v1/planners`.
+#[utoipa::path(
+    get,
+    path = "/v1/planners",
+    tag = "planning",
+    operation_id = "planners",
+    summary = "List planners and models",
+    description = "The planners a request can name, the parameters they take and the \
+                   loaded models.",
+    responses(
+        (status = 200, description = "Planners and models.", body = PlannersResponse),
+        (status = 401, response = Unauthorized),
+    ),
+    security((), ("api_key" = [])),
+)]
 pub async fn planners() -> Json<PlannersResponse> {
     Json(PlannersResponse {
         planners: PlannerKind::ALL
@@ -138,6 +201,18 @@ pub struct Health {
 }
 
 /// `GET /healthz`: the process is alive.
+#[utoipa::path(
+    get,
+    path = "/healthz",
+    tag = "operations",
+    operation_id = "healthz",
+    summary = "Liveness",
+    description = "The process is alive. Never needs auth by default.",
+    responses(
+        (status = 200, description = "Alive.", body = Health,
+         example = json!({"status": "ok"})),
+    ),
+)]
 pub async fn healthz() -> Json<Health> {
     Json(Health {
         status: "ok",
@@ -146,6 +221,20 @@ pub async fn healthz() -> Json<Health> {
 }
 
 /// `GET /readyz`: workers up (and, once there are models, models loaded).
+#[utoipa::path(
+    get,
+    path = "/readyz",
+    tag = "operations",
+    operation_id = "readyz",
+    summary = "Readiness",
+    description = "Ready when the planning workers are up and shutdown has not begun.",
+    responses(
+        (status = 200, description = "Ready.", body = Health,
+         example = json!({"status": "ready", "workers": 4})),
+        (status = 503, description = "Not ready (starting or shutting down).", body = Health,
+         example = json!({"status": "not_ready", "workers": 4})),
+    ),
+)]
 pub async fn readyz(State(state): State<AppState>) -> Response {
     let ready = state.pool.is_up() && !state.shutting_down.load(Ordering::Relaxed);
     let body = Health {
@@ -161,6 +250,20 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
 }
 
 /// `GET /metrics`: Prometheus text format.
+#[utoipa::path(
+    get,
+    path = "/metrics",
+    tag = "operations",
+    operation_id = "metrics",
+    summary = "Prometheus metrics",
+    description = "Request counts and latencies per route and status, planning times, \
+                   overload rejections and worker-pool gauges, in the Prometheus text \
+                   exposition format 0.0.4.",
+    responses(
+        (status = 200, description = "Metrics (`text/plain; version=0.0.4; charset=utf-8`).",
+         body = String, content_type = "text/plain"),
+    ),
+)]
 pub async fn metrics(State(state): State<AppState>) -> Response {
     (
         [(
@@ -170,6 +273,78 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
         state.metrics.render(state.pool.gauges()),
     )
         .into_response()
+}
+
+/// `GET /openapi.json`: the OpenAPI document (built once, at start-up).
+#[utoipa::path(
+    get,
+    path = "/openapi.json",
+    tag = "documentation",
+    operation_id = "openapi",
+    summary = "This OpenAPI document",
+    description = "The OpenAPI 3.1 document of this service, as `rrtformer openapi` prints it.",
+    responses(
+        (status = 200, description = "The document.", body = Object,
+         content_type = "application/json"),
+    ),
+)]
+pub async fn openapi_json() -> Response {
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        super::openapi::document_json(),
+    )
+        .into_response()
+}
+
+/// `GET /docs`: Swagger UI for `/openapi.json`, served from the binary.
+#[utoipa::path(
+    get,
+    path = "/docs",
+    tag = "documentation",
+    operation_id = "docs",
+    summary = "Interactive API page",
+    description = "Swagger UI for `/openapi.json`. Its script and stylesheet are served by \
+                   this service (`/docs/swagger-ui-bundle.js`, `/docs/swagger-ui.css`), so \
+                   the page works without internet access.",
+    responses(
+        (status = 200, description = "An HTML page.", body = String, content_type = "text/html"),
+    ),
+)]
+pub async fn docs() -> Response {
+    docs::asset(docs::INDEX_HTML, "text/html; charset=utf-8")
+}
+
+/// `GET /docs/swagger-ui-bundle.js`.
+#[utoipa::path(
+    get,
+    path = "/docs/swagger-ui-bundle.js",
+    tag = "documentation",
+    operation_id = "docs_swagger_ui_bundle",
+    summary = "Swagger UI script",
+    description = "The vendored Swagger UI bundle (npm `swagger-ui-dist`).",
+    responses(
+        (status = 200, description = "JavaScript.", body = String,
+         content_type = "text/javascript"),
+    ),
+)]
+pub async fn docs_bundle_js() -> Response {
+    docs::asset(docs::SWAGGER_UI_BUNDLE_JS, "text/javascript; charset=utf-8")
+}
+
+/// `GET /docs/swagger-ui.css`.
+#[utoipa::path(
+    get,
+    path = "/docs/swagger-ui.css",
+    tag = "documentation",
+    operation_id = "docs_swagger_ui_css",
+    summary = "Swagger UI stylesheet",
+    description = "The vendored Swagger UI stylesheet (npm `swagger-ui-dist`).",
+    responses(
+        (status = 200, description = "CSS.", body = String, content_type = "text/css"),
+    ),
+)]
+pub async fn docs_css() -> Response {
+    docs::asset(docs::SWAGGER_UI_CSS, "text/css; charset=utf-8")
 }
 
 /// Unknown route.

@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use super::{inflate::inflate, values::grid_from_values, Grid, MapError, MapLimits, MapOptions};
 
 /// How pixel shades become occupancy values (map_server's `mode`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum MapMode {
     /// Occupied (100), free (0) or unknown (−1) by the two thresholds.
@@ -58,7 +58,7 @@ pub enum MapMode {
 }
 
 /// map_server's `negate`, written either as 0/1 or as false/true.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(untagged)]
 pub enum NegateFlag {
     /// `true` / `false`.
