@@ -236,7 +236,7 @@ fn each_bad_input_has_its_code() {
     let huge = json!({"map": {"format": "grid", "size": [5000, 5000], "cells_base64": ""}, "start": [1.5, 1.5], "goal": [2.5, 2.5]});
     assert_eq!(code_of(huge), ErrorCode::MapTooLarge);
     let rotated = json!({"map": {"format": "occupancy_grid", "info": {"resolution": 1.0, "width": 4, "height": 4,
-        "origin": {"position": {"x": 0, "y": 0, "z": 0}, "orientation": {"x": 0, "y": 0, "z": 0.7071, "w": 0.7071}}},
+        "origin": {"position": {"x": 0, "y": 0, "z": 0}, "orientation": {"x": 0, "y": 0, "z": 0.6, "w": 0.8}}},
         "data": vec![0; 16]}, "start": [1.5, 1.5], "goal": [2.5, 2.5]});
     assert_eq!(code_of(rotated), ErrorCode::InvalidMap);
     // Malformed JSON and unknown fields never reach the planner.

@@ -3,6 +3,12 @@
 //! is full, [`WorkerPool::submit`] fails at once so the caller can answer
 //! 503 instead of piling requests up. A panic in a job is caught and
 //! reported to that job's caller only; the worker keeps serving.
+//!
+//! Admission is an explicit count: at most `size + queue` jobs are in the
+//! pool (running or waiting) at any time. The channel is sized so that an
+//! admitted job always fits, so a free worker never causes a rejection (a
+//! rendezvous channel would reject while an idle worker is between two
+//! `recv` calls).
 
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -21,6 +27,9 @@ pub struct PoolGauges {
     pub queued: AtomicUsize,
     /// Jobs running.
     pub running: AtomicUsize,
+    /// Jobs admitted and not finished (queued + running, counted from
+    /// `submit` until the job's result is sent).
+    pub admitted: AtomicUsize,
 }
 
 /// The queue is full.
@@ -37,6 +46,8 @@ pub struct WorkerPool {
     workers: Mutex<Vec<JoinHandle<()>>>,
     gauges: Arc<PoolGauges>,
     size: usize,
+    /// Most jobs admitted at once: workers + queue slots.
+    capacity: usize,
 }
 
 impl std::fmt::Debug for WorkerPool {
@@ -51,7 +62,9 @@ impl WorkerPool {
     /// Starts `size` workers (at least 1) with room for `queue` waiting jobs.
     pub fn new(size: usize, queue: usize) -> Self {
         let size = size.max(1);
-        let (tx, rx) = sync_channel::<Job>(queue);
+        let capacity = size.saturating_add(queue);
+        // Room for every admitted job, so `try_send` fails only on shutdown.
+        let (tx, rx) = sync_channel::<Job>(capacity);
         let rx = Arc::new(Mutex::new(rx));
         let gauges = Arc::new(PoolGauges::default());
         let workers = (0..size)
@@ -78,6 +91,7 @@ impl WorkerPool {
             workers: Mutex::new(workers),
             gauges,
             size,
+            capacity,
         }
     }
 
@@ -124,28 +138,45 @@ impl WorkerPool {
                 JobPanicked(msg)
             });
             gauges.running.fetch_sub(1, Ordering::Relaxed);
+            // Free the slot before answering, so a caller that sends its
+            // next job on receiving this result is not turned away.
+            gauges.admitted.fetch_sub(1, Ordering::AcqRel);
             let _ = tx.send(result);
         });
         let guard = self.sender.lock().map_err(|_| Overloaded)?;
         let Some(sender) = guard.as_ref() else {
             return Err(Overloaded);
         };
+        let capacity = self.capacity;
+        self.gauges
+            .admitted
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
+                (n < capacity).then_some(n + 1)
+            })
+            .map_err(|_| Overloaded)?;
         self.gauges.queued.fetch_add(1, Ordering::Relaxed);
         match sender.try_send(job) {
             Ok(()) => Ok(rx),
             Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
                 self.gauges.queued.fetch_sub(1, Ordering::Relaxed);
+                self.gauges.admitted.fetch_sub(1, Ordering::AcqRel);
                 Err(Overloaded)
             }
+        }
+    }
+
+    /// Stops accepting jobs without waiting for anything: queued and running
+    /// jobs still finish on the (now detached) workers.
+    pub fn close(&self) {
+        if let Ok(mut s) = self.sender.lock() {
+            s.take();
         }
     }
 
     /// Stops accepting jobs, lets queued and running ones finish, and joins
     /// the workers.
     pub fn shutdown(&self) {
-        if let Ok(mut s) = self.sender.lock() {
-            s.take();
-        }
+        self.close();
         let handles = self
             .workers
             .lock()
@@ -197,5 +228,31 @@ mod tests {
         pool.shutdown();
         assert!(!pool.is_up());
         assert_eq!(pool.submit(|| 5).unwrap_err(), Overloaded);
+    }
+
+    #[tokio::test]
+    async fn without_a_queue_every_idle_worker_is_used() {
+        // Right after start-up (workers not yet waiting in `recv`), and with
+        // no queue, as many jobs as workers are admitted; one more is not.
+        let pool = WorkerPool::new(2, 0);
+        let gate = Arc::new(AtomicBool::new(false));
+        let blocked = |g: Arc<AtomicBool>| {
+            move || {
+                while !g.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+            }
+        };
+        let a = pool.submit(blocked(gate.clone())).unwrap();
+        let b = pool.submit(blocked(gate.clone())).unwrap();
+        assert_eq!(pool.submit(|| ()).unwrap_err(), Overloaded);
+        gate.store(true, Ordering::Relaxed);
+        a.await.unwrap().unwrap();
+        b.await.unwrap().unwrap();
+        // A finished job's slot is free by the time its result arrives.
+        for i in 0..100 {
+            assert_eq!(pool.submit(move || i).unwrap().await.unwrap(), Ok(i));
+        }
+        assert_eq!(pool.gauges().admitted.load(Ordering::Relaxed), 0);
     }
 }

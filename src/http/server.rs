@@ -38,7 +38,16 @@ pub async fn run(
     };
     tokio::select! {
         result = server => result?,
-        () = deadline => tracing::warn!(grace_ms = grace.as_millis() as u64, "grace period over; exiting with requests still open"),
+        () = deadline => {
+            tracing::warn!(grace_ms = grace.as_millis() as u64, "grace period over; exiting with requests still open");
+            // Do not wait for the open requests' plans (running or queued,
+            // each up to `max_time_ms`): that could outlast the grace period
+            // many times over. Their handlers are dropped with the runtime,
+            // which raises their cancel flags.
+            state.pool.close();
+            tracing::info!("stopped");
+            return Ok(());
+        }
     }
     let pool = state.pool.clone();
     let _ = tokio::task::spawn_blocking(move || pool.shutdown()).await;

@@ -1,0 +1,120 @@
+//! Helpers shared by the HTTP test files (each file uses a subset).
+#![allow(dead_code)]
+
+use std::io::Write;
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rrtformer::api::plan::{execute, ExecutionLimits, PlanRun};
+use rrtformer::api::problem::ApiError;
+use rrtformer::api::request::PlanRequest;
+use rrtformer::http::Executor;
+use serde_json::{json, Value};
+
+/// A 20 × 10 map, resolution 1, origin 0, with a wall at x ∈ [10, 11],
+/// y < 8: paths from the left half to the right half go over its top.
+pub fn walled_map() -> Value {
+    let (w, h) = (20, 10);
+    let cells: Vec<i64> = (0..w * h)
+        .map(|i| if i % w == 10 && i / w < 8 { 100 } else { 0 })
+        .collect();
+    json!({"format": "grid", "size": [w, h], "resolution": 1.0, "cells": cells})
+}
+
+/// A solvable request on [`walled_map`] with a fixed seed.
+pub fn plan_body(seed: u64) -> Value {
+    json!({
+        "map": walled_map(),
+        "start": [2.5, 2.5],
+        "goal": [17.5, 2.5],
+        "params": {"seed": seed, "stop_on_first_solution": true, "max_time_ms": 5000}
+    })
+}
+
+/// Gzip of `bytes`.
+pub fn gzip(bytes: &[u8]) -> Vec<u8> {
+    let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    enc.write_all(bytes).unwrap();
+    enc.finish().unwrap()
+}
+
+/// Checks a solved response: ends at start and goal, cost = path length,
+/// every waypoint strictly inside the 20 × 10 map and outside the wall.
+pub fn assert_valid_solution(v: &Value, start: [f64; 2], goal: [f64; 2]) {
+    assert_eq!(v["status"], "solved", "{v}");
+    let path: Vec<[f64; 2]> = serde_json::from_value(v["path"].clone()).unwrap();
+    assert!(path.len() >= 2, "{v}");
+    assert_eq!(path[0], start);
+    assert_eq!(*path.last().unwrap(), goal);
+    let length: f64 = path
+        .windows(2)
+        .map(|w| ((w[0][0] - w[1][0]).powi(2) + (w[0][1] - w[1][1]).powi(2)).sqrt())
+        .sum();
+    let cost = v["cost"].as_f64().unwrap();
+    assert!(
+        (cost - length).abs() < 1e-9,
+        "cost {cost} vs length {length}"
+    );
+    // The wall blocks the straight line, so the path must climb over it.
+    assert!(
+        path.iter().any(|p| p[1] >= 8.0),
+        "path goes through the wall"
+    );
+}
+
+/// An executor that blocks until [`Gate::open`] (or 20 s) and then plans
+/// normally; the gate counts how many runs entered.
+pub struct Gate {
+    tx: Mutex<Option<Sender<()>>>,
+    entered: Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Gate {
+    /// The gate and its executor.
+    pub fn new() -> (Arc<Gate>, Executor) {
+        let (tx, rx): (Sender<()>, Receiver<()>) = channel();
+        let rx = Arc::new(Mutex::new(rx));
+        let entered = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let gate = Arc::new(Gate {
+            tx: Mutex::new(Some(tx)),
+            entered: entered.clone(),
+        });
+        let exec: Executor = Arc::new(
+            move |req: &PlanRequest, limits: &ExecutionLimits| -> Result<PlanRun, ApiError> {
+                entered.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                // Dropping the sender (open) wakes every waiter at once.
+                let _ = rx.lock().unwrap().recv_timeout(Duration::from_secs(20));
+                execute(req, limits)
+            },
+        );
+        (gate, exec)
+    }
+
+    /// Releases every blocked and future run.
+    pub fn open(&self) {
+        self.tx.lock().unwrap().take();
+    }
+
+    /// Runs that have started.
+    pub fn entered(&self) -> usize {
+        self.entered.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
+
+/// The marker a panicking executor panics with; it must never reach a client.
+pub const PANIC_MARKER: &str = "secret-panic-detail-4f2a";
+
+/// Seed that makes [`panicky_executor`] panic.
+pub const PANIC_SEED: u64 = 666;
+
+/// An executor that panics for requests with seed [`PANIC_SEED`] and plans
+/// normally otherwise.
+pub fn panicky_executor() -> Executor {
+    Arc::new(|req: &PlanRequest, limits: &ExecutionLimits| {
+        if req.params.seed == Some(PANIC_SEED) {
+            panic!("{PANIC_MARKER}");
+        }
+        execute(req, limits)
+    })
+}

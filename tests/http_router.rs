@@ -1,0 +1,688 @@
+//! The HTTP router, in process (`tower::ServiceExt::oneshot`): every route,
+//! every error code with its status, `application/problem+json` and stable
+//! `code`, and the cross-cutting behaviour (gzip, request ids, auth, the
+//! `max_time_ms` cap, overload, panics).
+
+mod common;
+
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+use axum::body::Body;
+use axum::http::{header, Method, Request, Response, StatusCode};
+use axum::Router;
+use http_body_util::BodyExt;
+use rrtformer::api::problem::ErrorCode;
+use rrtformer::http::config::Config;
+use rrtformer::http::{app, AppState};
+use serde_json::{json, Value};
+use tower::ServiceExt;
+
+use common::{
+    assert_valid_solution, gzip, panicky_executor, plan_body, walled_map, Gate, PANIC_MARKER,
+    PANIC_SEED,
+};
+
+const KEY: &str = "test-key-0123456789abcdef";
+
+fn config() -> Config {
+    Config {
+        workers: 2,
+        queue_capacity: 8,
+        ..Config::default()
+    }
+}
+
+fn router() -> Router {
+    app(AppState::new(config()))
+}
+
+async fn send(app: &Router, req: Request<Body>) -> Response<Body> {
+    app.clone()
+        .oneshot(req)
+        .await
+        .expect("router is infallible")
+}
+
+async fn body_bytes(resp: Response<Body>) -> Vec<u8> {
+    resp.into_body()
+        .collect()
+        .await
+        .unwrap()
+        .to_bytes()
+        .to_vec()
+}
+
+async fn body_json(resp: Response<Body>) -> Value {
+    let bytes = body_bytes(resp).await;
+    serde_json::from_slice(&bytes)
+        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&bytes)))
+}
+
+fn post_json(uri: &str, body: impl Into<Body>) -> Request<Body> {
+    Request::builder()
+        .method(Method::POST)
+        .uri(uri)
+        .header(header::CONTENT_TYPE, "application/json")
+        .body(body.into())
+        .unwrap()
+}
+
+fn plan_req(v: &Value) -> Request<Body> {
+    post_json("/v1/plan", serde_json::to_vec(v).unwrap())
+}
+
+fn get(uri: &str) -> Request<Body> {
+    Request::builder().uri(uri).body(Body::empty()).unwrap()
+}
+
+fn header_str<'a>(resp: &'a Response<Body>, name: &str) -> Option<&'a str> {
+    resp.headers().get(name).map(|v| v.to_str().unwrap())
+}
+
+/// Asserts a problem response (status, media type, body fields) and returns
+/// the body.
+async fn expect_problem(resp: Response<Body>, code: ErrorCode) -> Value {
+    let status = resp.status();
+    let ctype = header_str(&resp, "content-type").map(str::to_string);
+    let body = body_json(resp).await;
+    assert_eq!(status.as_u16(), code.http_status(), "{body}");
+    assert_eq!(ctype.as_deref(), Some("application/problem+json"), "{body}");
+    assert_eq!(body["code"], code.as_str(), "{body}");
+    assert_eq!(body["status"], code.http_status(), "{body}");
+    assert_eq!(
+        body["type"],
+        format!("urn:rrtformer:problem:{}", code.as_str())
+    );
+    assert!(body["title"].as_str().is_some_and(|t| !t.is_empty()));
+    assert!(body["detail"].as_str().is_some_and(|t| !t.is_empty()));
+    body
+}
+
+async fn plan_problem(app: &Router, v: Value, code: ErrorCode) -> Value {
+    expect_problem(send(app, plan_req(&v)).await, code).await
+}
+
+fn with(mut v: Value, key: &str, value: Value) -> Value {
+    v[key] = value;
+    v
+}
+
+fn with_param(mut v: Value, key: &str, value: Value) -> Value {
+    v["params"][key] = value;
+    v
+}
+
+fn example(name: &str) -> Vec<u8> {
+    std::fs::read(format!("examples/{name}")).unwrap()
+}
+
+// ---------------------------------------------------------------- routes --
+
+#[tokio::test]
+async fn plan_solves_and_returns_a_valid_path() {
+    let app = router();
+    let resp = send(&app, plan_req(&plan_body(7))).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(header_str(&resp, "content-type"), Some("application/json"));
+    let v = body_json(resp).await;
+    assert_valid_solution(&v, [2.5, 2.5], [17.5, 2.5]);
+    assert_eq!(v["planner"], "rrt_star");
+    assert_eq!(v["seed"], 7);
+    assert_eq!(v["stats"]["stop_reason"], "first_solution");
+
+    // The shipped example, as the CI smoke test sends it.
+    let resp = send(&app, post_json("/v1/plan", example("grid_2d.json"))).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(body_json(resp).await["status"], "solved");
+}
+
+#[tokio::test]
+async fn planners_lists_every_planner_with_one_default() {
+    let resp = send(&router(), get("/v1/planners")).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(header_str(&resp, "content-type"), Some("application/json"));
+    let v = body_json(resp).await;
+    let planners = v["planners"].as_array().unwrap();
+    let names: Vec<&str> = planners
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"rrt_star"), "{names:?}");
+    assert!(names.contains(&"informed_rrt_star"), "{names:?}");
+    let defaults: Vec<&str> = planners
+        .iter()
+        .filter(|p| p["default"] == true)
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(defaults, ["rrt_star"]);
+    assert!(planners
+        .iter()
+        .all(|p| !p["parameters"].as_array().unwrap().is_empty()));
+    assert!(v["models"].is_array());
+}
+
+#[tokio::test]
+async fn healthz_and_readyz_then_not_ready_once_shutting_down() {
+    let state = AppState::new(config());
+    let app = app(state.clone());
+    let resp = send(&app, get("/healthz")).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(body_json(resp).await, json!({"status": "ok"}));
+
+    let resp = send(&app, get("/readyz")).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(
+        body_json(resp).await,
+        json!({"status": "ready", "workers": 2})
+    );
+
+    state.shutting_down.store(true, Ordering::Relaxed);
+    let resp = send(&app, get("/readyz")).await;
+    assert_eq!(resp.status(), StatusCode::SERVICE_UNAVAILABLE);
+    assert_eq!(body_json(resp).await["status"], "not_ready");
+    // Liveness is unaffected.
+    assert_eq!(send(&app, get("/healthz")).await.status(), StatusCode::OK);
+
+    // A drained pool is not ready either.
+    let state = AppState::new(config());
+    let app2 = rrtformer::http::app(state.clone());
+    state.pool.shutdown();
+    assert_eq!(
+        send(&app2, get("/readyz")).await.status(),
+        StatusCode::SERVICE_UNAVAILABLE
+    );
+}
+
+fn metric(text: &str, series: &str) -> Option<f64> {
+    text.lines()
+        .find_map(|l| l.strip_prefix(series)?.strip_prefix(' ')?.parse().ok())
+}
+
+async fn metrics_text(app: &Router) -> String {
+    let resp = send(app, get("/metrics")).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(
+        header_str(&resp, "content-type"),
+        Some("text/plain; version=0.0.4; charset=utf-8")
+    );
+    String::from_utf8(body_bytes(resp).await).unwrap()
+}
+
+#[tokio::test]
+async fn metrics_counters_move() {
+    let app = router();
+    let before = metrics_text(&app).await;
+    let ok = "rrtformer_http_requests_total{route=\"/v1/plan\",status=\"200\"}";
+    let bad = "rrtformer_http_requests_total{route=\"/v1/plan\",status=\"422\"}";
+    let count = "rrtformer_http_request_duration_seconds_count{route=\"/v1/plan\"}";
+    assert_eq!(metric(&before, ok), None);
+    assert_eq!(
+        metric(&before, "rrtformer_planning_duration_seconds_count"),
+        Some(0.0)
+    );
+    assert_eq!(metric(&before, "rrtformer_plan_queue_depth"), Some(0.0));
+    assert_eq!(metric(&before, "rrtformer_plans_in_flight"), Some(0.0));
+
+    for seed in [1, 2] {
+        assert_eq!(
+            send(&app, plan_req(&plan_body(seed))).await.status(),
+            StatusCode::OK
+        );
+    }
+    let bad_planner = with(plan_body(1), "planner", json!("nope"));
+    assert_eq!(
+        send(&app, plan_req(&bad_planner)).await.status(),
+        StatusCode::UNPROCESSABLE_ENTITY
+    );
+
+    let after = metrics_text(&app).await;
+    assert_eq!(metric(&after, ok), Some(2.0), "{after}");
+    assert_eq!(metric(&after, bad), Some(1.0), "{after}");
+    assert_eq!(metric(&after, count), Some(3.0), "{after}");
+    assert_eq!(
+        metric(&after, "rrtformer_planning_duration_seconds_count"),
+        Some(2.0)
+    );
+    // The first /metrics scrape itself was counted too.
+    assert_eq!(
+        metric(
+            &after,
+            "rrtformer_http_requests_total{route=\"/metrics\",status=\"200\"}"
+        ),
+        Some(1.0)
+    );
+}
+
+// ----------------------------------------------------------- error codes --
+
+#[tokio::test]
+async fn invalid_request_malformed_json_missing_field_wrong_dimension() {
+    let app = router();
+    let resp = send(&app, post_json("/v1/plan", r#"{"map": {"format": "grid""#)).await;
+    expect_problem(resp, ErrorCode::InvalidRequest).await;
+
+    let mut missing = plan_body(1);
+    missing.as_object_mut().unwrap().remove("goal");
+    let body = plan_problem(&app, missing, ErrorCode::InvalidRequest).await;
+    assert!(body["detail"].as_str().unwrap().contains("goal"), "{body}");
+
+    let unknown_field = with(plan_body(1), "colour", json!("red"));
+    plan_problem(&app, unknown_field, ErrorCode::InvalidRequest).await;
+
+    let three_d = with(plan_body(1), "start", json!([2.5, 2.5, 1.0]));
+    let body = plan_problem(&app, three_d, ErrorCode::InvalidRequest).await;
+    assert!(body["detail"].as_str().unwrap().contains("2D"), "{body}");
+}
+
+#[tokio::test]
+async fn map_errors() {
+    let app = router();
+    let mut short = plan_body(1);
+    short["map"]["cells"] = json!([0, 0, 0]);
+    plan_problem(&app, short, ErrorCode::InvalidMap).await;
+
+    let mut bad_b64 = plan_body(1);
+    bad_b64["map"].as_object_mut().unwrap().remove("cells");
+    bad_b64["map"]["cells_base64"] = json!("not base64!!");
+    plan_problem(&app, bad_b64, ErrorCode::InvalidMap).await;
+
+    // 200 cells against a limit of 100.
+    let small = app_with(Config {
+        max_cells_2d: 100,
+        ..config()
+    });
+    let body = plan_problem(&small, plan_body(1), ErrorCode::MapTooLarge).await;
+    assert_eq!(body["status"], 413);
+    // The same request is fine under the default limit.
+    assert_eq!(
+        send(&app, plan_req(&plan_body(1))).await.status(),
+        StatusCode::OK
+    );
+}
+
+fn app_with(config: Config) -> Router {
+    app(AppState::new(config))
+}
+
+#[tokio::test]
+async fn start_and_goal_errors() {
+    let app = router();
+    let cases = [
+        ("start", json!([-1.0, 2.5]), ErrorCode::StartOutsideMap),
+        ("start", json!([0.0, 2.5]), ErrorCode::StartOutsideMap),
+        ("goal", json!([17.5, 10.0]), ErrorCode::GoalOutsideMap),
+        ("goal", json!([25.0, 2.5]), ErrorCode::GoalOutsideMap),
+        ("start", json!([10.5, 2.5]), ErrorCode::StartOccupied),
+        ("goal", json!([10.5, 7.5]), ErrorCode::GoalOccupied),
+    ];
+    for (field, value, code) in cases {
+        plan_problem(&app, with(plan_body(1), field, value), code).await;
+    }
+    // Inflation by the robot radius makes a nearby start occupied.
+    let inflated = with_param(
+        with(plan_body(1), "start", json!([8.5, 2.5])),
+        "robot_radius",
+        json!(2.0),
+    );
+    plan_problem(&app, inflated, ErrorCode::StartOccupied).await;
+}
+
+#[tokio::test]
+async fn invalid_parameter_and_unknown_planner() {
+    let app = router();
+    for (key, value) in [
+        ("goal_bias", json!(1.5)),
+        ("step_size", json!(0)),
+        ("max_time_ms", json!(-5)),
+        ("occupied_threshold", json!(101)),
+        ("max_iterations", json!(0)),
+    ] {
+        let body = plan_problem(
+            &app,
+            with_param(plan_body(1), key, value),
+            ErrorCode::InvalidParameter,
+        )
+        .await;
+        assert!(body["detail"].as_str().unwrap().contains(key), "{body}");
+    }
+    let body = plan_problem(
+        &app,
+        with(plan_body(1), "planner", json!("rrt_sharp")),
+        ErrorCode::UnknownPlanner,
+    )
+    .await;
+    assert!(
+        body["detail"].as_str().unwrap().contains("rrt_sharp"),
+        "{body}"
+    );
+}
+
+#[tokio::test]
+async fn unsupported_media_type_and_encoding() {
+    let app = router();
+    let body = serde_json::to_vec(&plan_body(1)).unwrap();
+    let text = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .header(header::CONTENT_TYPE, "text/plain")
+        .body(Body::from(body.clone()))
+        .unwrap();
+    expect_problem(send(&app, text).await, ErrorCode::UnsupportedMediaType).await;
+
+    let none = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .body(Body::from(body.clone()))
+        .unwrap();
+    expect_problem(send(&app, none).await, ErrorCode::UnsupportedMediaType).await;
+
+    let br = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::CONTENT_ENCODING, "br")
+        .body(Body::from(body.clone()))
+        .unwrap();
+    let problem = expect_problem(send(&app, br).await, ErrorCode::UnsupportedMediaType).await;
+    assert!(
+        problem["detail"].as_str().unwrap().contains("br"),
+        "{problem}"
+    );
+
+    // Parameters and case in the media type are fine.
+    let charset = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .header(header::CONTENT_TYPE, "Application/JSON; charset=utf-8")
+        .body(Body::from(body))
+        .unwrap();
+    assert_eq!(send(&app, charset).await.status(), StatusCode::OK);
+}
+
+#[tokio::test]
+async fn gzip_bodies_are_accepted() {
+    let app = router();
+    let raw = serde_json::to_vec(&plan_body(3)).unwrap();
+    let req = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::CONTENT_ENCODING, "gzip")
+        .body(Body::from(gzip(&raw)))
+        .unwrap();
+    let resp = send(&app, req).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_valid_solution(&body_json(resp).await, [2.5, 2.5], [17.5, 2.5]);
+
+    // Bytes that are not gzip at all.
+    let req = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::CONTENT_ENCODING, "gzip")
+        .body(Body::from(raw))
+        .unwrap();
+    expect_problem(send(&app, req).await, ErrorCode::InvalidRequest).await;
+}
+
+#[tokio::test]
+async fn payload_too_large_raw_and_after_decompression() {
+    let limit = 2048;
+    let app = app_with(Config {
+        max_body_bytes: limit,
+        ..config()
+    });
+    // A raw body just over the limit.
+    let mut v = plan_body(1);
+    v["pad"] = json!("x".repeat(limit));
+    let raw = serde_json::to_vec(&v).unwrap();
+    assert!(raw.len() > limit);
+    expect_problem(
+        send(&app, post_json("/v1/plan", raw.clone())).await,
+        ErrorCode::PayloadTooLarge,
+    )
+    .await;
+
+    // A gzip body well under the limit that inflates past it (a "zip bomb").
+    let bomb_plain = format!(r#"{{"pad": "{}"}}"#, " ".repeat(1_000_000));
+    let bomb = gzip(bomb_plain.as_bytes());
+    assert!(bomb.len() < limit / 2, "{} bytes", bomb.len());
+    let req = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/plan")
+        .header(header::CONTENT_TYPE, "application/json")
+        .header(header::CONTENT_ENCODING, "gzip")
+        .body(Body::from(bomb))
+        .unwrap();
+    let body = expect_problem(send(&app, req).await, ErrorCode::PayloadTooLarge).await;
+    assert!(body["detail"].as_str().unwrap().contains("2048"), "{body}");
+
+    // Under the limit it plans (the walled map's body is ~1 KB).
+    let ok = serde_json::to_vec(&plan_body(1)).unwrap();
+    assert!(ok.len() < limit);
+    assert_eq!(
+        send(&app, post_json("/v1/plan", ok)).await.status(),
+        StatusCode::OK
+    );
+}
+
+#[tokio::test]
+async fn not_found_and_method_not_allowed() {
+    let app = router();
+    expect_problem(send(&app, get("/nope")).await, ErrorCode::NotFound).await;
+    expect_problem(send(&app, get("/v1/plans")).await, ErrorCode::NotFound).await;
+    expect_problem(
+        send(&app, get("/v1/plan")).await,
+        ErrorCode::MethodNotAllowed,
+    )
+    .await;
+    let post_health = Request::builder()
+        .method(Method::POST)
+        .uri("/healthz")
+        .body(Body::empty())
+        .unwrap();
+    expect_problem(send(&app, post_health).await, ErrorCode::MethodNotAllowed).await;
+    let delete = Request::builder()
+        .method(Method::DELETE)
+        .uri("/v1/planners")
+        .body(Body::empty())
+        .unwrap();
+    expect_problem(send(&app, delete).await, ErrorCode::MethodNotAllowed).await;
+}
+
+#[tokio::test]
+async fn overloaded_when_the_only_worker_is_busy_and_there_is_no_queue() {
+    let (gate, exec) = Gate::new();
+    let state = AppState::with_executor(
+        Config {
+            workers: 1,
+            queue_capacity: 0,
+            ..Config::default()
+        },
+        exec,
+    );
+    let app = app(state.clone());
+    let first = tokio::spawn({
+        let app = app.clone();
+        async move { send(&app, plan_req(&plan_body(1))).await }
+    });
+    // Wait (bounded) until the worker is inside the executor.
+    for _ in 0..2000 {
+        if gate.entered() == 1 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    assert_eq!(
+        gate.entered(),
+        1,
+        "the first request never reached a worker"
+    );
+
+    let resp = send(&app, plan_req(&plan_body(2))).await;
+    assert_eq!(header_str(&resp, "retry-after"), Some("1"));
+    expect_problem(resp, ErrorCode::Overloaded).await;
+    assert_eq!(gate.entered(), 1, "the rejected request must not run");
+    let text = metrics_text(&app).await;
+    assert_eq!(
+        metric(&text, "rrtformer_rejected_overload_total"),
+        Some(1.0)
+    );
+    assert_eq!(metric(&text, "rrtformer_plans_in_flight"), Some(1.0));
+
+    gate.open();
+    let resp = first.await.unwrap();
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_valid_solution(&body_json(resp).await, [2.5, 2.5], [17.5, 2.5]);
+    // The worker is free again.
+    assert_eq!(
+        send(&app, plan_req(&plan_body(3))).await.status(),
+        StatusCode::OK
+    );
+}
+
+#[tokio::test]
+async fn unauthorized_without_the_right_key() {
+    let app = app_with(Config {
+        api_keys: vec!["another-key-fedcba9876543210".into(), KEY.into()],
+        ..config()
+    });
+    let planners = |auth: Option<&str>| {
+        let mut b = Request::builder().uri("/v1/planners");
+        if let Some(a) = auth {
+            b = b.header(header::AUTHORIZATION, a);
+        }
+        b.body(Body::empty()).unwrap()
+    };
+    for auth in [
+        None,
+        Some("Bearer wrong-key-0123456789abcdef"),
+        Some(KEY),
+        Some("Basic dGVzdDp0ZXN0"),
+        Some("Bearer test-key-0123456789abcde"),
+    ] {
+        let resp = send(&app, planners(auth)).await;
+        assert_eq!(header_str(&resp, "www-authenticate"), Some("Bearer"));
+        let body = expect_problem(resp, ErrorCode::Unauthorized).await;
+        assert!(!body.to_string().contains(KEY), "{body}");
+    }
+    let resp = send(&app, planners(Some(&format!("Bearer {KEY}")))).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+
+    // POST /v1/plan needs the key too.
+    expect_problem(
+        send(&app, plan_req(&plan_body(1))).await,
+        ErrorCode::Unauthorized,
+    )
+    .await;
+    let mut req = plan_req(&plan_body(1));
+    req.headers_mut().insert(
+        header::AUTHORIZATION,
+        format!("Bearer {KEY}").parse().unwrap(),
+    );
+    assert_eq!(send(&app, req).await.status(), StatusCode::OK);
+
+    // Probes and metrics stay open.
+    for open in ["/healthz", "/readyz", "/metrics"] {
+        assert_eq!(
+            send(&app, get(open)).await.status(),
+            StatusCode::OK,
+            "{open}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn a_panicking_planner_is_internal_and_leaks_nothing() {
+    let app = app(AppState::with_executor(config(), panicky_executor()));
+    let resp = send(&app, plan_req(&plan_body(PANIC_SEED))).await;
+    let body = expect_problem(resp, ErrorCode::Internal).await;
+    assert!(!body.to_string().contains(PANIC_MARKER), "{body}");
+    assert!(!body.to_string().contains("panicked"), "{body}");
+    // Both workers keep serving.
+    for seed in [1, 2, 3] {
+        let resp = send(&app, plan_req(&plan_body(seed))).await;
+        assert_eq!(resp.status(), StatusCode::OK);
+        assert_valid_solution(&body_json(resp).await, [2.5, 2.5], [17.5, 2.5]);
+    }
+}
+
+#[tokio::test]
+async fn every_error_code_has_a_test_here() {
+    // Keeps this file honest when a code is added: list the ones covered.
+    let covered = [
+        ErrorCode::InvalidRequest,
+        ErrorCode::InvalidMap,
+        ErrorCode::MapTooLarge,
+        ErrorCode::StartOutsideMap,
+        ErrorCode::GoalOutsideMap,
+        ErrorCode::StartOccupied,
+        ErrorCode::GoalOccupied,
+        ErrorCode::InvalidParameter,
+        ErrorCode::UnknownPlanner,
+        ErrorCode::UnsupportedMediaType,
+        ErrorCode::PayloadTooLarge,
+        ErrorCode::NotFound,
+        ErrorCode::MethodNotAllowed,
+        ErrorCode::Overloaded,
+        ErrorCode::Unauthorized,
+        ErrorCode::Internal,
+    ];
+    assert_eq!(covered.len(), ErrorCode::ALL.len());
+    for c in ErrorCode::ALL {
+        assert!(covered.contains(&c), "{c:?} has no HTTP test");
+    }
+}
+
+// ------------------------------------------------------ cross-cutting ----
+
+#[tokio::test]
+async fn request_id_is_echoed_or_generated() {
+    let app = router();
+    let req = Request::builder()
+        .uri("/healthz")
+        .header("x-request-id", "abc-123.xyz")
+        .body(Body::empty())
+        .unwrap();
+    let resp = send(&app, req).await;
+    assert_eq!(header_str(&resp, "x-request-id"), Some("abc-123.xyz"));
+
+    let resp = send(&app, get("/healthz")).await;
+    let id = header_str(&resp, "x-request-id").expect("generated id");
+    let uuid = uuid::Uuid::parse_str(id).expect("a UUID");
+    assert_eq!(uuid.get_version_num(), 4);
+    let other = send(&app, get("/healthz")).await;
+    assert_ne!(header_str(&other, "x-request-id"), Some(id));
+
+    // Error responses carry it too; an unusable id is replaced.
+    let req = Request::builder()
+        .uri("/nope")
+        .header("x-request-id", "has space")
+        .body(Body::empty())
+        .unwrap();
+    let resp = send(&app, req).await;
+    assert_eq!(resp.status(), StatusCode::NOT_FOUND);
+    let id = header_str(&resp, "x-request-id").unwrap();
+    assert!(uuid::Uuid::parse_str(id).is_ok(), "{id}");
+}
+
+#[tokio::test]
+async fn max_time_ms_is_capped_by_the_configuration() {
+    let app = app_with(Config {
+        max_time_ms: 100.0,
+        ..config()
+    });
+    // No iteration cap and no early stop: only the time budget ends it.
+    let v = json!({"map": walled_map(), "start": [2.5, 2.5], "goal": [17.5, 2.5],
+                   "params": {"max_time_ms": 60000, "seed": 5}});
+    let started = std::time::Instant::now();
+    let resp = send(&app, plan_req(&v)).await;
+    let wall = started.elapsed();
+    assert_eq!(resp.status(), StatusCode::OK);
+    let v = body_json(resp).await;
+    assert_eq!(v["stats"]["stop_reason"], "time_budget", "{v}");
+    let t = v["stats"]["planning_time_ms"].as_f64().unwrap();
+    assert!((100.0..5000.0).contains(&t), "planning_time_ms {t}");
+    assert!(wall < Duration::from_secs(30), "{wall:?}");
+}
