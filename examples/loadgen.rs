@@ -12,6 +12,8 @@
 //!   sent then unless `--concurrency` requests are already in flight (it then
 //!   waits for one and counts as "late"). Latency is measured from the *due*
 //!   time, so client-side waiting is not hidden (no coordinated omission).
+//!   Tokio timers have 1 ms resolution, so above ~1000 req/s requests leave
+//!   in per-millisecond bursts.
 //! - `--rate 0`: closed loop, `--concurrency` clients each sending the next
 //!   request as soon as the previous answer arrives.
 //!
@@ -242,8 +244,12 @@ async fn open_loop(
         let (client, url, bodies, permits) =
             (client.clone(), url.clone(), bodies.clone(), permits.clone());
         tasks.push(tokio::spawn(async move {
+            let waiting = tokio::time::Instant::now();
             let permit = permits.acquire_owned().await.expect("semaphore open");
-            let late = due.elapsed() > Duration::from_millis(1);
+            // Late: it had to wait for a free slot (the client, not the
+            // service, was the bottleneck). Its latency still counts from
+            // the due time.
+            let late = waiting.elapsed() > Duration::from_millis(1);
             let body = &bodies[(i % bodies.len() as u64) as usize];
             let kind = one(&client, &url, body).await;
             drop(permit);
