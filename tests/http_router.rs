@@ -498,6 +498,7 @@ async fn overloaded_when_the_only_worker_is_busy_and_there_is_no_queue() {
         Config {
             workers: 1,
             queue_capacity: 0,
+            retry_after_s: 7,
             ..Config::default()
         },
         exec,
@@ -521,7 +522,11 @@ async fn overloaded_when_the_only_worker_is_busy_and_there_is_no_queue() {
     );
 
     let resp = send(&app, plan_req(&plan_body(2))).await;
-    assert_eq!(header_str(&resp, "retry-after"), Some("1"));
+    assert_eq!(
+        header_str(&resp, "retry-after"),
+        Some("7"),
+        "the configured Retry-After"
+    );
     expect_problem(resp, ErrorCode::Overloaded).await;
     assert_eq!(gate.entered(), 1, "the rejected request must not run");
     let text = metrics_text(&app).await;
@@ -567,6 +572,9 @@ async fn unauthorized_without_the_right_key() {
         let body = expect_problem(resp, ErrorCode::Unauthorized).await;
         assert!(!body.to_string().contains(KEY), "{body}");
     }
+    // The scheme name is case-insensitive.
+    let lower = send(&app, planners(Some(&format!("bearer {KEY}")))).await;
+    assert_eq!(lower.status(), StatusCode::OK);
     let resp = send(&app, planners(Some(&format!("Bearer {KEY}")))).await;
     assert_eq!(resp.status(), StatusCode::OK);
 

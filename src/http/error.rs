@@ -11,13 +11,9 @@ use crate::api::problem::{ApiError, ErrorCode};
 /// The problem media type.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
-/// `Retry-After` seconds for `OVERLOADED`, set once from the configuration.
-static RETRY_AFTER_S: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
-
-/// Sets the `Retry-After` value (first call wins; default 1 s).
-pub fn set_retry_after(seconds: u64) {
-    let _ = RETRY_AFTER_S.set(seconds);
-}
+/// `Retry-After` sent with `OVERLOADED`; the service's middleware replaces
+/// it with the configured `retry_after_s`.
+pub const DEFAULT_RETRY_AFTER_S: u64 = 1;
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
@@ -35,10 +31,10 @@ impl IntoResponse for ApiError {
             .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
         match err.code {
             ErrorCode::Overloaded => {
-                let secs = RETRY_AFTER_S.get().copied().unwrap_or(1);
-                if let Ok(v) = HeaderValue::from_str(&secs.to_string()) {
-                    resp.headers_mut().insert(header::RETRY_AFTER, v);
-                }
+                resp.headers_mut().insert(
+                    header::RETRY_AFTER,
+                    HeaderValue::from(DEFAULT_RETRY_AFTER_S),
+                );
             }
             ErrorCode::Unauthorized => {
                 resp.headers_mut()

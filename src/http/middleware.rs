@@ -49,6 +49,12 @@ pub async fn observe(State(state): State<AppState>, mut req: Request, next: Next
     if let Ok(v) = HeaderValue::from_str(&id) {
         resp.headers_mut().insert(REQUEST_ID, v);
     }
+    if resp.headers().contains_key(header::RETRY_AFTER) {
+        resp.headers_mut().insert(
+            header::RETRY_AFTER,
+            HeaderValue::from(state.config.retry_after_s),
+        );
+    }
     resp
 }
 
@@ -75,8 +81,10 @@ pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Re
         .headers()
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(str::trim);
+        .and_then(|v| v.trim().split_once(' '))
+        // The scheme name is case-insensitive (RFC 9110 §11.1).
+        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+        .map(|(_, token)| token.trim());
     let ok = presented.is_some_and(|p| {
         // Check every key so the time does not depend on which one matched.
         keys.iter().fold(0u8, |acc, k| {

@@ -68,7 +68,6 @@ impl AppState {
 
     /// State with a custom executor (tests).
     pub fn with_executor(config: Config, executor: Executor) -> Self {
-        error::set_retry_after(config.retry_after_s);
         let pool = WorkerPool::new(config.worker_count(), config.queue_capacity);
         Self {
             map_limits: MapLimits {
