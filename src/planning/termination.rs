@@ -118,11 +118,14 @@ mod tests {
     fn conditions_combine_as_any_of() {
         let start = Instant::now();
         let t = Termination::default().with_max_iterations(Some(10));
-        assert_eq!(t.check(start, 9, None), None);
-        assert_eq!(t.check(start, 10, None), Some(StopReason::MaxIterations));
+        assert_eq!(t.check(start, 9, 1, None), None);
+        assert_eq!(t.check(start, 10, 1, None), Some(StopReason::MaxIterations));
+        let n = Termination::default().with_max_nodes(Some(5));
+        assert_eq!(n.check(start, 100, 4, None), None);
+        assert_eq!(n.check(start, 100, 5, None), Some(StopReason::MaxNodes));
         let t = t.stop_on_first_solution(true);
         assert_eq!(
-            t.check(start, 1, Some(3.0)),
+            t.check(start, 1, 1, Some(3.0)),
             Some(StopReason::FirstSolution)
         );
         let flag = Arc::new(AtomicBool::new(false));
