@@ -2,7 +2,7 @@
 # Build from the repository root:  docker build -f docker/Dockerfile -t rrtformer .
 # (Not built on the development machines, which run no Docker engine.)
 
-FROM rust:1.85-bookworm AS build
+FROM rust:1-bookworm AS build
 WORKDIR /src
 # Dependencies first, for layer caching.
 COPY Cargo.toml Cargo.lock ./
