@@ -1,0 +1,1 @@
+"""RRT*former sampler: training, ONNX export and smoke-test tools (see README.md)."""

@@ -1,0 +1,132 @@
+"""Reads `rrtformer datagen` output and builds map-grouped training batches.
+
+Directory layout (format_version 1)::
+
+    maps.npy     uint8  [N, H, W] or [N, Z, Y, X]   1 = blocked
+    starts.npy   float32 [N, D]  normalised, x first
+    goals.npy    float32 [N, D]
+    nodes.npy    float32 [M, D]  resampled optimal paths, concatenated
+    offsets.npy  int64   [N+1]   path n = nodes[offsets[n]:offsets[n+1]]
+    meta.json    {"format_version": 1, "dim", "model_size", "count", ...}
+
+Example (n, k) for k in 1..K of path p0..pK: map n, start, goal, prefix
+p0..p(k-1) (its last L nodes, left-aligned, masked) → target offset pk − p(k-1).
+This branch-prefix sequence is exactly what the planner feeds at inference
+(the root-to-node branch being extended), avoiding the reference code's
+train/inference mismatch.
+
+Batches group examples by map: a batch holds a few maps and all (or up to
+``max_per_map``) of their examples, so the encoder runs once per map per batch.
+The train/validation split is by map, never by example.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+
+@dataclass
+class Batch:
+    maps: np.ndarray  # float32 [G, 1, *spatial]
+    map_index: np.ndarray  # int64 [B] into maps
+    tokens: np.ndarray  # float32 [B, L, D]
+    mask: np.ndarray  # float32 [B, L]
+    start: np.ndarray  # float32 [B, D]
+    goal: np.ndarray  # float32 [B, D]
+    target: np.ndarray  # float32 [B, D] offset from last real token
+
+
+class PathDataset:
+    """Memory-mapped view over one datagen directory."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.root = Path(root)
+        self.meta: dict = json.loads((self.root / "meta.json").read_text())
+        if self.meta.get("format_version") != 1:
+            raise ValueError(f"unsupported format_version {self.meta.get('format_version')!r}")
+        self.dim: int = int(self.meta["dim"])
+        self.model_size: int = int(self.meta["model_size"])
+        load = lambda name: np.load(self.root / name, mmap_mode="r")  # noqa: E731
+        self.maps = load("maps.npy")
+        self.starts = load("starts.npy")
+        self.goals = load("goals.npy")
+        self.nodes = load("nodes.npy")
+        self.offsets = np.asarray(load("offsets.npy"), dtype=np.int64)
+        n = self.maps.shape[0]
+        if self.maps.ndim != self.dim + 1:
+            raise ValueError(f"maps.npy has shape {self.maps.shape}, expected {self.dim} spatial dims")
+        if self.offsets.shape[0] != n + 1 or self.starts.shape != (n, self.dim) or self.goals.shape != (n, self.dim):
+            raise ValueError("inconsistent array shapes in dataset")
+        if self.nodes.shape[1] != self.dim or self.offsets[-1] != self.nodes.shape[0]:
+            raise ValueError("nodes.npy / offsets.npy disagree")
+        # Number of examples per map = path length − 1 (≥ 0).
+        self.examples_per_map = np.maximum(np.diff(self.offsets) - 1, 0)
+
+    def __len__(self) -> int:
+        return int(self.maps.shape[0])
+
+    def split(self, val_fraction: float = 0.05, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Map indices (train, val), split by map with a fixed seed."""
+        usable = np.flatnonzero(self.examples_per_map > 0)
+        rng = np.random.default_rng(seed)
+        perm = rng.permutation(usable)
+        n_val = max(1, int(round(len(perm) * val_fraction))) if len(perm) > 1 else 0
+        return np.sort(perm[n_val:]), np.sort(perm[:n_val])
+
+    def n_examples(self, map_ids: np.ndarray) -> int:
+        return int(self.examples_per_map[map_ids].sum())
+
+    def batches(
+        self,
+        map_ids: np.ndarray,
+        batch_size: int,
+        seq_len: int,
+        rng: np.random.Generator | None,
+        max_per_map: int = 64,
+    ) -> Iterator[Batch]:
+        """Yields map-grouped batches; ``rng=None`` → fixed order, all examples."""
+        order = rng.permutation(map_ids) if rng is not None else np.asarray(map_ids)
+        d, L = self.dim, seq_len
+        pending: list[tuple[int, np.ndarray]] = []
+        count = 0
+        for m in order:
+            m = int(m)
+            ks = np.arange(1, self.examples_per_map[m] + 1)
+            if rng is not None and len(ks) > max_per_map:
+                ks = np.sort(rng.choice(ks, max_per_map, replace=False))
+            pending.append((m, ks))
+            count += len(ks)
+            if count >= batch_size:
+                yield self._assemble(pending, L, d)
+                pending, count = [], 0
+        if pending:
+            yield self._assemble(pending, L, d)
+
+    def _assemble(self, pending: list[tuple[int, np.ndarray]], L: int, d: int) -> Batch:
+        total = sum(len(ks) for _, ks in pending)
+        tokens = np.zeros((total, L, d), np.float32)
+        mask = np.zeros((total, L), np.float32)
+        start = np.empty((total, d), np.float32)
+        goal = np.empty((total, d), np.float32)
+        target = np.empty((total, d), np.float32)
+        map_index = np.empty(total, np.int64)
+        maps = np.empty((len(pending), 1) + self.maps.shape[1:], np.float32)
+        row = 0
+        for g, (m, ks) in enumerate(pending):
+            maps[g, 0] = self.maps[m]
+            path = np.asarray(self.nodes[self.offsets[m] : self.offsets[m + 1]], dtype=np.float32)
+            s, gl = np.asarray(self.starts[m]), np.asarray(self.goals[m])
+            for k in ks:
+                lo = max(0, k - L)
+                n = k - lo
+                tokens[row, :n] = path[lo:k]
+                mask[row, :n] = 1.0
+                target[row] = path[k] - path[k - 1]
+                start[row], goal[row], map_index[row] = s, gl, g
+                row += 1
+        return Batch(maps, map_index, tokens, mask, start, goal, target)

@@ -1,0 +1,269 @@
+"""RRT*former sampler model (2D and 3D), as trained here and exported to ONNX.
+
+Two parts, exported as two ONNX graphs so the service can cache the first:
+
+* :class:`MapEncoder` — a small strided CNN over the occupancy map.
+  ``[B, 1, H, W]`` (2D) or ``[B, 1, Z, Y, X]`` (3D) float32, 1 = blocked →
+  features ``[B, C, h, w]`` / ``[B, C, d, h, w]``. It downsamples early
+  (100×100 → 25×25, 50³ → 13³) so it runs once per map version in a few
+  milliseconds; the service caches its output by map content hash.
+* :class:`NodeSampler` — a small Transformer encoder over
+  ``[start token, goal token, last L nodes of the branch]`` that predicts a
+  K-component diagonal Gaussian mixture over the *offset* from the last real
+  node to the next node.
+
+Conventions (shared with the Rust side; see ``README.md``):
+
+* Coordinates are normalised: cell coordinate ÷ model size, x first
+  (``(x, y)`` or ``(x, y, z)``). The map covers ``[0, 1]^D``; cell ``i``
+  spans ``[i/S, (i+1)/S)`` so its centre is ``(i + 0.5)/S``.
+* Map tensors are ``[n, y, x]`` (2D) / ``[n, z, y, x]`` (3D): width = x,
+  height = y, depth = z. ``grid_sample`` takes its last grid axis in the
+  order (x, y[, z]) = (width, height[, depth]), so normalised coords map to the
+  grid by ``g = 2·u − 1`` with *no* axis swap; ``align_corners=False`` treats
+  ``-1``/``+1`` as the outer edges of the map, matching the convention above.
+* Token mask: float32 ``[B, L]``, 1.0 = real node, 0.0 = padding. Real nodes
+  are left-aligned (slots ``0..n-1``, oldest first, newest at ``n-1``) and
+  ``n >= 1``. The readout is at slot ``n-1`` (the last real token), never the
+  last slot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+
+@dataclass
+class ModelConfig:
+    """Hyper-parameters; stored in the checkpoint and the manifest."""
+
+    dim: int = 2
+    model_size: int = 100
+    feat_channels: int = 32
+    enc_channels: tuple[int, ...] = (16, 32)
+    d_model: int = 64
+    n_layers: int = 3
+    n_heads: int = 4
+    d_ff: int = 128
+    n_components: int = 6
+    max_nodes: int = 16
+    fourier_freqs: int = 8
+    # Typical distance between consecutive path nodes in normalised units
+    # (4 cells / model size). Means and stds are predicted in units of this.
+    step: float = 0.04
+    dropout: float = 0.0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["enc_channels"] = list(self.enc_channels)
+        return d
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> "ModelConfig":
+        d = dict(d)
+        d["enc_channels"] = tuple(d.get("enc_channels", (16, 32)))
+        return ModelConfig(**d)
+
+    @staticmethod
+    def default_for(dim: int, model_size: int | None = None) -> "ModelConfig":
+        if dim == 2:
+            return ModelConfig(dim=2, model_size=model_size or 100, step=4.0 / (model_size or 100))
+        if dim == 3:
+            return ModelConfig(
+                dim=3,
+                model_size=model_size or 50,
+                enc_channels=(8, 16),
+                feat_channels=32,
+                step=4.0 / (model_size or 50),
+            )
+        raise ValueError(f"dim must be 2 or 3, got {dim}")
+
+
+class MapEncoder(nn.Module):
+    """Strided CNN: two stride-2 convs (÷4 resolution) then one 3×3 conv.
+
+    100×100 → 50 → 25; 50³ → 25 → 13 (kernel 3, padding 1, stride 2).
+    """
+
+    def __init__(self, cfg: ModelConfig) -> None:
+        super().__init__()
+        conv = nn.Conv2d if cfg.dim == 2 else nn.Conv3d
+        c1, c2 = cfg.enc_channels
+        self.net = nn.Sequential(
+            conv(1, c1, kernel_size=5 if cfg.dim == 2 else 3, stride=2, padding=2 if cfg.dim == 2 else 1),
+            nn.ReLU(),
+            conv(c1, c2, kernel_size=3, stride=2, padding=1),
+            nn.ReLU(),
+            conv(c2, cfg.feat_channels, kernel_size=3, stride=1, padding=1),
+        )
+
+    def forward(self, occupancy: Tensor) -> Tensor:
+        # Centre the input (free = -0.5, blocked = +0.5) so zero padding at
+        # the border reads as "half blocked" rather than "free".
+        return self.net(occupancy - 0.5)
+
+
+def fourier_features(coords: Tensor, n_freqs: int) -> Tensor:
+    """Sinusoidal encoding of coordinates in [0, 1]: [..., D] → [..., D·2·F].
+
+    This is the paper's sin/cos positional encoding of (x, y) positions, with
+    octave frequencies π·2^k so it resolves both the map scale and the cell.
+    """
+    freqs = math.pi * (2.0 ** torch.arange(n_freqs, dtype=coords.dtype, device=coords.device))
+    ang = coords.unsqueeze(-1) * freqs  # [..., D, F]
+    return torch.cat([torch.sin(ang), torch.cos(ang)], dim=-1).flatten(-2)
+
+
+def order_encoding(n_slots: int, d_model: int, device: torch.device) -> Tensor:
+    """Standard 1-D sinusoidal table [n_slots, d_model] (index = age of node)."""
+    pos = torch.arange(n_slots, dtype=torch.float32, device=device).unsqueeze(1)
+    div = torch.exp(torch.arange(0, d_model, 2, dtype=torch.float32, device=device) * (-math.log(10000.0) / d_model))
+    pe = torch.zeros(n_slots, d_model, device=device)
+    pe[:, 0::2] = torch.sin(pos * div)
+    pe[:, 1::2] = torch.cos(pos * div)
+    return pe
+
+
+class EncoderLayer(nn.Module):
+    """Pre-LN Transformer encoder layer written out with plain ops.
+
+    ``nn.TransformerEncoderLayer``'s inference fast path (nested tensors,
+    fused kernels) is avoided so that the exported graph is exactly the
+    trained math and the mask is an explicit additive bias.
+    """
+
+    def __init__(self, d_model: int, n_heads: int, d_ff: int, dropout: float) -> None:
+        super().__init__()
+        self.n_heads = n_heads
+        self.d_head = d_model // n_heads
+        self.ln1 = nn.LayerNorm(d_model)
+        self.qkv = nn.Linear(d_model, 3 * d_model)
+        self.proj = nn.Linear(d_model, d_model)
+        self.ln2 = nn.LayerNorm(d_model)
+        self.ff = nn.Sequential(nn.Linear(d_model, d_ff), nn.GELU(), nn.Linear(d_ff, d_model))
+        self.drop = nn.Dropout(dropout)
+
+    def forward(self, x: Tensor, attn_bias: Tensor) -> Tensor:
+        b, s, d = x.shape
+        q, k, v = self.qkv(self.ln1(x)).reshape(b, s, 3, self.n_heads, self.d_head).permute(2, 0, 3, 1, 4)
+        att = (q @ k.transpose(-1, -2)) * (1.0 / math.sqrt(self.d_head)) + attn_bias  # [B, h, S, S]
+        att = torch.softmax(att, dim=-1)
+        y = (att @ v).transpose(1, 2).reshape(b, s, d)
+        x = x + self.drop(self.proj(y))
+        return x + self.drop(self.ff(self.ln2(x)))
+
+
+class NodeSampler(nn.Module):
+    """Transformer over [start, goal, nodes...] → Gaussian mixture over the next offset."""
+
+    def __init__(self, cfg: ModelConfig) -> None:
+        super().__init__()
+        self.cfg = cfg
+        d, dm = cfg.dim, cfg.d_model
+        ff_in = d * 2 * cfg.fourier_freqs
+        self.coord_in = nn.Linear(d + ff_in, dm)
+        self.feat_in = nn.Linear(cfg.feat_channels, dm)
+        self.type_emb = nn.Parameter(torch.zeros(3, dm))  # 0 start, 1 goal, 2 node
+        nn.init.normal_(self.type_emb, std=0.02)
+        self.register_buffer("order_pe", order_encoding(cfg.max_nodes * 4, dm, torch.device("cpu")), persistent=False)
+        self.layers = nn.ModuleList(EncoderLayer(dm, cfg.n_heads, cfg.d_ff, cfg.dropout) for _ in range(cfg.n_layers))
+        self.ln_out = nn.LayerNorm(dm)
+        k = cfg.n_components
+        # Readout also sees (goal − last) and (last − start) in step units.
+        self.head = nn.Sequential(nn.Linear(dm + 2 * d, dm), nn.GELU(), nn.Linear(dm, k * (1 + 2 * d)))
+        self.log_step = math.log(cfg.step)
+
+    def gather(self, features: Tensor, coords: Tensor) -> Tensor:
+        """Bilinear/trilinear map features at normalised coords: [B, N, D] → [B, N, C]."""
+        grid = coords * 2.0 - 1.0  # [0,1] → [-1,1]; last axis stays (x, y[, z])
+        if self.cfg.dim == 2:
+            out = F.grid_sample(features, grid.unsqueeze(1), mode="bilinear", padding_mode="border", align_corners=False)
+            return out.squeeze(2).transpose(1, 2)  # [B, C, 1, N] → [B, N, C]
+        out = F.grid_sample(
+            features, grid.unsqueeze(1).unsqueeze(1), mode="bilinear", padding_mode="border", align_corners=False
+        )
+        return out.flatten(2).transpose(1, 2)  # [B, C, 1, 1, N] → [B, N, C]
+
+    def embed(self, features: Tensor, coords: Tensor) -> Tensor:
+        pos = torch.cat([coords, fourier_features(coords, self.cfg.fourier_freqs)], dim=-1)
+        return self.coord_in(pos) + self.feat_in(self.gather(features, coords))
+
+    def forward(
+        self, features: Tensor, tokens: Tensor, mask: Tensor, start: Tensor, goal: Tensor
+    ) -> tuple[Tensor, Tensor, Tensor]:
+        """Returns ``(logits [B,K], means [B,K,D], log_stds [B,K,D])``.
+
+        ``means`` are offsets from the last real node in normalised units:
+        ``next = last + means[k] + exp(log_stds[k]) * eps``.
+        """
+        b, l, d = tokens.shape
+        k = self.cfg.n_components
+        mask = mask.to(tokens.dtype)
+        n_real = mask.sum(dim=1, keepdim=True)  # [B, 1]
+        # Age of each slot: 0 for the newest real node, 1 for the one before...
+        slot = torch.arange(l, device=tokens.device, dtype=tokens.dtype).unsqueeze(0)
+        age = (n_real - 1.0 - slot).clamp(min=0.0, max=float(self.order_pe.shape[0] - 1)).long()
+        order = self.order_pe[age]  # [B, L, dm]
+
+        sg = torch.stack([start, goal], dim=1)  # [B, 2, D]
+        all_coords = torch.cat([sg, tokens], dim=1)  # [B, 2+L, D]
+        x = self.embed(features, all_coords)
+        type_ids = torch.cat([self.type_emb[0:2].unsqueeze(0).expand(b, 2, -1), self.type_emb[2].expand(b, l, -1) + order], dim=1)
+        x = x + type_ids
+
+        valid = torch.cat([torch.ones(b, 2, dtype=mask.dtype, device=mask.device), mask], dim=1)  # [B, S]
+        attn_bias = ((1.0 - valid) * -1e9).unsqueeze(1).unsqueeze(1)  # [B, 1, 1, S]
+        for layer in self.layers:
+            x = layer(x, attn_bias)
+        x = self.ln_out(x)
+
+        last_idx = (n_real - 1.0).clamp(min=0.0).long() + 2  # [B, 1] in sequence coords
+        h = torch.gather(x, 1, last_idx.unsqueeze(-1).expand(b, 1, x.shape[-1])).squeeze(1)  # [B, dm]
+        last = torch.gather(tokens, 1, (last_idx - 2).unsqueeze(-1).expand(b, 1, d)).squeeze(1)  # [B, D]
+        inv_step = 1.0 / self.cfg.step
+        rel = torch.cat([(goal - last) * inv_step, (last - start) * inv_step], dim=-1)
+        rel = torch.clamp(rel, -30.0, 30.0) / 10.0
+        out = self.head(torch.cat([h, rel], dim=-1))
+        logits = out[:, :k]
+        means = out[:, k : k + k * d].reshape(b, k, d) * self.cfg.step
+        raw_ls = out[:, k + k * d :].reshape(b, k, d)
+        # Soft-bounded to step·[e^-4, e^2]; avoids collapse on near-duplicate targets.
+        log_stds = self.log_step - 1.0 + 3.0 * torch.tanh(raw_ls / 3.0)
+        return logits, means, log_stds
+
+
+class RRTformer(nn.Module):
+    """Encoder + sampler; ``forward`` runs one example per map row."""
+
+    def __init__(self, cfg: ModelConfig) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.encoder = MapEncoder(cfg)
+        self.sampler = NodeSampler(cfg)
+
+    def forward(
+        self, maps: Tensor, map_index: Tensor, tokens: Tensor, mask: Tensor, start: Tensor, goal: Tensor
+    ) -> tuple[Tensor, Tensor, Tensor]:
+        """``maps`` has one row per distinct map in the batch (encoder runs once
+        per map); ``map_index[b]`` picks the map of example ``b``."""
+        feats = self.encoder(maps)
+        return self.sampler(feats.index_select(0, map_index), tokens, mask, start, goal)
+
+
+def mixture_nll(logits: Tensor, means: Tensor, log_stds: Tensor, target_offset: Tensor) -> Tensor:
+    """Per-example negative log-likelihood of ``target_offset [B, D]`` under the mixture."""
+    log_w = torch.log_softmax(logits, dim=-1)
+    z = (target_offset.unsqueeze(1) - means) * torch.exp(-log_stds)
+    log_n = -0.5 * (z * z).sum(-1) - log_stds.sum(-1) - 0.5 * means.shape[-1] * math.log(2.0 * math.pi)
+    return -torch.logsumexp(log_w + log_n, dim=-1)
+
+
+def count_parameters(module: nn.Module) -> int:
+    return sum(p.numel() for p in module.parameters())
