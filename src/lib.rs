@@ -42,6 +42,7 @@
 
 pub mod api;
 pub mod bench;
+pub mod datagen;
 pub mod http;
 pub mod map;
 pub mod planning;

@@ -1,5 +1,6 @@
 //! The `rrtformer` command line: `serve` (the HTTP service), `plan` (one
-//! request), `bench` (benchmarks), `openapi` (the service's OpenAPI document).
+//! request), `bench` (benchmarks), `datagen` (training
+//! data for the learned sampler), `openapi` (the service's OpenAPI document).
 //! It only parses arguments and calls the library.
 
 use std::path::PathBuf;
@@ -94,6 +95,28 @@ enum Command {
         #[arg(long, default_value = "bench/peers/run.sh")]
         peer_script: PathBuf,
     },
+    /// Write a training set for the learned sampler (.npy files + meta.json);
+    /// seeds start at 1,000,000, never an evaluation seed.
+    Datagen {
+        /// 2 (model grid 100×100) or 3 (50×50×50).
+        #[arg(long, default_value_t = 2)]
+        dim: usize,
+        /// Number of seeds (scenes) to generate.
+        #[arg(long)]
+        scenes: u64,
+        /// First seed (must be ≥ 1000000).
+        #[arg(long, default_value_t = rrtformer::datagen::MIN_TRAINING_SEED)]
+        first_seed: u64,
+        /// Fraction of variety scenes (default 0.4 in 2D, 0.3 in 3D).
+        #[arg(long)]
+        variety_fraction: Option<f64>,
+        /// Worker threads (0 = one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print the HTTP service's OpenAPI 3.1 document (pretty JSON), as
     /// committed in openapi/openapi.json and served at /openapi.json.
     Openapi,
@@ -144,7 +167,45 @@ fn main() -> ExitCode {
             out_dir: out,
             progress: true,
         }),
+        Command::Datagen {
+            dim,
+            scenes,
+            first_seed,
+            variety_fraction,
+            threads,
+            out,
+        } => run_datagen(rrtformer::datagen::DatagenConfig {
+            dim,
+            scenes,
+            first_seed,
+            variety_fraction,
+            out,
+            threads,
+            progress: true,
+        }),
         Command::Openapi => print_openapi(),
+    }
+}
+
+fn run_datagen(config: rrtformer::datagen::DatagenConfig) -> ExitCode {
+    let started = std::time::Instant::now();
+    match rrtformer::datagen::run(&config) {
+        Ok(s) => {
+            eprintln!(
+                "[datagen] wrote {} scenes, {} nodes ({} examples) to {} in {:.1} s; skipped {}",
+                s.count,
+                s.nodes,
+                s.nodes - s.count,
+                config.out.display(),
+                started.elapsed().as_secs_f64(),
+                s.meta["skipped"]
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
     }
 }
 

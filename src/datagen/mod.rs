@@ -1,0 +1,623 @@
+//! `rrtformer datagen`: training sets for the learned (RRT*former) sampler.
+//!
+//! # Scenes and seeds
+//! Scene `i` uses seed `first_seed + i`; `first_seed` must be ≥
+//! [`MIN_TRAINING_SEED`] (1,000,000) so no evaluation seed (0–499,
+//! `BENCHMARK.md`) is ever used. Which generator a seed goes to is a pure
+//! function of the seed ([`family_of`]: a SplitMix64 hash of `seed ^
+//! SALT_MIX` compared with the variety fraction), so a scene depends on its
+//! seed alone.
+//!
+//! # The mix (defaults)
+//! - 2D (model grid 100×100): 60 % `paper2d` (the benchmark generator, 16–20
+//!   circles on 100×100), 40 % `variety2d` (circles and axis-aligned
+//!   rectangles, small/medium/large size classes, 8–28 obstacles per
+//!   100×100 area, map sizes 64–160 cells per axis, non-square; 25 % of them
+//!   at 100×100), see [`variety`].
+//! - 3D (model grid 50×50×50): 70 % `paper3d` (6–10 spheres on 50³), 30 %
+//!   `variety3d` (spheres and boxes, 40–64 cells per axis; 25 % at 50³).
+//!
+//! # Maps and coordinates
+//! Each source grid is resampled onto the model grid by
+//! [`variety::to_model_grid`] (a model cell is blocked when any source cell it
+//! overlaps is blocked; identity for paper scenes). Points are stored
+//! normalised: source cell coordinates ÷ source size per axis (x first),
+//! which equals model cell coordinates ÷ model size. Non-square maps are
+//! stretched per axis.
+//!
+//! # Paths
+//! [`theta_star`] (Lazy Theta* + string pulling) on the source grid, then
+//! resampled by arc length at [`STEP_CELLS`] source cells (arc length 0, s,
+//! 2s, …, then exactly the goal). Where the chord between two consecutive
+//! samples cuts a corner of the polyline and is not free on the model grid,
+//! the polyline's vertices between them are inserted (points stay on the
+//! path, gaps stay ≤ s). Every segment is then checked on the model grid
+//! with [`segment_is_free`] using the `f32` values as written. Because the
+//! conservative resampling grows obstacles when the source size differs
+//! from the model size, a source-grid path can touch a grown model cell;
+//! such scenes are replanned with Theta* on the model grid itself (counted
+//! as `replanned_on_model_grid` in `meta.json`), and dropped (counted in
+//! `skipped`) if that fails too.
+//!
+//! # Output (format_version 1)
+//! `.npy` files ([`npy`]), loadable with `numpy.load(p, mmap_mode="r")`:
+//! `maps.npy` uint8 `[N, H, W]` / `[N, Z, Y, X]` (1 = blocked), `starts.npy`
+//! and `goals.npy` float32 `[N, D]`, `nodes.npy` float32 `[M, D]`,
+//! `offsets.npy` int64 `[N + 1]` (path n = `nodes[offsets[n]:offsets[n+1]]`),
+//! plus `seeds.npy` uint64 `[N]`, `families.npy` uint8 `[N]` (0 = paper,
+//! 1 = variety), `source_sizes.npy` int32 `[N, D]`, `steps.npy` float32
+//! `[N, D]` (the step in normalised units per axis, 4 / source size), and
+//! `meta.json`.
+
+pub mod npy;
+pub mod variety;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::map::Grid;
+use crate::scenes::generate::{paper2d, paper3d};
+use crate::scenes::reference::theta_star;
+use crate::validate::segment_is_free;
+
+use npy::{Dtype, NpyWriter};
+use variety::{to_model_grid, VarietyParams, VARIETY2D, VARIETY3D};
+
+/// The smallest allowed training seed.
+pub const MIN_TRAINING_SEED: u64 = 1_000_000;
+/// The resampling step, source cells (the benchmark's RRT* step).
+pub const STEP_CELLS: f64 = 4.0;
+/// The output format version.
+pub const FORMAT_VERSION: u32 = 1;
+/// Salt of the family choice (`b"dgmix\0\0\0"`).
+pub const SALT_MIX: u64 = u64::from_be_bytes(*b"dgmix\0\0\0");
+/// Default variety fraction, 2D.
+pub const DEFAULT_VARIETY_2D: f64 = 0.4;
+/// Default variety fraction, 3D.
+pub const DEFAULT_VARIETY_3D: f64 = 0.3;
+
+/// What `datagen` should produce.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DatagenConfig {
+    /// 2 or 3.
+    pub dim: usize,
+    /// Number of seeds to try (skipped scenes are not replaced).
+    pub scenes: u64,
+    /// The first seed (≥ [`MIN_TRAINING_SEED`]).
+    pub first_seed: u64,
+    /// Fraction of variety scenes; `None` = the default for `dim`.
+    pub variety_fraction: Option<f64>,
+    /// Output folder (created).
+    pub out: PathBuf,
+    /// Worker threads (0 = available parallelism).
+    pub threads: usize,
+    /// Print progress to stderr.
+    pub progress: bool,
+}
+
+/// Why `datagen` refused or failed.
+#[derive(Debug, thiserror::Error)]
+pub enum DatagenError {
+    /// A bad argument.
+    #[error("{0}")]
+    Invalid(String),
+    /// Writing failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// What was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Scenes written.
+    pub count: usize,
+    /// Path points written.
+    pub nodes: usize,
+    /// The `meta.json` object.
+    pub meta: serde_json::Value,
+}
+
+/// A training generator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum TrainFamily {
+    /// The benchmark family (`paper2d` / `paper3d`).
+    Paper,
+    /// The variety generator (`variety2d` / `variety3d`).
+    Variety,
+}
+
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator of `seed`: variety when `hash(seed) / 2^64 < variety`.
+pub fn family_of(seed: u64, variety: f64) -> TrainFamily {
+    let u = (splitmix64(seed ^ SALT_MIX) >> 11) as f64 / (1u64 << 53) as f64;
+    if u < variety {
+        TrainFamily::Variety
+    } else {
+        TrainFamily::Paper
+    }
+}
+
+/// One finished scene.
+#[derive(Debug, Clone, PartialEq)]
+struct Sample<const D: usize> {
+    seed: u64,
+    family: TrainFamily,
+    map: Vec<u8>,
+    source_size: [usize; D],
+    path: Vec<[f32; D]>,
+    replanned: bool,
+    corners: usize,
+}
+
+/// Why a scene was dropped (keys of `meta.json`'s `skipped`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Skip {
+    NoScene,
+    NoPath,
+    BlockedOnModelGrid,
+}
+
+impl Skip {
+    fn key(self) -> &'static str {
+        match self {
+            Skip::NoScene => "generator_gave_up",
+            Skip::NoPath => "theta_star_no_path",
+            Skip::BlockedOnModelGrid => "invalid_on_model_grid",
+        }
+    }
+}
+
+/// Per-dimension behaviour.
+trait Dim<const D: usize> {
+    const MODEL: [usize; D];
+    const PAPER_NAME: &'static str;
+    const VARIETY_NAME: &'static str;
+    fn params() -> VarietyParams<D>;
+    /// Source grid, start, goal (cell = world coordinates).
+    fn paper(seed: u64) -> (Grid<D>, [f64; D], [f64; D]);
+}
+
+struct Two;
+struct Three;
+
+impl Dim<2> for Two {
+    const MODEL: [usize; 2] = [100, 100];
+    const PAPER_NAME: &'static str = "paper2d";
+    const VARIETY_NAME: &'static str = "variety2d";
+    fn params() -> VarietyParams<2> {
+        VARIETY2D
+    }
+    fn paper(seed: u64) -> (Grid<2>, [f64; 2], [f64; 2]) {
+        let s = paper2d(seed);
+        (s.grid, s.start, s.goal)
+    }
+}
+
+impl Dim<3> for Three {
+    const MODEL: [usize; 3] = [50, 50, 50];
+    const PAPER_NAME: &'static str = "paper3d";
+    const VARIETY_NAME: &'static str = "variety3d";
+    fn params() -> VarietyParams<3> {
+        VARIETY3D
+    }
+    fn paper(seed: u64) -> (Grid<3>, [f64; 3], [f64; 3]) {
+        let s = paper3d(seed);
+        (s.grid, s.start, s.goal)
+    }
+}
+
+fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
+    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Normalised `f32` of a source point, and that value in model cells.
+fn to_model<const D: usize>(
+    p: [f64; D],
+    src: [usize; D],
+    model: [usize; D],
+) -> ([f32; D], [f64; D]) {
+    let mut q = [0f32; D];
+    let mut m = [0f64; D];
+    for a in 0..D {
+        q[a] = (p[a] / src[a] as f64) as f32;
+        m[a] = q[a] as f64 * model[a] as f64;
+    }
+    (q, m)
+}
+
+/// Resamples a polyline (source cells) at `step` by arc length, inserting
+/// polyline vertices where a chord is not free on the model grid. Returns the
+/// normalised points and the number of inserted vertices, or `None` when a
+/// segment of the result is not free on the model grid.
+fn resample<const D: usize>(
+    poly: &[[f64; D]],
+    step: f64,
+    src: [usize; D],
+    model: &Grid<D>,
+) -> Option<(Vec<[f32; D]>, usize)> {
+    let msize = model.size();
+    let goal = *poly.last()?;
+    // Cumulative arc length at each vertex.
+    let mut cum = vec![0.0];
+    for w in poly.windows(2) {
+        cum.push(cum.last()? + dist(w[0], w[1]));
+    }
+    let total = *cum.last()?;
+    let point_at = |t: f64| -> [f64; D] {
+        let mut i = 0;
+        while i + 2 < cum.len() && cum[i + 1] < t {
+            i += 1;
+        }
+        let len = cum[i + 1] - cum[i];
+        let f = if len > 0.0 {
+            ((t - cum[i]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut p = [0.0; D];
+        for a in 0..D {
+            p[a] = poly[i][a] + f * (poly[i + 1][a] - poly[i][a]);
+        }
+        p
+    };
+    // (arc length, point) samples.
+    let mut samples: Vec<(f64, [f64; D])> = Vec::new();
+    let mut k = 0u64;
+    loop {
+        let t = k as f64 * step;
+        if t >= total - 1e-9 {
+            break;
+        }
+        samples.push((t, point_at(t)));
+        k += 1;
+    }
+    samples.push((total, goal));
+    if poly.len() == 1 {
+        samples = vec![(0.0, goal)];
+    }
+    let mut out: Vec<[f64; D]> = vec![samples[0].1];
+    let mut corners = 0;
+    for w in samples.windows(2) {
+        let ((ta, a), (tb, b)) = (w[0], w[1]);
+        let (_, ma) = to_model(a, src, msize);
+        let (_, mb) = to_model(b, src, msize);
+        if !segment_is_free(model, ma, mb) {
+            for (i, &c) in cum.iter().enumerate() {
+                if c > ta + 1e-12 && c < tb - 1e-12 {
+                    out.push(poly[i]);
+                    corners += 1;
+                }
+            }
+        }
+        out.push(b);
+    }
+    let pts: Vec<([f32; D], [f64; D])> = out.iter().map(|&p| to_model(p, src, msize)).collect();
+    if pts.len() == 1 && !segment_is_free(model, pts[0].1, pts[0].1) {
+        return None;
+    }
+    for w in pts.windows(2) {
+        if !segment_is_free(model, w[0].1, w[1].1) {
+            return None;
+        }
+    }
+    Some((pts.into_iter().map(|p| p.0).collect(), corners))
+}
+
+fn make_sample<const D: usize, K: Dim<D>>(seed: u64, variety: f64) -> Result<Sample<D>, Skip> {
+    let family = family_of(seed, variety);
+    let (grid, start, goal) = match family {
+        TrainFamily::Paper => K::paper(seed),
+        TrainFamily::Variety => {
+            let s = variety::variety(&K::params(), seed).ok_or(Skip::NoScene)?;
+            (s.grid, s.start, s.goal)
+        }
+    };
+    let src = grid.size();
+    let model = to_model_grid(&grid, K::MODEL).ok_or(Skip::NoScene)?;
+    let (path, _) = theta_star(&grid, start, goal).ok_or(Skip::NoPath)?;
+    let map: Vec<u8> = model.blocked_cells().iter().map(|&b| b as u8).collect();
+    if let Some((path, corners)) = resample(&path, STEP_CELLS, src, &model) {
+        return Ok(Sample {
+            seed,
+            family,
+            map,
+            source_size: src,
+            path,
+            replanned: false,
+            corners,
+        });
+    }
+    // Replan on the model grid (model cells), back to source cells.
+    let (_, ms) = to_model(start, src, K::MODEL);
+    let (_, mg) = to_model(goal, src, K::MODEL);
+    let (mpath, _) = theta_star(&model, ms, mg).ok_or(Skip::BlockedOnModelGrid)?;
+    let back: Vec<[f64; D]> = mpath
+        .iter()
+        .map(|p| {
+            let mut q = [0.0; D];
+            for a in 0..D {
+                q[a] = p[a] * src[a] as f64 / K::MODEL[a] as f64;
+            }
+            q
+        })
+        .collect();
+    let (path, corners) =
+        resample(&back, STEP_CELLS, src, &model).ok_or(Skip::BlockedOnModelGrid)?;
+    Ok(Sample {
+        seed,
+        family,
+        map,
+        source_size: src,
+        path,
+        replanned: true,
+        corners,
+    })
+}
+
+/// Runs `datagen` and writes the files of the module docs to `config.out`.
+///
+/// # Errors
+/// [`DatagenError::Invalid`] for `first_seed` < [`MIN_TRAINING_SEED`], a
+/// `dim` other than 2 or 3, a variety fraction outside [0, 1] or a seed range
+/// that overflows; [`DatagenError::Io`] when a file cannot be written.
+pub fn run(config: &DatagenConfig) -> Result<Summary, DatagenError> {
+    if config.first_seed < MIN_TRAINING_SEED {
+        return Err(DatagenError::Invalid(format!(
+            "first seed {} is below {MIN_TRAINING_SEED}: training data must never use an \
+             evaluation seed",
+            config.first_seed
+        )));
+    }
+    if config.first_seed.checked_add(config.scenes).is_none() {
+        return Err(DatagenError::Invalid("seed range overflows u64".into()));
+    }
+    let default = match config.dim {
+        2 => DEFAULT_VARIETY_2D,
+        3 => DEFAULT_VARIETY_3D,
+        d => {
+            return Err(DatagenError::Invalid(format!(
+                "dimension must be 2 or 3, got {d}"
+            )))
+        }
+    };
+    let variety = config.variety_fraction.unwrap_or(default);
+    if !(0.0..=1.0).contains(&variety) {
+        return Err(DatagenError::Invalid(format!(
+            "variety fraction must be in [0, 1], got {variety}"
+        )));
+    }
+    match config.dim {
+        2 => run_dim::<2, Two>(config, variety),
+        _ => run_dim::<3, Three>(config, variety),
+    }
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DatagenError + '_ {
+    move |source| DatagenError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn run_dim<const D: usize, K: Dim<D>>(
+    config: &DatagenConfig,
+    variety: f64,
+) -> Result<Summary, DatagenError> {
+    let out = &config.out;
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let threads = if config.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        config.threads
+    };
+    let p = |name: &str| out.join(name);
+    let maps_path = p("maps.npy");
+    let nodes_path = p("nodes.npy");
+    let mut maps =
+        NpyWriter::create(&maps_path, Dtype::U8, &reverse(K::MODEL)).map_err(io_err(&maps_path))?;
+    let mut nodes =
+        NpyWriter::create(&nodes_path, Dtype::F32, &[D]).map_err(io_err(&nodes_path))?;
+    let (mut starts, mut goals, mut steps) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut seeds, mut fams, mut sizes) = (Vec::new(), Vec::new(), Vec::new());
+    let mut offsets: Vec<i64> = vec![0];
+    let mut family_counts: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut skipped: BTreeMap<&str, usize> = BTreeMap::new();
+    let (mut replanned, mut corners) = (0usize, 0usize);
+    let batch = (threads * 16).max(1) as u64;
+    let started = std::time::Instant::now();
+    let mut next_report = 0u64;
+    let mut done = 0u64;
+    while done < config.scenes {
+        let n = batch.min(config.scenes - done);
+        let base = config.first_seed + done;
+        let per = n.div_ceil(threads as u64);
+        let results: Vec<Result<Sample<D>, Skip>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..threads as u64)
+                .map(|t| {
+                    s.spawn(move || {
+                        let lo = (t * per).min(n);
+                        let hi = ((t + 1) * per).min(n);
+                        (lo..hi)
+                            .map(|i| make_sample::<D, K>(base + i, variety))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().unwrap_or_default())
+                .collect()
+        });
+        if results.len() as u64 != n {
+            return Err(DatagenError::Invalid("a worker thread failed".into()));
+        }
+        for r in results {
+            match r {
+                Err(skip) => *skipped.entry(skip.key()).or_default() += 1,
+                Ok(s) => {
+                    maps.write(&s.map).map_err(io_err(&maps_path))?;
+                    let flat: Vec<f32> = s.path.iter().flat_map(|p| p.iter().copied()).collect();
+                    nodes
+                        .write(&npy::f32_bytes(&flat))
+                        .map_err(io_err(&nodes_path))?;
+                    starts.extend_from_slice(&s.path[0]);
+                    goals.extend_from_slice(&s.path[s.path.len() - 1]);
+                    for a in 0..D {
+                        steps.push((STEP_CELLS / s.source_size[a] as f64) as f32);
+                        sizes.push(s.source_size[a] as i32);
+                    }
+                    offsets.push(offsets[offsets.len() - 1] + s.path.len() as i64);
+                    seeds.push(s.seed);
+                    fams.push(s.family as u8);
+                    let name = match s.family {
+                        TrainFamily::Paper => K::PAPER_NAME,
+                        TrainFamily::Variety => K::VARIETY_NAME,
+                    };
+                    *family_counts.entry(name).or_default() += 1;
+                    replanned += s.replanned as usize;
+                    corners += s.corners;
+                }
+            }
+        }
+        done += n;
+        if config.progress && (done >= next_report || done == config.scenes) {
+            next_report = done + 500;
+            eprintln!(
+                "[datagen] {done}/{} scenes, {} written, {:.1} s",
+                config.scenes,
+                seeds.len(),
+                started.elapsed().as_secs_f64()
+            );
+        }
+    }
+    let count = maps.finish().map_err(io_err(&maps_path))?;
+    let m = nodes.finish().map_err(io_err(&nodes_path))?;
+    let small: [(&str, Dtype, Vec<usize>, Vec<u8>); 7] = [
+        (
+            "starts.npy",
+            Dtype::F32,
+            vec![count, D],
+            npy::f32_bytes(&starts),
+        ),
+        (
+            "goals.npy",
+            Dtype::F32,
+            vec![count, D],
+            npy::f32_bytes(&goals),
+        ),
+        (
+            "offsets.npy",
+            Dtype::I64,
+            vec![count + 1],
+            npy::i64_bytes(&offsets),
+        ),
+        ("seeds.npy", Dtype::U64, vec![count], npy::u64_bytes(&seeds)),
+        ("families.npy", Dtype::U8, vec![count], fams),
+        (
+            "source_sizes.npy",
+            Dtype::I32,
+            vec![count, D],
+            npy::i32_bytes(&sizes),
+        ),
+        (
+            "steps.npy",
+            Dtype::F32,
+            vec![count, D],
+            npy::f32_bytes(&steps),
+        ),
+    ];
+    for (name, dtype, shape, data) in &small {
+        let path = p(name);
+        npy::write_array(&path, *dtype, shape, data).map_err(io_err(&path))?;
+    }
+    let model: Vec<usize> = K::MODEL.to_vec();
+    let step_native: Vec<f64> = K::MODEL.iter().map(|&s| STEP_CELLS / s as f64).collect();
+    let params = K::params();
+    let paper_desc = if D == 2 {
+        "paper2d benchmark generator (BENCHMARK.md): 100x100, 16-20 circles r in [0, 12], \
+         start/goal clearance >= 2, distance >= 50"
+    } else {
+        "paper3d benchmark generator (BENCHMARK.md): 50^3, 6-10 spheres r in [8, 12], \
+         start/goal clearance >= 2, distance >= 40"
+    };
+    let variety_desc = format!(
+        "{}: circles/spheres (45 %) and axis-aligned boxes (55 %); size classes small/medium/large \
+         (50/35/15 %) with radius or half-extent {:?} cells at model size, scaled by the map's \
+         smallest side; {}-{} obstacles per model-size area, scaled by area; map size = model size \
+         with p = {}, else {}-{} cells per axis (independently, non-square); start/goal clearance \
+         >= {}, distance >= {} x diagonal, A*-solvable; resampled to the model grid conservatively",
+        K::VARIETY_NAME,
+        params.classes,
+        params.count.0,
+        params.count.1,
+        variety::NATIVE_SIZE_FRACTION,
+        params.size_range.0,
+        params.size_range.1,
+        params.min_clearance,
+        params.min_distance_fraction
+    );
+    let meta = serde_json::json!({
+        "format_version": FORMAT_VERSION,
+        "dim": D,
+        "model_size": model,
+        "count": count,
+        "seeds_tried": config.scenes,
+        "first_seed": config.first_seed,
+        "mix": {
+            K::PAPER_NAME: {"fraction": 1.0 - variety, "description": paper_desc},
+            K::VARIETY_NAME: {"fraction": variety, "description": variety_desc},
+            "selection": "variety when splitmix64(seed ^ b\"dgmix\") / 2^64 < variety fraction",
+        },
+        "families": family_counts,
+        "skipped": skipped,
+        "replanned_on_model_grid": replanned,
+        "corner_points_inserted": corners,
+        "step_cells": STEP_CELLS,
+        "step_normalised": step_native,
+        "step_note": "step_normalised is 4 cells at the model size (paper scenes); per-scene steps \
+                      (4 / source size per axis) are in steps.npy",
+        "normalisation": "cell coordinates / model size, x first",
+        "map_resampling": "model cell blocked iff any source cell it overlaps is blocked",
+        "path_planner": "lazy theta* + string pulling",
+        "path_resampling": "arc length 0, s, 2s, ... (source cells), exact goal last; polyline \
+                            vertices inserted where a chord is not free on the model grid",
+        "nodes": m,
+        "examples": m - count,
+        "files": {
+            "maps.npy": "uint8 [N, H, W] (2D, [n, y, x]) or [N, Z, Y, X] (3D); 1 = blocked",
+            "starts.npy": "float32 [N, D]", "goals.npy": "float32 [N, D]",
+            "nodes.npy": "float32 [M, D], paths concatenated",
+            "offsets.npy": "int64 [N + 1], path n = nodes[offsets[n]:offsets[n+1]]",
+            "seeds.npy": "uint64 [N]", "families.npy": "uint8 [N], 0 = paper, 1 = variety",
+            "source_sizes.npy": "int32 [N, D] source map size, x first",
+            "steps.npy": "float32 [N, D] step in normalised units",
+        },
+    });
+    let meta_path = p("meta.json");
+    let text = serde_json::to_string_pretty(&meta).unwrap_or_default();
+    std::fs::write(&meta_path, text + "\n").map_err(io_err(&meta_path))?;
+    Ok(Summary {
+        count,
+        nodes: m,
+        meta,
+    })
+}
+
+/// `[x, y, z]` sizes as a C-order shape `[z, y, x]`.
+fn reverse<const D: usize>(s: [usize; D]) -> Vec<usize> {
+    s.iter().rev().copied().collect()
+}
+
+#[cfg(test)]
+mod tests;
