@@ -50,7 +50,12 @@ class PathDataset:
         if self.meta.get("format_version") != 1:
             raise ValueError(f"unsupported format_version {self.meta.get('format_version')!r}")
         self.dim: int = int(self.meta["dim"])
-        self.model_size: int = int(self.meta["model_size"])
+        size = self.meta["model_size"]
+        # datagen writes one size per axis ([100, 100]); the model is cubic.
+        sizes = [int(v) for v in size] if isinstance(size, list) else [int(size)]
+        if len(set(sizes)) != 1:
+            raise ValueError(f"non-cubic model_size {size} is not supported")
+        self.model_size: int = sizes[0]
         load = lambda name: np.load(self.root / name, mmap_mode="r")  # noqa: E731
         self.maps = load("maps.npy")
         self.starts = load("starts.npy")
