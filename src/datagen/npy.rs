@@ -64,7 +64,7 @@ impl Dtype {
 /// `total` bytes; `None` when the dict does not fit or `total` is not a
 /// multiple of 64.
 pub fn header(dtype: Dtype, shape: &[usize], total: usize) -> Option<Vec<u8>> {
-    if total % 64 != 0 || total < 16 || total - 10 > u16::MAX as usize {
+    if !total.is_multiple_of(64) || total < 16 || total - 10 > u16::MAX as usize {
         return None;
     }
     let dims = match shape.len() {
@@ -182,7 +182,7 @@ impl NpyWriter {
     /// bytes written, which must be whole rows.
     pub fn finish(mut self) -> io::Result<usize> {
         let row: usize = self.row_shape.iter().product::<usize>() * self.dtype.size();
-        if row == 0 || self.bytes % row != 0 {
+        if row == 0 || !self.bytes.is_multiple_of(row) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidData,
                 "npy: bytes written are not whole rows",
@@ -224,7 +224,7 @@ pub fn parse_header(bytes: &[u8]) -> Option<Header> {
     }
     let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let end = 10 + len;
-    if bytes.len() < end || end % 64 != 0 || bytes[end - 1] != b'\n' {
+    if bytes.len() < end || !end.is_multiple_of(64) || bytes[end - 1] != b'\n' {
         return None;
     }
     let dict = std::str::from_utf8(&bytes[10..end]).ok()?.trim_end();

@@ -187,8 +187,8 @@ pub fn unit_ball_volume(d: usize) -> f64 {
         3 => 4.0 / 3.0 * std::f64::consts::PI,
         _ => {
             // Γ-free recurrence V_d = 2π/d · V_{d−2}.
-            let mut v = if d % 2 == 0 { 1.0 } else { 2.0 };
-            let mut k = if d % 2 == 0 { 2 } else { 3 };
+            let mut v = if d.is_multiple_of(2) { 1.0 } else { 2.0 };
+            let mut k = if d.is_multiple_of(2) { 2 } else { 3 };
             while k <= d {
                 v *= std::f64::consts::TAU / k as f64;
                 k += 2;
