@@ -12,9 +12,12 @@
 //! - [`api`]: the JSON request/response contract (shared by the CLI and the
 //!   HTTP service) and the problem (error) objects with stable codes.
 //! - [`bench`]: the benchmark runner and its reports.
+//! - [`learned`]: the learned (RRT*former) sampler — ONNX Runtime loading,
+//!   the exported encoder/sampler graphs, and a [`planning::Sampler`] on top.
 //!
-//! Dependency direction: `api`/`bench` → `planning` → `map`. Nothing in
-//! `planning` or `map` knows about HTTP, async or ONNX.
+//! Dependency direction: `api`/`bench` → `learned` → `planning` → `map`.
+//! Nothing in `planning` or `map` knows about HTTP, async or ONNX; ONNX lives
+//! only in `learned`.
 //!
 //! # Example
 //!
@@ -44,6 +47,7 @@ pub mod api;
 pub mod bench;
 pub mod datagen;
 pub mod http;
+pub mod learned;
 pub mod map;
 pub mod planning;
 pub mod render;

@@ -53,6 +53,12 @@ impl<const D: usize> Tree<D> {
         self.alive == 0
     }
 
+    /// Number of node ids handed out so far, alive or pruned: ids are
+    /// `0..id_count()` (pruning never reuses or compacts ids).
+    pub fn id_count(&self) -> usize {
+        self.nodes.len()
+    }
+
     /// A node by id (alive or not).
     #[inline]
     pub fn node(&self, id: u32) -> &Node<D> {

@@ -1,0 +1,395 @@
+//! The two exported graphs of one model, batch 1.
+//!
+//! * `<name>.encoder.onnx`: `occupancy [1, 1, H, W]` (3D `[1, 1, Z, Y, X]`),
+//!   float32, 1 = blocked, at the model's size → `features [1, C, h, w]`.
+//!   Run once per map; the caller caches the [`Features`].
+//! * `<name>.sampler.onnx`: `features`, `tokens [1, L, D]` (normalised
+//!   coordinates, x first, oldest first), `mask [1, L]` (1 = real node,
+//!   left-aligned, at least one), `start [1, D]`, `goal [1, D]` →
+//!   `logits [1, K]`, `means [1, K, D]` (offset from the last real token),
+//!   `log_stds [1, K, D]`.
+//!
+//! # Sessions and `&mut self`
+//!
+//! `ort`'s `Session::run` takes `&mut self`, so each graph is held in a small
+//! pool of `Mutex<Session>` (default one session per graph, one intra-op
+//! thread each, full graph optimisation). A call takes the first free
+//! session (`try_lock`) and otherwise waits on one picked round-robin, so
+//! the model is `Sync` and can be shared (`Arc<LearnedModel>`) between
+//! planner threads; with `pool_size` sessions, that many calls run in
+//! parallel. One planning request is single-threaded, so the default pool of
+//! one serialises only concurrent requests.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard};
+
+use ort::environment::Environment;
+use ort::session::builder::GraphOptimizationLevel;
+use ort::session::Session;
+use ort::value::TensorRef;
+use serde_json::Value;
+
+use super::runtime::environment;
+use super::LearnedError;
+
+/// Static facts about a loaded model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelInfo {
+    /// Model name (`rrtformer2d`, ...).
+    pub name: String,
+    /// Spatial dimension, 2 or 3.
+    pub dim: usize,
+    /// The encoder's input size per axis, x first.
+    pub model_size: Vec<usize>,
+    /// The training step (branch resampling spacing), normalised units.
+    pub step: f64,
+    /// Branch length (nodes) the sampler was trained on.
+    pub max_nodes: usize,
+    /// Mixture components K.
+    pub n_components: usize,
+}
+
+/// Encoder output for one map (batch 1): shape `[1, C, ...]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Features {
+    /// The tensor's shape, batch first.
+    pub shape: Vec<usize>,
+    /// Row-major values.
+    pub data: Vec<f32>,
+}
+
+/// One predicted Gaussian mixture over the next offset (normalised units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mixture {
+    /// Component logits, `K`.
+    pub logits: Vec<f32>,
+    /// Component means, `K × D` row-major.
+    pub means: Vec<f32>,
+    /// Component log standard deviations, `K × D` row-major.
+    pub log_stds: Vec<f32>,
+    /// Dimension `D`.
+    pub dim: usize,
+}
+
+impl Mixture {
+    /// Number of components `K`.
+    pub fn components(&self) -> usize {
+        self.logits.len()
+    }
+}
+
+struct Pool {
+    sessions: Vec<Mutex<Session>>,
+    next: AtomicUsize,
+}
+
+impl Pool {
+    fn get(&self) -> MutexGuard<'_, Session> {
+        for s in &self.sessions {
+            if let Ok(g) = s.try_lock() {
+                return g;
+            }
+        }
+        let i = self.next.fetch_add(1, Ordering::Relaxed) % self.sessions.len();
+        self.sessions[i].lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// An encoder + sampler graph pair, ready to run (batch 1).
+pub struct LearnedModel {
+    info: ModelInfo,
+    encoder: Pool,
+    sampler: Pool,
+}
+
+impl std::fmt::Debug for LearnedModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LearnedModel")
+            .field("info", &self.info)
+            .field("pool_size", &self.encoder.sessions.len())
+            .finish()
+    }
+}
+
+fn model_err(path: &Path, message: impl std::fmt::Display) -> LearnedError {
+    LearnedError::ModelFile {
+        path: path.to_path_buf(),
+        message: message.to_string(),
+    }
+}
+
+fn open_session(env: &Environment, path: &Path) -> Result<Session, LearnedError> {
+    if !path.is_file() {
+        return Err(model_err(path, "file does not exist"));
+    }
+    Session::builder(env)
+        .map_err(|e| model_err(path, e))?
+        .with_intra_threads(1)
+        .map_err(|e| model_err(path, e))?
+        .with_inter_threads(1)
+        .map_err(|e| model_err(path, e))?
+        .with_optimization_level(GraphOptimizationLevel::All)
+        .map_err(|e| model_err(path, e))?
+        .commit_from_file(path)
+        .map_err(|e| model_err(path, e))
+}
+
+fn input_shape(s: &Session, name: &str, path: &Path) -> Result<Vec<i64>, LearnedError> {
+    outlet_shape(s.inputs(), name, path, "input")
+}
+
+fn outlet_shape(
+    outlets: &[ort::value::Outlet],
+    name: &str,
+    path: &Path,
+    what: &str,
+) -> Result<Vec<i64>, LearnedError> {
+    let o = outlets.iter().find(|o| o.name() == name).ok_or_else(|| {
+        LearnedError::Shape(format!("{} has no {what} named `{name}`", path.display()))
+    })?;
+    o.dtype()
+        .tensor_shape()
+        .map(|s| s.to_vec())
+        .ok_or_else(|| LearnedError::Shape(format!("{what} `{name}` is not a tensor")))
+}
+
+fn manifest_entry(manifest: &Path, name: &str) -> Result<Value, LearnedError> {
+    let err = |m: String| LearnedError::Manifest {
+        path: manifest.to_path_buf(),
+        message: m,
+    };
+    let text = std::fs::read_to_string(manifest).map_err(|e| err(e.to_string()))?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
+    v.get("models")
+        .and_then(|m| m.get(name))
+        .cloned()
+        .ok_or_else(|| err(format!("no model named `{name}`")))
+}
+
+fn entry_file(entry: &Value, key: &str) -> Option<String> {
+    entry
+        .get("files")?
+        .get(key)?
+        .get("path")?
+        .as_str()
+        .map(str::to_owned)
+}
+
+impl LearnedModel {
+    /// Loads `<dir>/<name>.encoder.onnx` and `<dir>/<name>.sampler.onnx`.
+    /// When `<dir>/manifest.json` has an entry for `name`, its file names,
+    /// step and trained branch length are used; otherwise the sizes come
+    /// from the graphs and the step defaults to 4 cells.
+    ///
+    /// # Errors
+    /// A missing or corrupt file is [`LearnedError::ModelFile`]; ONNX Runtime
+    /// problems are [`LearnedError::RuntimeNotFound`] / `RuntimeLoad`.
+    pub fn load(dir: &Path, name: &str) -> Result<Self, LearnedError> {
+        let manifest = dir.join("manifest.json");
+        let entry = if manifest.is_file() {
+            manifest_entry(&manifest, name).ok()
+        } else {
+            None
+        };
+        Self::load_with(dir, name, entry.as_ref(), 1)
+    }
+
+    /// Loads the model `name` listed in a `manifest.json` (e.g.
+    /// `models/manifest.json`); file paths are relative to its directory.
+    ///
+    /// # Errors
+    /// [`LearnedError::Manifest`] when the manifest is unreadable or lacks
+    /// `name`; otherwise as [`LearnedModel::load`].
+    pub fn from_manifest(
+        manifest: &Path,
+        name: &str,
+        pool_size: usize,
+    ) -> Result<Self, LearnedError> {
+        let entry = manifest_entry(manifest, name)?;
+        let dir = manifest.parent().unwrap_or(Path::new("."));
+        Self::load_with(dir, name, Some(&entry), pool_size)
+    }
+
+    fn load_with(
+        dir: &Path,
+        name: &str,
+        entry: Option<&Value>,
+        pool_size: usize,
+    ) -> Result<Self, LearnedError> {
+        let env = environment()?;
+        let file = |key: &str| -> PathBuf {
+            let default = format!("{name}.{key}.onnx");
+            dir.join(entry.and_then(|e| entry_file(e, key)).unwrap_or(default))
+        };
+        let (enc_path, smp_path) = (file("encoder"), file("sampler"));
+        let pool_size = pool_size.max(1);
+        let mut encoders = Vec::with_capacity(pool_size);
+        let mut samplers = Vec::with_capacity(pool_size);
+        for _ in 0..pool_size {
+            encoders.push(open_session(env, &enc_path)?);
+            samplers.push(open_session(env, &smp_path)?);
+        }
+
+        let occ = input_shape(&encoders[0], "occupancy", &enc_path)?;
+        if !(occ.len() == 4 || occ.len() == 5) || occ[2..].iter().any(|&s| s <= 0) {
+            return Err(LearnedError::Shape(format!(
+                "encoder input `occupancy` has shape {occ:?}; expected [B, 1, H, W] or [B, 1, Z, Y, X] with fixed sizes"
+            )));
+        }
+        let dim = occ.len() - 2;
+        // Array axes are [y, x] / [z, y, x]; model_size is x first.
+        let model_size: Vec<usize> = occ[2..].iter().rev().map(|&s| s as usize).collect();
+        outlet_shape(encoders[0].outputs(), "features", &enc_path, "output")?;
+        for n in ["features", "tokens", "mask", "start", "goal"] {
+            input_shape(&samplers[0], n, &smp_path)?;
+        }
+        let logits = outlet_shape(samplers[0].outputs(), "logits", &smp_path, "output")?;
+        for n in ["means", "log_stds"] {
+            outlet_shape(samplers[0].outputs(), n, &smp_path, "output")?;
+        }
+        let n_components = match logits.as_slice() {
+            [_, k] if *k > 0 => *k as usize,
+            _ => {
+                return Err(LearnedError::Shape(format!(
+                    "sampler output `logits` has shape {logits:?}; expected [B, K]"
+                )))
+            }
+        };
+        let get_f64 = |ptrs: &[&str]| ptrs.iter().find_map(|p| entry?.pointer(p)?.as_f64());
+        let step =
+            get_f64(&["/normalisation/step", "/config/step"]).unwrap_or(4.0 / model_size[0] as f64);
+        let max_nodes = get_f64(&["/sampler/max_nodes_trained", "/config/max_nodes"])
+            .map(|v| v as usize)
+            .unwrap_or(16)
+            .max(1);
+        Ok(Self {
+            info: ModelInfo {
+                name: name.to_owned(),
+                dim,
+                model_size,
+                step,
+                max_nodes,
+                n_components,
+            },
+            encoder: Pool {
+                sessions: encoders.into_iter().map(Mutex::new).collect(),
+                next: AtomicUsize::new(0),
+            },
+            sampler: Pool {
+                sessions: samplers.into_iter().map(Mutex::new).collect(),
+                next: AtomicUsize::new(0),
+            },
+        })
+    }
+
+    /// Static facts about the model.
+    pub fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    /// Runs the encoder on one occupancy map at the model's size, row-major
+    /// `[y, x]` (`[z, y, x]`), x fastest, 1.0 = blocked.
+    ///
+    /// # Errors
+    /// [`LearnedError::Shape`] for a wrong length, [`LearnedError::Inference`]
+    /// when ONNX Runtime fails.
+    pub fn encode(&self, map: &[f32]) -> Result<Features, LearnedError> {
+        let cells: usize = self.info.model_size.iter().product();
+        if map.len() != cells {
+            return Err(LearnedError::Shape(format!(
+                "occupancy has {} values, the model takes {cells} ({:?}, x first)",
+                map.len(),
+                self.info.model_size
+            )));
+        }
+        let mut shape = vec![1usize, 1];
+        shape.extend(self.info.model_size.iter().rev());
+        let input = TensorRef::from_array_view((shape, map)).map_err(inference)?;
+        let mut session = self.encoder.get();
+        let out = session
+            .run(ort::inputs!["occupancy" => input])
+            .map_err(inference)?;
+        let (shape, data) = out["features"]
+            .try_extract_tensor::<f32>()
+            .map_err(inference)?;
+        Ok(Features {
+            shape: shape.iter().map(|&s| s as usize).collect(),
+            data: data.to_vec(),
+        })
+    }
+
+    /// Runs the sampler graph for one branch (batch 1).
+    ///
+    /// `tokens` is `L × D` (oldest first), `mask` is `L` (1 = real node,
+    /// left-aligned, `mask[0] = 1`), `start` and `goal` are `D`; all in
+    /// normalised coordinates (cell coordinate / model size, x first).
+    ///
+    /// # Errors
+    /// [`LearnedError::Shape`] for inconsistent lengths,
+    /// [`LearnedError::Inference`] when ONNX Runtime fails.
+    pub fn sample_params(
+        &self,
+        features: &Features,
+        tokens: &[f32],
+        mask: &[f32],
+        start: &[f32],
+        goal: &[f32],
+    ) -> Result<Mixture, LearnedError> {
+        let d = self.info.dim;
+        let l = mask.len();
+        if l == 0 || tokens.len() != l * d || start.len() != d || goal.len() != d {
+            return Err(LearnedError::Shape(format!(
+                "sampler inputs: tokens {} values, mask {l}, start {}, goal {} (D = {d}, need L ≥ 1, tokens = L·D)",
+                tokens.len(),
+                start.len(),
+                goal.len()
+            )));
+        }
+        if features.shape.first() != Some(&1) {
+            return Err(LearnedError::Shape(format!(
+                "features have shape {:?}; batch 1 expected",
+                features.shape
+            )));
+        }
+        let f = TensorRef::from_array_view((features.shape.clone(), features.data.as_slice()))
+            .map_err(inference)?;
+        let t = TensorRef::from_array_view(([1usize, l, d], tokens)).map_err(inference)?;
+        let m = TensorRef::from_array_view(([1usize, l], mask)).map_err(inference)?;
+        let s = TensorRef::from_array_view(([1usize, d], start)).map_err(inference)?;
+        let g = TensorRef::from_array_view(([1usize, d], goal)).map_err(inference)?;
+        let mut session = self.sampler.get();
+        let out = session
+            .run(ort::inputs![
+                "features" => f,
+                "tokens" => t,
+                "mask" => m,
+                "start" => s,
+                "goal" => g,
+            ])
+            .map_err(inference)?;
+        let take = |name: &str| -> Result<Vec<f32>, LearnedError> {
+            let (_, data) = out[name].try_extract_tensor::<f32>().map_err(inference)?;
+            Ok(data.to_vec())
+        };
+        let mix = Mixture {
+            logits: take("logits")?,
+            means: take("means")?,
+            log_stds: take("log_stds")?,
+            dim: d,
+        };
+        let k = mix.logits.len();
+        if k == 0 || mix.means.len() != k * d || mix.log_stds.len() != k * d {
+            return Err(LearnedError::Shape(format!(
+                "sampler outputs: logits {k}, means {}, log_stds {} (D = {d})",
+                mix.means.len(),
+                mix.log_stds.len()
+            )));
+        }
+        Ok(mix)
+    }
+}
+
+fn inference(e: impl std::fmt::Display) -> LearnedError {
+    LearnedError::Inference(e.to_string())
+}

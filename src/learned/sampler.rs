@@ -1,0 +1,457 @@
+//! [`LearnedSampler`]: the planner's [`Sampler`] backed by a [`LearnedModel`].
+//!
+//! Per sample:
+//! 1. With probability `uniform_ratio` (α) a uniform sample over the bounds
+//!    (counted as uniform).
+//! 2. Otherwise the branch from the root to the tree node nearest the goal
+//!    ([`Tree::branch`]) is converted to normalised coordinates, resampled at
+//!    the training step (from the root, so the tree node itself is the last
+//!    token) and cut to the last `max_nodes` nodes, as the model was trained.
+//! 3. The sampler graph predicts a Gaussian mixture over the offset from that
+//!    node. The prediction is cached and reused for every draw until the
+//!    branch changes (a new nearest node, or a rewire of its ancestors); the
+//!    model runs only then.
+//! 4. A draw picks a component by `softmax(logits)`, adds
+//!    `mean + exp(log_std) · N(0, 1)` to the last node, maps back to world
+//!    coordinates and clamps to the bounds.
+//!
+//! The map's encoder features are computed once, when the sampler is built
+//! (or passed in, for a caller that caches them per map version).
+//!
+//! # Maps of another size than the model's
+//!
+//! The whole grid is mapped onto the model's `[0, 1]^D` per axis:
+//! normalised `u = (world − origin) / (cells · resolution)` on each axis, so
+//! a non-square map is scaled anisotropically. The occupancy is resampled
+//! conservatively ([`resample_occupancy`]): a model cell is blocked iff any
+//! source cell it overlaps is blocked, so no obstacle disappears (thin walls
+//! survive downsampling; narrow gaps may close, which only makes the learned
+//! guess more cautious — the planner checks every motion on the real grid).
+//!
+//! Inference errors never reach the planner: the sample falls back to
+//! uniform and the error is counted in [`LearnedStats`].
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rand::Rng;
+
+use super::model::{Features, LearnedModel, Mixture};
+use super::LearnedError;
+use crate::map::Grid;
+use crate::planning::{PlannerRng, Point, SampleContext, Sampler, Tree};
+
+/// Tuning of a [`LearnedSampler`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnedSamplerConfig {
+    /// Probability α of a uniform sample instead of a learned one, in [0, 1].
+    pub uniform_ratio: f64,
+}
+
+impl Default for LearnedSamplerConfig {
+    fn default() -> Self {
+        Self { uniform_ratio: 0.2 }
+    }
+}
+
+/// Counters of one sampler's work.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LearnedStats {
+    /// Samples drawn from a predicted mixture.
+    pub learned_samples: u64,
+    /// Uniform samples (the α coin, plus fallbacks).
+    pub uniform_samples: u64,
+    /// Sampler-graph runs.
+    pub inference_calls: u64,
+    /// Total time in the sampler graph.
+    pub inference_time: Duration,
+    /// Encoder runs (0 when features were passed in).
+    pub encoder_calls: u64,
+    /// Total time in the encoder.
+    pub encoder_time: Duration,
+    /// Learned samples that fell back to uniform (inference error or a
+    /// non-finite prediction); included in `uniform_samples`.
+    pub fallbacks: u64,
+    /// The last inference error, if any.
+    pub last_error: Option<String>,
+}
+
+/// Resamples a grid's occupancy to the model's size (`model_size`, x
+/// first), conservatively: a model cell is blocked iff any source cell it
+/// overlaps is blocked. Returns row-major values, x fastest (`[y, x]` /
+/// `[z, y, x]` arrays), 1.0 = blocked.
+///
+/// # Panics
+/// Never for a valid grid; `model_size` must have `D` non-zero entries
+/// (checked by [`LearnedSampler::new`]).
+pub fn resample_occupancy<const D: usize>(grid: &Grid<D>, model_size: &[usize]) -> Vec<f32> {
+    let mut dims: Vec<usize> = grid.size().to_vec();
+    let mut data: Vec<bool> = grid.blocked_cells().to_vec();
+    for axis in 0..D {
+        let (n, s) = (dims[axis], model_size[axis]);
+        if n == s {
+            continue;
+        }
+        let stride: usize = dims[..axis].iter().product();
+        let outer: usize = dims[axis + 1..].iter().product();
+        let ranges: Vec<(usize, usize)> = (0..s)
+            .map(|j| {
+                let lo = (j * n / s).min(n - 1);
+                let hi = ((j + 1) * n).div_ceil(s).clamp(lo + 1, n);
+                (lo, hi)
+            })
+            .collect();
+        let mut out = vec![false; stride * s * outer];
+        for o in 0..outer {
+            for (j, &(lo, hi)) in ranges.iter().enumerate() {
+                for i in 0..stride {
+                    out[(o * s + j) * stride + i] =
+                        (lo..hi).any(|src| data[(o * n + src) * stride + i]);
+                }
+            }
+        }
+        dims[axis] = s;
+        data = out;
+    }
+    data.into_iter()
+        .map(|b| if b { 1.0 } else { 0.0 })
+        .collect()
+}
+
+struct Prediction<const D: usize> {
+    branch: Vec<Point<D>>,
+    last: [f64; D],
+    mixture: Mixture,
+}
+
+/// Transformer-guided sampler (see the module docs).
+pub struct LearnedSampler<const D: usize> {
+    model: Arc<LearnedModel>,
+    features: Arc<Features>,
+    config: LearnedSamplerConfig,
+    origin: [f64; D],
+    extent: [f64; D],
+    stats: LearnedStats,
+    // Nearest-to-goal search, incremental over node ids.
+    scanned: usize,
+    best: Option<(u32, f64)>,
+    goal_seen: Option<Point<D>>,
+    prediction: Option<Prediction<D>>,
+}
+
+impl<const D: usize> std::fmt::Debug for LearnedSampler<D> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LearnedSampler")
+            .field("model", &self.model.info().name)
+            .field("config", &self.config)
+            .field("stats", &self.stats)
+            .finish()
+    }
+}
+
+impl<const D: usize> LearnedSampler<D> {
+    /// Builds a sampler for `grid`: resamples the map to the model's size and
+    /// runs the encoder once.
+    ///
+    /// # Errors
+    /// [`LearnedError::Shape`] when the model's dimension is not `D`;
+    /// encoder errors.
+    pub fn new(
+        model: Arc<LearnedModel>,
+        grid: &Grid<D>,
+        config: LearnedSamplerConfig,
+    ) -> Result<Self, LearnedError> {
+        check_dim::<D>(&model)?;
+        let occ = resample_occupancy(grid, &model.info().model_size);
+        let t = Instant::now();
+        let features = model.encode(&occ)?;
+        let encoder_time = t.elapsed();
+        let mut s = Self::with_features(model, Arc::new(features), grid, config)?;
+        s.stats.encoder_calls = 1;
+        s.stats.encoder_time = encoder_time;
+        Ok(s)
+    }
+
+    /// Builds a sampler from features already computed for `grid` (by
+    /// [`LearnedModel::encode`] on [`resample_occupancy`]'s output), for
+    /// callers that cache them per map version.
+    ///
+    /// # Errors
+    /// [`LearnedError::Shape`] when the model's dimension is not `D`.
+    pub fn with_features(
+        model: Arc<LearnedModel>,
+        features: Arc<Features>,
+        grid: &Grid<D>,
+        config: LearnedSamplerConfig,
+    ) -> Result<Self, LearnedError> {
+        check_dim::<D>(&model)?;
+        let size = grid.size();
+        let mut extent = [0.0; D];
+        for a in 0..D {
+            extent[a] = size[a] as f64 * grid.resolution();
+        }
+        Ok(Self {
+            model,
+            features,
+            config,
+            origin: grid.origin(),
+            extent,
+            stats: LearnedStats::default(),
+            scanned: 0,
+            best: None,
+            goal_seen: None,
+            prediction: None,
+        })
+    }
+
+    /// The work counters so far.
+    pub fn stats(&self) -> &LearnedStats {
+        &self.stats
+    }
+
+    /// The cached encoder features of this sampler's map.
+    pub fn features(&self) -> &Arc<Features> {
+        &self.features
+    }
+
+    fn to_norm(&self, p: &Point<D>) -> [f64; D] {
+        let mut u = [0.0; D];
+        for a in 0..D {
+            u[a] = (p[a] - self.origin[a]) / self.extent[a];
+        }
+        u
+    }
+
+    fn to_world(&self, u: &[f64; D]) -> Point<D> {
+        let mut p = Point::<D>::zeros();
+        for a in 0..D {
+            p[a] = self.origin[a] + u[a] * self.extent[a];
+        }
+        p
+    }
+
+    /// The alive node nearest the goal (incremental over new node ids).
+    fn nearest_to_goal(&mut self, tree: &Tree<D>, goal: &Point<D>) -> u32 {
+        let ids = tree.id_count();
+        let stale = self.goal_seen != Some(*goal)
+            || ids < self.scanned
+            || self.best.is_some_and(|(id, _)| !tree.node(id).alive);
+        if stale {
+            self.scanned = 0;
+            self.best = None;
+            self.goal_seen = Some(*goal);
+        }
+        for id in self.scanned..ids {
+            let n = tree.node(id as u32);
+            if !n.alive {
+                continue;
+            }
+            let d = (n.pos - goal).norm_squared();
+            if self.best.is_none_or(|(_, bd)| d < bd) {
+                self.best = Some((id as u32, d));
+            }
+        }
+        self.scanned = ids;
+        self.best.map_or(0, |(id, _)| id)
+    }
+
+    fn predict(
+        &mut self,
+        branch: Vec<Point<D>>,
+        ctx: &SampleContext<'_, D>,
+    ) -> Result<(), LearnedError> {
+        let info = self.model.info();
+        let norm: Vec<[f64; D]> = branch.iter().map(|p| self.to_norm(p)).collect();
+        let mut nodes = resample_polyline(&norm, info.step);
+        if nodes.len() > info.max_nodes {
+            nodes.drain(..nodes.len() - info.max_nodes);
+        }
+        let last = *nodes.last().expect("a branch has at least the root");
+        let tokens: Vec<f32> = nodes
+            .iter()
+            .flat_map(|u| u.iter().map(|&v| v as f32))
+            .collect();
+        let mask = vec![1.0f32; nodes.len()];
+        let start: Vec<f32> = self.to_norm(&ctx.start).iter().map(|&v| v as f32).collect();
+        let goal: Vec<f32> = self.to_norm(&ctx.goal).iter().map(|&v| v as f32).collect();
+        let t = Instant::now();
+        let result = self
+            .model
+            .sample_params(&self.features, &tokens, &mask, &start, &goal);
+        self.stats.inference_calls += 1;
+        self.stats.inference_time += t.elapsed();
+        let mixture = result?;
+        if mixture.dim != D {
+            return Err(LearnedError::Shape(format!(
+                "mixture of dimension {}",
+                mixture.dim
+            )));
+        }
+        self.prediction = Some(Prediction {
+            branch,
+            last,
+            mixture,
+        });
+        Ok(())
+    }
+
+    fn draw(&self, rng: &mut PlannerRng) -> Option<Point<D>> {
+        let pred = self.prediction.as_ref()?;
+        let m = &pred.mixture;
+        let max = m.logits.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
+        let weights: Vec<f64> = m.logits.iter().map(|&l| (l as f64 - max).exp()).collect();
+        let total: f64 = weights.iter().sum();
+        if !(total.is_finite() && total > 0.0) {
+            return None;
+        }
+        let mut r = rng.random::<f64>() * total;
+        let mut k = weights.len() - 1;
+        for (i, w) in weights.iter().enumerate() {
+            if r < *w {
+                k = i;
+                break;
+            }
+            r -= w;
+        }
+        let mut u = pred.last;
+        for a in 0..D {
+            let mean = m.means[k * D + a] as f64;
+            let sd = (m.log_stds[k * D + a] as f64).exp();
+            u[a] += mean + sd * standard_normal(rng);
+        }
+        let p = self.to_world(&u);
+        p.iter().all(|v| v.is_finite()).then_some(p)
+    }
+}
+
+fn check_dim<const D: usize>(model: &LearnedModel) -> Result<(), LearnedError> {
+    let info = model.info();
+    if info.dim != D || info.model_size.len() != D || info.model_size.contains(&0) {
+        return Err(LearnedError::Shape(format!(
+            "model `{}` is {}D (size {:?}); the map is {D}D",
+            info.name, info.dim, info.model_size
+        )));
+    }
+    Ok(())
+}
+
+/// Points along the polyline at arc-length multiples of `step` from its
+/// first point, then its last point (unless it coincides with the previous
+/// one). A single point stays a single point.
+fn resample_polyline<const D: usize>(pts: &[[f64; D]], step: f64) -> Vec<[f64; D]> {
+    let Some(&first) = pts.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![first];
+    if !(step.is_finite() && step > 0.0) {
+        out.extend_from_slice(&pts[1..]);
+        return out;
+    }
+    let mut since = 0.0; // arc length since the last emitted point
+    for w in pts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let len = dist(&a, &b);
+        let mut t = 0.0; // distance along this segment already consumed
+        while since + (len - t) >= step {
+            t += step - since;
+            since = 0.0;
+            let f = t / len;
+            let mut p = a;
+            for i in 0..D {
+                p[i] = a[i] + f * (b[i] - a[i]);
+            }
+            out.push(p);
+        }
+        since += len - t;
+    }
+    let last = pts[pts.len() - 1];
+    if dist(out.last().expect("non-empty"), &last) > 1e-6 * step {
+        out.push(last);
+    } else {
+        *out.last_mut().expect("non-empty") = last;
+    }
+    out
+}
+
+fn dist<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
+    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// Box–Muller standard normal.
+fn standard_normal(rng: &mut PlannerRng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+impl<const D: usize> Sampler<D> for LearnedSampler<D> {
+    fn sample(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Point<D> {
+        if self.config.uniform_ratio > 0.0 && rng.random::<f64>() < self.config.uniform_ratio {
+            self.stats.uniform_samples += 1;
+            return ctx.bounds.sample_uniform(rng);
+        }
+        let id = self.nearest_to_goal(ctx.tree, &ctx.goal);
+        let branch = ctx.tree.branch(id);
+        let changed = self.prediction.as_ref().is_none_or(|p| p.branch != branch);
+        if changed {
+            self.prediction = None;
+            if let Err(e) = self.predict(branch, ctx) {
+                self.stats.last_error = Some(e.to_string());
+            }
+        }
+        match self.draw(rng) {
+            Some(mut p) => {
+                for a in 0..D {
+                    p[a] = p[a].clamp(ctx.bounds.lo[a], ctx.bounds.hi[a]);
+                }
+                self.stats.learned_samples += 1;
+                p
+            }
+            None => {
+                self.stats.fallbacks += 1;
+                self.stats.uniform_samples += 1;
+                ctx.bounds.sample_uniform(rng)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polyline_resampling_keeps_ends_and_spacing() {
+        let pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.5]];
+        let r = resample_polyline(&pts, 0.4);
+        assert_eq!(r.first(), Some(&[0.0, 0.0]));
+        assert_eq!(r.last(), Some(&[1.0, 0.5]));
+        // Arc length 1.5 → points at 0, 0.4, 0.8, 1.2 and the end.
+        assert_eq!(r.len(), 5);
+        assert!((r[3][0] - 1.0).abs() < 1e-12 && (r[3][1] - 0.2).abs() < 1e-12);
+        assert_eq!(resample_polyline(&[[0.3, 0.3]], 0.1), vec![[0.3, 0.3]]);
+        // An end on the grid is not duplicated.
+        assert_eq!(resample_polyline(&[[0.0, 0.0], [0.8, 0.0]], 0.4).len(), 3);
+    }
+
+    #[test]
+    fn occupancy_resampling_is_conservative() {
+        // 10 × 4 grid, one blocked cell at x = 3, y = 1 → 5 × 2 model.
+        let mut g = Grid::<2>::empty([10, 4], 1.0, [0.0, 0.0]).unwrap();
+        g.set_blocked([3, 1], true);
+        let occ = resample_occupancy(&g, &[5, 2]);
+        assert_eq!(occ.len(), 10);
+        let blocked: Vec<usize> = (0..10).filter(|&i| occ[i] == 1.0).collect();
+        assert_eq!(blocked, vec![1]); // x = 1 (cells 2..4), y = 0 (cells 0..2)
+                                      // Upsampling 3 → 4: source cell 1 spans model cells 1 and 2.
+        let mut g = Grid::<2>::empty([3, 1], 1.0, [0.0, 0.0]).unwrap();
+        g.set_blocked([1, 0], true);
+        assert_eq!(resample_occupancy(&g, &[4, 1]), vec![0.0, 1.0, 1.0, 0.0]);
+        // Same size: identity.
+        let mut g = Grid::<3>::empty([3, 2, 2], 1.0, [0.0, 0.0, 0.0]).unwrap();
+        g.set_blocked([2, 1, 0], true);
+        let occ = resample_occupancy(&g, &[3, 2, 2]);
+        assert_eq!(occ.iter().filter(|&&v| v == 1.0).count(), 1);
+        assert_eq!(occ[g.index([2, 1, 0]).unwrap()], 1.0);
+    }
+}

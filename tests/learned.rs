@@ -1,0 +1,403 @@
+//! The learned sampler against the ONNX Runtime library fetched by
+//! `bash scripts/fetch_onnxruntime.sh` and the smoke-test models in
+//! `tests/fixtures/learned/` (trained on synthetic data: they prove the
+//! pipeline, not planning quality).
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rrtformer::api::plan::free_volume;
+use rrtformer::learned::{
+    init_runtime, resample_occupancy, LearnedError, LearnedModel, LearnedSampler,
+    LearnedSamplerConfig,
+};
+use rrtformer::map::Grid;
+use rrtformer::planning::{
+    self, Bounds, GridChecker, PlannerRng, Point, Problem, RrtStarConfig, SampleContext, Sampler,
+    Termination, Tree,
+};
+use rrtformer::validate::validate_path;
+use serde_json::Value;
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/learned")
+}
+
+/// Loads ONNX Runtime; when it is missing (a fresh clone), runs
+/// `bash scripts/fetch_onnxruntime.sh` once first, so that plain
+/// `cargo test --release` works. CI runs the script before the tests.
+fn runtime() -> PathBuf {
+    static FETCH: OnceLock<()> = OnceLock::new();
+    if let Err(LearnedError::RuntimeNotFound { .. }) = init_runtime(None) {
+        FETCH.get_or_init(|| {
+            let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+            let status = std::process::Command::new("bash")
+                .arg(root.join("scripts/fetch_onnxruntime.sh"))
+                .current_dir(root)
+                .status();
+            eprintln!("bash scripts/fetch_onnxruntime.sh: {status:?}");
+        });
+    }
+    init_runtime(None).unwrap_or_else(|e| {
+        panic!("{e}\n(the tests need the library: run `bash scripts/fetch_onnxruntime.sh`)")
+    })
+}
+
+fn model(name: &str) -> Arc<LearnedModel> {
+    static M2: OnceLock<Arc<LearnedModel>> = OnceLock::new();
+    static M3: OnceLock<Arc<LearnedModel>> = OnceLock::new();
+    let cell = if name == "rrtformer2d" { &M2 } else { &M3 };
+    cell.get_or_init(|| {
+        runtime();
+        Arc::new(LearnedModel::load(&fixtures(), name).expect("fixture model loads"))
+    })
+    .clone()
+}
+
+#[test]
+fn runtime_initialises_from_the_fetched_library() {
+    let path = runtime();
+    assert!(path.is_file(), "{}", path.display());
+    // Idempotent.
+    assert_eq!(init_runtime(None).unwrap(), path);
+}
+
+#[test]
+fn missing_library_is_a_clear_error() {
+    let missing = Path::new("/nonexistent/libonnxruntime.so.1.31.1");
+    let err = init_runtime(Some(missing)).unwrap_err();
+    assert!(
+        matches!(&err, LearnedError::RuntimeNotFound { searched } if searched == &vec![missing.to_path_buf()]),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    assert!(msg.contains("bash scripts/fetch_onnxruntime.sh"), "{msg}");
+    assert!(
+        msg.contains("/nonexistent/libonnxruntime.so.1.31.1"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn missing_or_corrupt_model_files_are_clear_errors() {
+    runtime();
+    let err = LearnedModel::load(&fixtures(), "no_such_model").unwrap_err();
+    assert!(
+        matches!(&err, LearnedError::ModelFile { path, .. }
+        if path.ends_with("no_such_model.encoder.onnx")),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("does not exist"), "{err}");
+
+    let dir = std::env::temp_dir().join(format!("rrtformer-corrupt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = PlannerRng::seed_from_u64(9);
+    let junk: Vec<u8> = (0..4096)
+        .map(|_| rand::Rng::random::<u8>(&mut rng))
+        .collect();
+    std::fs::write(dir.join("junk.encoder.onnx"), &junk).unwrap();
+    std::fs::write(dir.join("junk.sampler.onnx"), &junk).unwrap();
+    let err = LearnedModel::load(&dir, "junk").unwrap_err();
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        matches!(&err, LearnedError::ModelFile { path, .. }
+        if path.ends_with("junk.encoder.onnx")),
+        "{err:?}"
+    );
+
+    let err =
+        LearnedModel::from_manifest(&fixtures().join("manifest.json"), "nope", 1).unwrap_err();
+    assert!(matches!(err, LearnedError::Manifest { .. }), "{err:?}");
+}
+
+fn floats(v: &Value) -> Vec<f32> {
+    match v {
+        Value::Array(a) => a.iter().flat_map(floats).collect(),
+        Value::Number(n) => vec![n.as_f64().unwrap() as f32],
+        _ => panic!("not a number array: {v}"),
+    }
+}
+
+fn max_diff(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}
+
+fn check_golden(name: &str) {
+    let m = model(name);
+    let g: Value = serde_json::from_str(
+        &std::fs::read_to_string(fixtures().join(format!("golden_{name}.json"))).unwrap(),
+    )
+    .unwrap();
+    let tol = g["tolerance"].as_f64().unwrap() as f32;
+    let cells: usize = m.info().model_size.iter().product();
+    let mut occ = vec![0.0f32; cells];
+    for i in g["occupancy"]["blocked_flat_indices"].as_array().unwrap() {
+        occ[i.as_u64().unwrap() as usize] = 1.0;
+    }
+    let f = m.encode(&occ).unwrap();
+    let shape: Vec<usize> = g["features"]["shape"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap() as usize)
+        .collect();
+    assert_eq!(f.shape, shape);
+    let first = floats(&g["features"]["first_32"]);
+    assert!(max_diff(&f.data[..32], &first) < tol);
+    let n = f.data.len() as f64;
+    let sum: f64 = f.data.iter().map(|&v| v as f64).sum();
+    let abs_sum: f64 = f.data.iter().map(|&v| (v as f64).abs()).sum();
+    assert!(
+        (sum - g["features"]["sum"].as_f64().unwrap()).abs() < tol as f64 * n.sqrt(),
+        "{sum}"
+    );
+    assert!((abs_sum - g["features"]["abs_sum"].as_f64().unwrap()).abs() < tol as f64 * n.sqrt());
+
+    let si = &g["sampler_inputs"];
+    let d = m.info().dim;
+    let rows = si["mask"].as_array().unwrap().len();
+    let out = &g["outputs"];
+    for b in 0..rows {
+        // Row b exactly as exported, padding included (the mask must hide it).
+        let tokens = floats(&si["tokens"][b]);
+        let mask = floats(&si["mask"][b]);
+        let mix = m
+            .sample_params(
+                &f,
+                &tokens,
+                &mask,
+                &floats(&si["start"][b]),
+                &floats(&si["goal"][b]),
+            )
+            .unwrap();
+        assert_eq!(mix.components(), m.info().n_components);
+        assert!(
+            max_diff(&mix.logits, &floats(&out["logits"][b])) < tol,
+            "{name} row {b} logits"
+        );
+        assert!(
+            max_diff(&mix.means, &floats(&out["means"][b])) < tol,
+            "{name} row {b} means"
+        );
+        assert!(
+            max_diff(&mix.log_stds, &floats(&out["log_stds"][b])) < tol,
+            "{name} row {b} log_stds"
+        );
+        // Without the padding: the same prediction.
+        let real = mask.iter().filter(|&&v| v == 1.0).count();
+        let short = m
+            .sample_params(
+                &f,
+                &tokens[..real * d],
+                &mask[..real],
+                &floats(&si["start"][b]),
+                &floats(&si["goal"][b]),
+            )
+            .unwrap();
+        assert!(max_diff(&short.logits, &mix.logits) < tol);
+    }
+}
+
+#[test]
+fn smoke_model_2d_reproduces_its_golden_outputs() {
+    check_golden("rrtformer2d");
+}
+
+#[test]
+fn smoke_model_3d_reproduces_its_golden_outputs() {
+    check_golden("rrtformer3d");
+}
+
+#[test]
+fn model_info_comes_from_the_manifest() {
+    let m = model("rrtformer2d");
+    let i = m.info();
+    assert_eq!(
+        (i.dim, i.model_size.clone(), i.max_nodes, i.n_components),
+        (2, vec![100, 100], 16, 6)
+    );
+    assert!((i.step - 0.04).abs() < 1e-12);
+    let m =
+        LearnedModel::from_manifest(&fixtures().join("manifest.json"), "rrtformer3d", 2).unwrap();
+    assert_eq!(m.info().model_size, vec![50, 50, 50]);
+}
+
+#[test]
+fn wrong_input_sizes_are_errors_not_panics() {
+    let m = model("rrtformer2d");
+    assert!(matches!(m.encode(&[0.0; 10]), Err(LearnedError::Shape(_))));
+    let f = m.encode(&vec![0.0; 100 * 100]).unwrap();
+    assert!(matches!(
+        m.sample_params(&f, &[0.1], &[1.0], &[0.1, 0.1], &[0.9, 0.9]),
+        Err(LearnedError::Shape(_))
+    ));
+    assert!(matches!(
+        m.sample_params(&f, &[], &[], &[0.1, 0.1], &[0.9, 0.9]),
+        Err(LearnedError::Shape(_))
+    ));
+}
+
+fn ctx<'a>(bounds: &'a Bounds<2>, tree: &'a Tree<2>, goal: Point<2>) -> SampleContext<'a, 2> {
+    SampleContext {
+        bounds,
+        start: tree.pos(0),
+        goal,
+        best_cost: None,
+        tree,
+        iteration: 0,
+    }
+}
+
+#[test]
+fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    let mut tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
+    let goal = Point::<2>::new(90.0, 90.0);
+    let config = LearnedSamplerConfig { uniform_ratio: 0.1 };
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+    assert_eq!(s.stats().encoder_calls, 1);
+    let mut rng = PlannerRng::seed_from_u64(1);
+    for _ in 0..500 {
+        let p = s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+        assert!(
+            p.iter().all(|v| v.is_finite()) && bounds.contains(&p),
+            "{p}"
+        );
+    }
+    let st = s.stats().clone();
+    assert_eq!(st.learned_samples + st.uniform_samples, 500);
+    assert!(
+        st.uniform_samples > 20 && st.uniform_samples < 100,
+        "{st:?}"
+    );
+    assert_eq!(st.fallbacks, 0, "{st:?}");
+    // The branch never changed: one model call served every learned draw.
+    assert_eq!(st.inference_calls, 1, "{st:?}");
+    // A new node nearer the goal changes the branch: one more call.
+    tree.add(Point::<2>::new(8.0, 8.0), 0);
+    s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    assert!(s.stats().inference_calls <= 2);
+    let mut rng = PlannerRng::seed_from_u64(2);
+    for _ in 0..20 {
+        s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    }
+    assert_eq!(s.stats().inference_calls, 2, "{:?}", s.stats());
+}
+
+#[test]
+fn uniform_ratio_one_makes_no_inference_calls() {
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
+    let mut s = LearnedSampler::new(
+        model("rrtformer2d"),
+        &grid,
+        LearnedSamplerConfig { uniform_ratio: 1.0 },
+    )
+    .unwrap();
+    let mut rng = PlannerRng::seed_from_u64(3);
+    for _ in 0..200 {
+        let p = s.sample(&ctx(&bounds, &tree, Point::<2>::new(90.0, 90.0)), &mut rng);
+        assert!(bounds.contains(&p));
+    }
+    assert_eq!(s.stats().inference_calls, 0);
+    assert_eq!(s.stats().uniform_samples, 200);
+}
+
+#[test]
+fn dimension_mismatch_is_an_error() {
+    let grid = Grid::<3>::empty([10, 10, 10], 1.0, [0.0; 3]).unwrap();
+    let err = LearnedSampler::new(model("rrtformer2d"), &grid, LearnedSamplerConfig::default())
+        .unwrap_err();
+    assert!(matches!(err, LearnedError::Shape(_)), "{err:?}");
+}
+
+#[test]
+fn learned_sampler_plans_a_valid_path_on_a_small_map() {
+    // 60 × 40 cells at 0.5 m (resampled to the model's 100 × 100), a wall
+    // with a gap.
+    let mut grid = Grid::<2>::empty([60, 40], 0.5, [0.0, 0.0]).unwrap();
+    for y in 0..30 {
+        grid.set_blocked([30, y], true);
+        grid.set_blocked([31, y], true);
+    }
+    let (lo, hi) = grid.world_bounds();
+    let (start, goal) = ([2.0, 2.0], [28.0, 3.0]);
+    let problem = Problem {
+        start: Point::<2>::from(start),
+        goal: Point::<2>::from(goal),
+        bounds: Bounds::new(lo, hi),
+        free_volume: free_volume(&grid),
+    };
+    let mut s =
+        LearnedSampler::new(model("rrtformer2d"), &grid, LearnedSamplerConfig::default()).unwrap();
+    let out = planning::plan(
+        &problem,
+        &GridChecker::new(&grid),
+        &mut s,
+        &RrtStarConfig::new(2.0),
+        &Termination::default().with_max_iterations(Some(3000)),
+        &mut PlannerRng::seed_from_u64(11),
+    );
+    assert!(out.solved(), "{:?}", s.stats());
+    let path: Vec<[f64; 2]> = out.path.iter().map(|p| (*p).into()).collect();
+    validate_path(&grid, start, goal, &path, out.cost.unwrap()).unwrap();
+    let st = s.stats();
+    assert!(st.learned_samples > 0 && st.inference_calls > 0, "{st:?}");
+    assert!(
+        st.inference_calls < st.learned_samples,
+        "predictions are reused: {st:?}"
+    );
+    eprintln!(
+        "plan with the learned sampler: cost {:.2}, {st:?}",
+        out.cost.unwrap()
+    );
+}
+
+/// Not a benchmark: prints batch-1 latencies on this machine (one intra-op
+/// thread). `cargo test --release --test learned latency -- --nocapture`.
+#[test]
+fn latency_report() {
+    for (name, l) in [("rrtformer2d", 16usize), ("rrtformer3d", 16)] {
+        let m = model(name);
+        let d = m.info().dim;
+        let cells: usize = m.info().model_size.iter().product();
+        let occ = vec![0.0f32; cells];
+        let median = |f: &mut dyn FnMut(), reps: usize| {
+            for _ in 0..3 {
+                f();
+            }
+            let mut ts: Vec<f64> = (0..reps)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .collect();
+            ts.sort_by(f64::total_cmp);
+            ts[reps / 2]
+        };
+        let feats = m.encode(&occ).unwrap();
+        let enc = median(&mut || drop(m.encode(&occ).unwrap()), 20);
+        let tokens: Vec<f32> = (0..l * d).map(|i| 0.1 + 0.01 * (i / d) as f32).collect();
+        let mask = vec![1.0; l];
+        let (st, go) = (vec![0.1; d], vec![0.9; d]);
+        let smp = median(
+            &mut || drop(m.sample_params(&feats, &tokens, &mask, &st, &go).unwrap()),
+            100,
+        );
+        eprintln!("{name}: encoder {enc:.3} ms, sampler (L = {l}) {smp:.3} ms (median, batch 1, 1 thread)");
+    }
+    let g = Grid::<2>::empty([200, 200], 0.5, [0.0, 0.0]).unwrap();
+    assert_eq!(resample_occupancy(&g, &[100, 100]).len(), 10_000);
+}
