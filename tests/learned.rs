@@ -129,9 +129,12 @@ fn max_diff(a: &[f32], b: &[f32]) -> f32 {
 }
 
 fn check_golden(name: &str) {
-    let m = model(name);
+    check_golden_with(&model(name), &fixtures(), name);
+}
+
+fn check_golden_with(m: &LearnedModel, dir: &Path, name: &str) {
     let g: Value = serde_json::from_str(
-        &std::fs::read_to_string(fixtures().join(format!("golden_{name}.json"))).unwrap(),
+        &std::fs::read_to_string(dir.join(format!("golden_{name}.json"))).unwrap(),
     )
     .unwrap();
     let tol = g["tolerance"].as_f64().unwrap() as f32;
@@ -212,6 +215,17 @@ fn smoke_model_2d_reproduces_its_golden_outputs() {
 #[test]
 fn smoke_model_3d_reproduces_its_golden_outputs() {
     check_golden("rrtformer3d");
+}
+
+/// The trained model committed under `models/` loads and reproduces the
+/// PyTorch outputs stored at export time.
+#[test]
+fn committed_2d_model_reproduces_its_golden_outputs() {
+    runtime();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let m = LearnedModel::load(&dir, "rrtformer2d").expect("committed model loads");
+    assert_eq!(m.info().dim, 2);
+    check_golden_with(&m, &dir, "rrtformer2d");
 }
 
 #[test]
