@@ -61,14 +61,25 @@ fn greedy<const D: usize, V: MotionValidator<D>>(
     path: &[Point<D>],
     validator: &V,
 ) -> Vec<Point<D>> {
-    let mut out = vec![path[0]];
+    string_pull(path, |a, b| validator.is_motion_valid(a, b))
+}
+
+/// Greedy string pulling: from each waypoint jump to the farthest later one
+/// that `visible` connects to it. Consecutive input waypoints must be
+/// visible to each other; the first and last waypoints are kept.
+pub fn string_pull<P: Copy>(pts: &[P], mut visible: impl FnMut(&P, &P) -> bool) -> Vec<P> {
+    let Some(&first) = pts.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![first];
+    let last = pts.len() - 1;
     let mut i = 0;
-    while i < path.len() - 1 {
-        let mut j = path.len() - 1;
-        while j > i + 1 && !validator.is_motion_valid(&path[i], &path[j]) {
+    while i < last {
+        let mut j = last;
+        while j > i + 1 && !visible(&pts[i], &pts[j]) {
             j -= 1;
         }
-        out.push(path[j]);
+        out.push(pts[j]);
         i = j;
     }
     out

@@ -603,24 +603,10 @@ pub fn theta_star<const D: usize>(
     Some((path, cost))
 }
 
-/// Greedy string pulling: from each waypoint jump to the farthest later one in
+/// Greedy string pulling (shared with path smoothing) with this module's
 /// line of sight. Consecutive input waypoints must be in line of sight.
 fn string_pull<const D: usize>(grid: &Grid<D>, pts: &[[f64; D]]) -> Vec<[f64; D]> {
-    let Some(&first) = pts.first() else {
-        return Vec::new();
-    };
-    let mut out = vec![first];
-    let last = pts.len() - 1;
-    let mut i = 0;
-    while i < last {
-        let mut j = last;
-        while j > i + 1 && !los_cells(grid, pts[i], pts[j]) {
-            j -= 1;
-        }
-        out.push(pts[j]);
-        i = j;
-    }
-    out
+    crate::planning::smoothing::string_pull(pts, |a, b| los_cells(grid, *a, *b))
 }
 
 #[cfg(test)]
