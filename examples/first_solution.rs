@@ -22,6 +22,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 stop_on_first_solution: true,
                 smooth: false,
                 seed: s.seed,
+                uniform_ratio: 1.0,
             };
             let checker = GridChecker::new(&s.grid);
             let out = solve(
@@ -32,8 +33,14 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 s.goal,
                 &params,
                 &ExecutionLimits::default(),
+            )
+            .expect("rrt_star needs no model");
+            times.push(
+                out.outcome
+                    .stats
+                    .time_to_first_solution_ms
+                    .unwrap_or(f64::NAN),
             );
-            times.push(out.stats.time_to_first_solution_ms.unwrap_or(f64::NAN));
         }
     }
     times

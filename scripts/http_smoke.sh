@@ -2,7 +2,8 @@
 # Usage: BIN=target/release/rrtformer scripts/http_smoke.sh   (from the repository root)
 set -euo pipefail
 # HTTP smoke test: start the built service on a free port, wait for /readyz,
-# plan examples/grid_2d.json, stop with SIGTERM and require exit code 0.
+# plan examples/grid_2d.json, then a request that names no planner (the
+# bundled learned model must run), stop with SIGTERM and require exit code 0.
 BIN=${BIN:-target/release/rrtformer}
 LOG=$(mktemp)
 "$BIN" serve --addr 127.0.0.1:0 >"$LOG" 2>"$LOG.err" &
@@ -27,6 +28,13 @@ OUT=$(curl -s -X POST "http://$ADDR/v1/plan" -H 'content-type: application/json'
 case "$OUT" in
   *'"status":"solved"'*) ;;
   *) echo "plan not solved: $OUT"; exit 1 ;;
+esac
+CELLS="$(printf '0,%.0s' $(seq 1 199))0"
+OUT=$(curl -s -X POST "http://$ADDR/v1/plan" -H 'content-type: application/json' \
+  --data "{\"map\":{\"format\":\"grid\",\"size\":[20,10],\"resolution\":1.0,\"cells\":[$CELLS]},\"start\":[1.5,1.5],\"goal\":[18.5,8.5],\"params\":{\"seed\":1}}")
+case "$OUT" in
+  *'"planner":"rrt_star_former"'*'"model":{"name":"rrtformer2d"'*) ;;
+  *) echo "the default planner is not the learned one: $OUT"; exit 1 ;;
 esac
 kill -TERM "$PID"
 RC=0; wait "$PID" || RC=$?

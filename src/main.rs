@@ -9,13 +9,18 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use rrtformer::api::plan::{execute, ExecutionLimits};
+use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
 use rrtformer::http::config::{CliOverrides, Config, LogFormat};
-use rrtformer::http::{openapi, server, AppState};
+use rrtformer::http::{load_models, openapi, server, AppState};
+use rrtformer::learned::ModelRegistry;
 use rrtformer::render;
 use rrtformer::scenes::Family;
+
+/// Where the bundled models' manifest is, relative to the repository root.
+const DEFAULT_MODELS: &str = "models/manifest.json";
 
 #[derive(Parser)]
 #[command(
@@ -50,6 +55,9 @@ enum Command {
         /// Log one JSON object per line.
         #[arg(long)]
         log_json: bool,
+        /// Learned models' manifest.json ("" = run without them).
+        #[arg(long)]
+        models: Option<String>,
     },
     /// Plan one request (JSON file, or `-` for stdin) and print the response.
     Plan {
@@ -61,6 +69,10 @@ enum Command {
         /// Pretty-print the response.
         #[arg(long)]
         pretty: bool,
+        /// Learned models' manifest.json, loaded unless the request names a
+        /// planner that needs none ("" = none).
+        #[arg(long, default_value = DEFAULT_MODELS)]
+        models: String,
     },
     /// Run scenes × planners (BENCHMARK.md) and write results.json,
     /// report.md and cost_vs_time.png to the output folder.
@@ -74,7 +86,8 @@ enum Command {
         /// First seed.
         #[arg(long, default_value_t = 0)]
         first_seed: u64,
-        /// Comma-separated planners: rrt_star, informed_rrt_star, astar,
+        /// Comma-separated planners: rrt_star, informed_rrt_star,
+        /// rrt_star_former (α = 0.5) or rrt_star_former@A (α = A), astar,
         /// theta_star, ompl_rrt_star, ompl_informed_rrt_star.
         #[arg(
             long,
@@ -94,6 +107,15 @@ enum Command {
         /// The OMPL peer runner (used for ompl_* planners).
         #[arg(long, default_value = "bench/peers/run.sh")]
         peer_script: PathBuf,
+        /// Learned models' manifest.json (for rrt_star_former planners).
+        #[arg(long, default_value = DEFAULT_MODELS)]
+        models: PathBuf,
+        /// Scenes planned in parallel (each scene's planners share a thread).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Stop every run at its first solution (first-solution metrics only).
+        #[arg(long)]
+        stop_on_first_solution: bool,
     },
     /// Write a training set for the learned sampler (.npy files + meta.json);
     /// seeds start at 1,000,000, never an evaluation seed.
@@ -132,6 +154,7 @@ fn main() -> ExitCode {
             queue_capacity,
             max_time_ms,
             log_json,
+            models,
         } => serve(
             config,
             CliOverrides {
@@ -140,13 +163,15 @@ fn main() -> ExitCode {
                 queue_capacity,
                 max_time_ms,
                 log_json,
+                models,
             },
         ),
         Command::Plan {
             request,
             svg,
             pretty,
-        } => plan(request, svg, pretty),
+            models,
+        } => plan(request, svg, pretty, &models),
         Command::Bench {
             family,
             scenes,
@@ -156,17 +181,39 @@ fn main() -> ExitCode {
             out,
             maps_dir,
             peer_script,
-        } => run_bench(BenchConfig {
-            family,
-            scenes,
-            first_seed,
-            planners,
-            budget_ms,
-            maps_dir,
-            peer_script,
-            out_dir: out,
-            progress: true,
-        }),
+            models,
+            jobs,
+            stop_on_first_solution,
+        } => {
+            let learned = planners.iter().any(|p| {
+                rrtformer::bench::runner::PlannerSpec::parse(p).is_ok_and(|s| s.kind.learned())
+            });
+            let models = if learned {
+                match load_registry(&models.to_string_lossy(), jobs.max(1)) {
+                    Ok(m) => m,
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(2);
+                    }
+                }
+            } else {
+                None
+            };
+            run_bench(BenchConfig {
+                family,
+                scenes,
+                first_seed,
+                planners,
+                budget_ms,
+                maps_dir,
+                peer_script,
+                out_dir: out,
+                progress: true,
+                models,
+                jobs,
+                stop_on_first_solution,
+            })
+        }
         Command::Datagen {
             dim,
             scenes,
@@ -244,6 +291,12 @@ fn run_bench(config: BenchConfig) -> ExitCode {
         family: config.family.to_string(),
         scenes: config.scenes,
         budget_ms: config.budget_ms,
+        models: config
+            .models
+            .iter()
+            .flat_map(|m| m.models())
+            .map(|m| format!("{} {}", m.info().name, &m.info().sampler_sha256[..12]))
+            .collect(),
     };
     let out = &config.out_dir;
     let results = serde_json::json!({
@@ -346,7 +399,28 @@ fn serve(config_file: Option<PathBuf>, cli: CliOverrides) -> ExitCode {
             .local_addr()
             .map(|a| a.to_string())
             .unwrap_or_default();
-        let state = AppState::new(config);
+        let models = match load_models(&config) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!(
+                    "error: cannot load the learned models ({}): {e}\n\
+                     (run `bash scripts/fetch_onnxruntime.sh` for the library; set \
+                     RRTFORMER_MODELS=\"\" or --models \"\" to serve without learned models)",
+                    config.models
+                );
+                return ExitCode::from(2);
+            }
+        };
+        for m in models.iter().flat_map(|r| r.models()) {
+            let info = m.info();
+            tracing::info!(
+                model = %info.name,
+                dim = info.dim,
+                sha256 = %&info.sampler_sha256[..12],
+                "learned model loaded"
+            );
+        }
+        let state = AppState::new(config).with_models(models);
         tracing::info!(
             addr = %local,
             workers = state.pool.size(),
@@ -365,12 +439,26 @@ fn serve(config_file: Option<PathBuf>, cli: CliOverrides) -> ExitCode {
     })
 }
 
+/// Loads the learned models of `manifest` ("" = none) with `sessions`
+/// ONNX Runtime sessions per graph, no feature cache.
+fn load_registry(
+    manifest: &str,
+    sessions: usize,
+) -> Result<Option<std::sync::Arc<ModelRegistry>>, rrtformer::learned::LearnedError> {
+    if manifest.trim().is_empty() {
+        return Ok(None);
+    }
+    rrtformer::learned::init_runtime(None)?;
+    let registry = ModelRegistry::load(std::path::Path::new(manifest.trim()), sessions, 0)?;
+    Ok(Some(std::sync::Arc::new(registry)))
+}
+
 fn print_problem(err: &ApiError) {
     let body = serde_json::to_string_pretty(&err.to_problem()).unwrap_or_else(|_| err.to_string());
     eprintln!("{body}");
 }
 
-fn plan(request: PathBuf, svg: Option<PathBuf>, pretty: bool) -> ExitCode {
+fn plan(request: PathBuf, svg: Option<PathBuf>, pretty: bool, models: &str) -> ExitCode {
     let text = if request.as_os_str() == "-" {
         let mut s = String::new();
         match std::io::Read::read_to_string(&mut std::io::stdin(), &mut s) {
@@ -394,8 +482,27 @@ fn plan(request: PathBuf, svg: Option<PathBuf>, pretty: bool) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    let needs_models = match req.planner.as_deref() {
+        None => true,
+        Some(name) => PlannerKind::from_name(name).is_ok_and(|k| k.learned()),
+    };
+    let models = if needs_models {
+        match load_registry(models, 1) {
+            Ok(m) => m,
+            Err(e) => {
+                print_problem(&ApiError::new(
+                    ErrorCode::ModelUnavailable,
+                    format!("{e} (or pass --models \"\" and name another planner)"),
+                ));
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        None
+    };
     let limits = ExecutionLimits {
         keep_tree: svg.is_some(),
+        models,
         ..ExecutionLimits::default()
     };
     let run = match execute(&req, &limits) {

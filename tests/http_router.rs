@@ -150,16 +150,69 @@ async fn planners_lists_every_planner_with_one_default() {
         .collect();
     assert!(names.contains(&"rrt_star"), "{names:?}");
     assert!(names.contains(&"informed_rrt_star"), "{names:?}");
-    let defaults: Vec<&str> = planners
-        .iter()
-        .filter(|p| p["default"] == true)
-        .map(|p| p["name"].as_str().unwrap())
-        .collect();
-    assert_eq!(defaults, ["rrt_star"]);
+    assert!(names.contains(&"rrt_star_former"), "{names:?}");
+    // Without models, rrt_star is the default for both dimensions and the
+    // learned planner runs on none.
+    let by_name = |n: &str| planners.iter().find(|p| p["name"] == n).unwrap().clone();
+    assert_eq!(by_name("rrt_star")["default_for"], json!([2, 3]));
+    assert_eq!(by_name("rrt_star_former")["default_for"], json!([]));
+    assert_eq!(by_name("rrt_star_former")["dimensions"], json!([]));
     assert!(planners
         .iter()
         .all(|p| !p["parameters"].as_array().unwrap().is_empty()));
-    assert!(v["models"].is_array());
+    assert_eq!(v["models"], json!([]));
+}
+
+#[tokio::test]
+async fn with_models_the_learned_planner_is_the_default_and_observed() {
+    let state = AppState::new(config()).with_models(Some(common::committed_models()));
+    let app = app(state);
+    let v = body_json(send(&app, get("/v1/planners")).await).await;
+    let planners = v["planners"].as_array().unwrap();
+    let former = planners
+        .iter()
+        .find(|p| p["name"] == "rrt_star_former")
+        .unwrap();
+    assert_eq!(former["default_for"], json!([2, 3]));
+    assert!(former["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p["name"] == "uniform_ratio"));
+    let models: Vec<&str> = v["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(models, ["rrtformer2d", "rrtformer3d"]);
+    assert_eq!(v["models"][0]["sha256"].as_str().unwrap().len(), 12);
+    let ready = body_json(send(&app, get("/readyz")).await).await;
+    assert_eq!(ready["models"], json!(["rrtformer2d", "rrtformer3d"]));
+
+    // A request naming no planner runs the learned one and says so.
+    let resp = send(&app, plan_req(&plan_body(3))).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    let v = body_json(resp).await;
+    assert_valid_solution(&v, [2.5, 2.5], [17.5, 2.5]);
+    assert_eq!(v["planner"], "rrt_star_former");
+    assert_eq!(v["model"]["name"], "rrtformer2d");
+    assert!(v["stats"]["inference_calls"].as_u64().is_some(), "{v}");
+    let text = String::from_utf8(body_bytes(send(&app, get("/metrics")).await).await).unwrap();
+    assert_eq!(
+        metric(&text, "rrtformer_inference_duration_seconds_count"),
+        Some(1.0),
+        "{text}"
+    );
+}
+
+#[tokio::test]
+async fn the_learned_planner_without_models_is_model_unavailable() {
+    let mut body = plan_body(1);
+    body["planner"] = json!("rrt_star_former");
+    let resp = send(&router(), plan_req(&body)).await;
+    assert_eq!(resp.status(), StatusCode::SERVICE_UNAVAILABLE);
+    expect_problem(resp, ErrorCode::ModelUnavailable).await;
 }
 
 #[tokio::test]
@@ -174,7 +227,7 @@ async fn healthz_and_readyz_then_not_ready_once_shutting_down() {
     assert_eq!(resp.status(), StatusCode::OK);
     assert_eq!(
         body_json(resp).await,
-        json!({"status": "ready", "workers": 2})
+        json!({"status": "ready", "workers": 2, "models": []})
     );
 
     state.shutting_down.store(true, Ordering::Relaxed);
@@ -635,6 +688,7 @@ async fn every_error_code_has_a_test_here() {
         ErrorCode::MethodNotAllowed,
         ErrorCode::Overloaded,
         ErrorCode::Unauthorized,
+        ErrorCode::ModelUnavailable,
         ErrorCode::Internal,
     ];
     assert_eq!(covered.len(), ErrorCode::ALL.len());

@@ -275,7 +275,10 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
     let bounds = Bounds::new(lo, hi);
     let mut tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let goal = Point::<2>::new(90.0, 90.0);
-    let config = LearnedSamplerConfig { uniform_ratio: 0.1 };
+    let config = LearnedSamplerConfig {
+        uniform_ratio: 0.1,
+        ..LearnedSamplerConfig::default()
+    };
     let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
     assert_eq!(s.stats().encoder_calls, 1);
     let mut rng = PlannerRng::seed_from_u64(1);
@@ -293,14 +296,18 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
         "{st:?}"
     );
     assert_eq!(st.fallbacks, 0, "{st:?}");
-    // The branch never changed: one model call served every learned draw.
+    // The nearest node never changed: one model call served every draw.
     assert_eq!(st.inference_calls, 1, "{st:?}");
-    // A new node nearer the goal changes the branch: one more call.
+    // A new nearest node within the reuse radius (2 steps = 8 cells) reuses
+    // the prediction ...
     tree.add(Point::<2>::new(8.0, 8.0), 0);
-    s.sample(&ctx(&bounds, &tree, goal), &mut rng);
-    s.sample(&ctx(&bounds, &tree, goal), &mut rng);
-    assert!(s.stats().inference_calls <= 2);
     let mut rng = PlannerRng::seed_from_u64(2);
+    for _ in 0..20 {
+        s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    }
+    assert_eq!(s.stats().inference_calls, 1, "{:?}", s.stats());
+    // ... one beyond it runs the model once more.
+    tree.add(Point::<2>::new(20.0, 20.0), 1);
     for _ in 0..20 {
         s.sample(&ctx(&bounds, &tree, goal), &mut rng);
     }
@@ -316,7 +323,10 @@ fn uniform_ratio_one_makes_no_inference_calls() {
     let mut s = LearnedSampler::new(
         model("rrtformer2d"),
         &grid,
-        LearnedSamplerConfig { uniform_ratio: 1.0 },
+        LearnedSamplerConfig {
+            uniform_ratio: 1.0,
+            ..LearnedSamplerConfig::default()
+        },
     )
     .unwrap();
     let mut rng = PlannerRng::seed_from_u64(3);

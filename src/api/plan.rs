@@ -4,14 +4,17 @@
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use rand::SeedableRng;
 
 use super::planners::PlannerKind;
 use super::problem::{ApiError, ErrorCode};
 use super::request::{PlanRequest, ResolvedParams};
-use super::response::{PlanResponse, PlanStatus, ResponseStats};
+use super::response::{ModelRef, PlanResponse, PlanStatus, ResponseStats};
+use crate::learned::{
+    Features, LearnedSampler, LearnedSamplerConfig, LearnedStats, MapFeatures, ModelRegistry,
+};
 use crate::map::{AnyGrid, Grid, MapLimits};
 use crate::planning::{
     self, smoothing, Bounds, GoalBiased, GridChecker, InformedSampler, MotionValidator, Outcome,
@@ -37,6 +40,46 @@ pub struct ExecutionLimits {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Keep the tree's edges in [`PlanRun::tree_edges`] (for drawing).
     pub keep_tree: bool,
+    /// The learned models (`rrt_star_former`); `None` → that planner
+    /// answers `MODEL_UNAVAILABLE` and the default planner is `rrt_star`.
+    pub models: Option<Arc<ModelRegistry>>,
+    /// Reuse encoder features of maps seen before (the service); benchmarks
+    /// leave it off so every run pays for its encoder.
+    pub cache_features: bool,
+}
+
+impl ExecutionLimits {
+    /// Whether a learned model for `dim`-dimensional maps is loaded.
+    pub fn learned_available(&self, dim: usize) -> bool {
+        self.models
+            .as_ref()
+            .is_some_and(|m| m.for_dim(dim).is_some())
+    }
+}
+
+/// What the learned sampler did in one run.
+#[derive(Debug, Clone)]
+pub struct LearnedReport {
+    /// The model that ran.
+    pub model: ModelRef,
+    /// Its counters.
+    pub stats: LearnedStats,
+    /// Encoder time of this run (zero on a cache hit).
+    pub encoder_time: Duration,
+    /// Whether the features came from the cache.
+    pub cache_hit: bool,
+    /// Set-up before the first sample (map resampling, encoder or cache
+    /// lookup); added to the outcome's times.
+    pub setup_time: Duration,
+}
+
+/// A planner's outcome plus, for `rrt_star_former`, the learned report.
+#[derive(Debug, Clone)]
+pub struct Solution<const D: usize> {
+    /// The planner's outcome (times include the learned set-up).
+    pub outcome: Outcome<D>,
+    /// `Some` for the learned planner.
+    pub learned: Option<LearnedReport>,
 }
 
 /// A finished plan: the response plus what a drawing needs.
@@ -56,9 +99,25 @@ pub struct PlanRun {
 /// An [`ApiError`] with the stable code of the first problem found; a path
 /// that fails independent validation becomes `INTERNAL` (never returned).
 pub fn execute(req: &PlanRequest, limits: &ExecutionLimits) -> Result<PlanRun, ApiError> {
-    let kind = PlannerKind::from_name(req.planner.as_deref())?;
+    // Reject an unknown name before the (possibly large) map is parsed.
+    if let Some(name) = req.planner.as_deref() {
+        PlannerKind::from_name(name)?;
+    }
     let options = req.params.map_options()?;
     let grid = req.map.to_grid(&options, &limits.map)?;
+    let kind = PlannerKind::resolve(
+        req.planner.as_deref(),
+        limits.learned_available(grid.dimension()),
+    )?;
+    if req.params.uniform_ratio.is_some() && !kind.learned() {
+        return Err(ApiError::new(
+            ErrorCode::InvalidParameter,
+            format!(
+                "uniform_ratio applies only to rrt_star_former, not {}",
+                kind.name()
+            ),
+        ));
+    }
     match grid {
         AnyGrid::D2(g) => run_dim::<2>(req, kind, g, limits, AnyGrid::D2),
         AnyGrid::D3(g) => run_dim::<3>(req, kind, g, limits, AnyGrid::D3),
@@ -139,7 +198,7 @@ fn run_dim<const D: usize>(
         ));
     }
 
-    let outcome = solve(&grid, &checker, kind, start, goal, &params, limits);
+    let Solution { outcome, learned } = solve(&grid, &checker, kind, start, goal, &params, limits)?;
     let mut rng = PlannerRng::seed_from_u64(params.seed ^ 0x5300_7700);
     let raw_cost = outcome.cost;
     let (path, smoothed_cost) = if params.smooth && outcome.solved() {
@@ -175,6 +234,7 @@ fn run_dim<const D: usize>(
         cost,
         planner: kind.name().to_string(),
         seed: params.seed,
+        model: learned.as_ref().map(|l| l.model.clone()),
         stats: ResponseStats {
             time_to_first_solution_ms: stats.time_to_first_solution_ms,
             iterations_to_first_solution: stats.iterations_to_first_solution,
@@ -191,6 +251,12 @@ fn run_dim<const D: usize>(
                 .ok()
                 .and_then(|v| v.as_str().map(str::to_string))
                 .unwrap_or_default(),
+            learned_samples: learned.as_ref().map(|l| l.stats.learned_samples),
+            uniform_samples: learned.as_ref().map(|l| l.stats.uniform_samples),
+            inference_calls: learned.as_ref().map(|l| l.stats.inference_calls),
+            inference_time_ms: learned.as_ref().map(|l| ms(l.stats.inference_time)),
+            encoder_time_ms: learned.as_ref().map(|l| ms(l.encoder_time)),
+            encoder_cache_hit: learned.as_ref().map(|l| l.cache_hit),
         },
     };
     let tree_edges = if limits.keep_tree {
@@ -214,8 +280,22 @@ pub fn free_volume<const D: usize>(grid: &Grid<D>) -> f64 {
     (grid.cell_count() - grid.blocked_count()) as f64 * grid.resolution().powi(D as i32)
 }
 
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
 /// Assembles and runs the planner `kind` (shared by the CLI, the service
 /// and the benchmark runner).
+///
+/// For `rrt_star_former` the set-up (resampling the map to the model's
+/// size, the encoder or a cache lookup) happens before the planner's clock
+/// starts, so it is added to `planning_time_ms`, `time_to_first_solution_ms`
+/// and the `cost_history` times: every reported time includes all inference.
+///
+/// # Errors
+/// `MODEL_UNAVAILABLE` when `kind` is learned and no model for `D` is
+/// loaded, or when the model fails to run (never a silent fall-back to
+/// uniform sampling).
 pub fn solve<const D: usize>(
     grid: &Grid<D>,
     checker: &GridChecker<'_, D>,
@@ -224,7 +304,7 @@ pub fn solve<const D: usize>(
     goal: [f64; D],
     params: &ResolvedParams,
     limits: &ExecutionLimits,
-) -> Outcome<D> {
+) -> Result<Solution<D>, ApiError> {
     let (lo, hi) = grid
         .free_world_bounds()
         .unwrap_or_else(|| grid.world_bounds());
@@ -245,6 +325,12 @@ pub fn solve<const D: usize>(
         termination = termination.with_cancel(flag.clone());
     }
     let mut rng = PlannerRng::seed_from_u64(params.seed);
+    let run = |sampler: &mut dyn Sampler<D>, rng: &mut PlannerRng| {
+        planning::plan(&problem, checker, sampler, &config, &termination, rng)
+    };
+    if kind.learned() {
+        return solve_learned(grid, params, limits, |s| run(s, &mut rng));
+    }
     let goal_biased = GoalBiased {
         inner: UniformSampler,
         bias: params.goal_bias,
@@ -254,12 +340,95 @@ pub fn solve<const D: usize>(
     } else {
         Box::new(goal_biased)
     };
-    planning::plan(
-        &problem,
-        checker,
-        sampler.as_mut(),
-        &config,
-        &termination,
-        &mut rng,
+    Ok(Solution {
+        outcome: run(sampler.as_mut(), &mut rng),
+        learned: None,
+    })
+}
+
+fn model_unavailable(detail: String) -> ApiError {
+    ApiError::new(ErrorCode::ModelUnavailable, detail)
+}
+
+/// The learned branch of [`solve`]: features, sampler, run, accounting.
+fn solve_learned<const D: usize>(
+    grid: &Grid<D>,
+    params: &ResolvedParams,
+    limits: &ExecutionLimits,
+    run: impl FnOnce(&mut dyn Sampler<D>) -> Outcome<D>,
+) -> Result<Solution<D>, ApiError> {
+    let t0 = Instant::now();
+    let registry = limits.models.as_ref().ok_or_else(|| {
+        model_unavailable(
+            "rrt_star_former needs the learned models, and this process runs without them \
+             (start the service with the bundled models/manifest.json, or name another planner)"
+                .into(),
+        )
+    })?;
+    let model = registry.for_dim(D).ok_or_else(|| {
+        model_unavailable(format!(
+            "no learned model for {D}D maps is loaded (from {}); name another planner",
+            registry.manifest().display()
+        ))
+    })?;
+    // α = 1 never draws a learned sample: skip the encoder too, so it
+    // makes no inference calls at all.
+    let features = if params.uniform_ratio >= 1.0 {
+        MapFeatures {
+            features: Arc::new(Features {
+                shape: Vec::new(),
+                data: Vec::new(),
+            }),
+            encoder_time: Duration::ZERO,
+            cache_hit: false,
+        }
+    } else {
+        registry
+            .features(model, grid, limits.cache_features)
+            .map_err(|e| model_unavailable(format!("encoder failed: {e}")))?
+    };
+    let learned = LearnedSampler::with_features(
+        model.clone(),
+        features.features.clone(),
+        grid,
+        LearnedSamplerConfig {
+            uniform_ratio: params.uniform_ratio,
+            ..LearnedSamplerConfig::default()
+        },
     )
+    .map_err(|e| model_unavailable(e.to_string()))?;
+    let mut sampler = GoalBiased {
+        inner: learned,
+        bias: params.goal_bias,
+    };
+    let setup_time = t0.elapsed();
+    let mut outcome = run(&mut sampler);
+    let stats = sampler.inner.stats().clone();
+    if let Some(e) = &stats.last_error {
+        return Err(model_unavailable(format!("sampler inference failed: {e}")));
+    }
+    let setup_ms = ms(setup_time);
+    let s = &mut outcome.stats;
+    s.planning_time_ms += setup_ms;
+    if let Some(t) = s.time_to_first_solution_ms.as_mut() {
+        *t += setup_ms;
+    }
+    for h in &mut s.cost_history {
+        h[0] += setup_ms;
+    }
+    let info = model.info();
+    Ok(Solution {
+        outcome,
+        learned: Some(LearnedReport {
+            model: ModelRef {
+                name: info.name.clone(),
+                sha256: info.sampler_sha256.chars().take(12).collect(),
+                encoder_sha256: info.encoder_sha256.chars().take(12).collect(),
+            },
+            stats,
+            encoder_time: features.encoder_time,
+            cache_hit: features.cache_hit,
+            setup_time,
+        }),
+    })
 }

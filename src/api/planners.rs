@@ -11,20 +11,32 @@ pub enum PlannerKind {
     RrtStar,
     /// Informed RRT*: RRT* with informed sampling and pruning.
     InformedRrtStar,
+    /// RRT* whose sampler is the learned Transformer (RRT*former), mixed
+    /// with uniform samples at `uniform_ratio`.
+    RrtStarFormer,
 }
 
 impl PlannerKind {
     /// Every planner, in listing order.
-    pub const ALL: [PlannerKind; 2] = [PlannerKind::RrtStar, PlannerKind::InformedRrtStar];
+    pub const ALL: [PlannerKind; 3] = [
+        PlannerKind::RrtStarFormer,
+        PlannerKind::RrtStar,
+        PlannerKind::InformedRrtStar,
+    ];
 
-    /// The default when a request names none.
-    pub const DEFAULT: PlannerKind = PlannerKind::RrtStar;
+    /// The default when a request names no planner and a learned model for
+    /// the map's dimension is loaded.
+    pub const DEFAULT: PlannerKind = PlannerKind::RrtStarFormer;
+
+    /// The default when no learned model for the map's dimension is loaded.
+    pub const FALLBACK_DEFAULT: PlannerKind = PlannerKind::RrtStar;
 
     /// The request name.
     pub fn name(self) -> &'static str {
         match self {
             PlannerKind::RrtStar => "rrt_star",
             PlannerKind::InformedRrtStar => "informed_rrt_star",
+            PlannerKind::RrtStarFormer => "rrt_star_former",
         }
     }
 
@@ -35,6 +47,9 @@ impl PlannerKind {
             PlannerKind::InformedRrtStar => {
                 "Informed RRT*: samples the prolate hyperspheroid of the best cost and prunes the tree"
             }
+            PlannerKind::RrtStarFormer => {
+                "RRT*former: RRT* sampling from a learned Transformer (ONNX) mixed with uniform samples at uniform_ratio"
+            }
         }
     }
 
@@ -43,14 +58,32 @@ impl PlannerKind {
         matches!(self, PlannerKind::InformedRrtStar)
     }
 
-    /// Looks a planner up by name (`None` → the default).
+    /// Whether the planner needs a learned model.
+    pub fn learned(self) -> bool {
+        matches!(self, PlannerKind::RrtStarFormer)
+    }
+
+    /// The planner for a request's `planner` field: the named one, or, when
+    /// none is named, [`Self::DEFAULT`] if `learned_available` (a model for
+    /// the map's dimension is loaded) and [`Self::FALLBACK_DEFAULT`]
+    /// otherwise. The response's `planner` field always names the one that
+    /// ran.
     ///
     /// # Errors
     /// `UNKNOWN_PLANNER` listing the known names.
-    pub fn from_name(name: Option<&str>) -> Result<Self, ApiError> {
-        let Some(name) = name else {
-            return Ok(Self::DEFAULT);
-        };
+    pub fn resolve(name: Option<&str>, learned_available: bool) -> Result<Self, ApiError> {
+        match name {
+            Some(name) => Self::from_name(name),
+            None if learned_available => Ok(Self::DEFAULT),
+            None => Ok(Self::FALLBACK_DEFAULT),
+        }
+    }
+
+    /// Looks a planner up by name.
+    ///
+    /// # Errors
+    /// `UNKNOWN_PLANNER` listing the known names.
+    pub fn from_name(name: &str) -> Result<Self, ApiError> {
         Self::ALL
             .into_iter()
             .find(|k| k.name() == name)
@@ -84,6 +117,23 @@ pub struct ParameterSpec {
     pub maximum: Option<f64>,
     /// What it does.
     pub description: &'static str,
+}
+
+/// The parameters `kind` takes.
+pub fn parameters_of(kind: PlannerKind) -> Vec<ParameterSpec> {
+    let mut all = parameters();
+    if kind.learned() {
+        all.push(ParameterSpec {
+            name: "uniform_ratio",
+            r#type: "number",
+            default: "0.5",
+            minimum: Some(0.0),
+            maximum: Some(1.0),
+            description: "probability α of a uniform sample instead of a learned one \
+                          (rrt_star_former only; 1 = plain RRT*, no inference)",
+        });
+    }
+    all
 }
 
 /// The parameters every RRT*-family planner takes.

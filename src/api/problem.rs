@@ -41,13 +41,16 @@ pub enum ErrorCode {
     Overloaded,
     /// Missing or wrong API key (HTTP).
     Unauthorized,
+    /// `rrt_star_former` was asked for but no learned model for the map's
+    /// dimension is loaded (or its inference failed).
+    ModelUnavailable,
     /// A bug: details are in the log, not in the response.
     Internal,
 }
 
 impl ErrorCode {
     /// Every code, for documentation and tests.
-    pub const ALL: [ErrorCode; 16] = [
+    pub const ALL: [ErrorCode; 17] = [
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
@@ -63,6 +66,7 @@ impl ErrorCode {
         ErrorCode::MethodNotAllowed,
         ErrorCode::Overloaded,
         ErrorCode::Unauthorized,
+        ErrorCode::ModelUnavailable,
         ErrorCode::Internal,
     ];
 
@@ -84,6 +88,7 @@ impl ErrorCode {
             ErrorCode::MethodNotAllowed => "METHOD_NOT_ALLOWED",
             ErrorCode::Overloaded => "OVERLOADED",
             ErrorCode::Unauthorized => "UNAUTHORIZED",
+            ErrorCode::ModelUnavailable => "MODEL_UNAVAILABLE",
             ErrorCode::Internal => "INTERNAL",
         }
     }
@@ -97,7 +102,7 @@ impl ErrorCode {
             ErrorCode::MethodNotAllowed => 405,
             ErrorCode::MapTooLarge | ErrorCode::PayloadTooLarge => 413,
             ErrorCode::UnsupportedMediaType => 415,
-            ErrorCode::Overloaded => 503,
+            ErrorCode::Overloaded | ErrorCode::ModelUnavailable => 503,
             ErrorCode::InvalidMap
             | ErrorCode::StartOutsideMap
             | ErrorCode::GoalOutsideMap
@@ -127,6 +132,7 @@ impl ErrorCode {
             ErrorCode::MethodNotAllowed => "Method not allowed",
             ErrorCode::Overloaded => "Service overloaded",
             ErrorCode::Unauthorized => "Unauthorized",
+            ErrorCode::ModelUnavailable => "The learned model is unavailable",
             ErrorCode::Internal => "Internal error",
         }
     }

@@ -75,12 +75,19 @@ pub struct PlanParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 7)]
     pub seed: Option<u64>,
+    /// `rrt_star_former` only: probability α of a uniform sample instead of
+    /// a learned one. Default 0.5; 1 makes no inference calls.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 1.0)]
+    pub uniform_ratio: Option<f64>,
 }
 
 /// Default time budget.
 pub const DEFAULT_MAX_TIME_MS: f64 = 200.0;
 /// Default goal bias.
 pub const DEFAULT_GOAL_BIAS: f64 = 0.05;
+/// Default α of `rrt_star_former` (the paper's best setting).
+pub const DEFAULT_UNIFORM_RATIO: f64 = 0.5;
 /// Default step, in cells.
 pub const DEFAULT_STEP_CELLS: f64 = 4.0;
 /// Largest accepted time budget before any service cap (one hour).
@@ -108,6 +115,8 @@ pub struct ResolvedParams {
     pub smooth: bool,
     /// The seed actually used.
     pub seed: u64,
+    /// α of the learned sampler, in [0, 1].
+    pub uniform_ratio: f64,
 }
 
 fn invalid(detail: String) -> ApiError {
@@ -190,6 +199,12 @@ impl PlanParams {
         if self.max_iterations == Some(0) {
             return Err(invalid("max_iterations must be at least 1".into()));
         }
+        let uniform_ratio = self.uniform_ratio.unwrap_or(DEFAULT_UNIFORM_RATIO);
+        if !(0.0..=1.0).contains(&uniform_ratio) {
+            return Err(invalid(format!(
+                "uniform_ratio must be in [0, 1], got {uniform_ratio}"
+            )));
+        }
         let seed = match self.seed {
             Some(s) => s,
             None => rand::random::<u64>() % MAX_RANDOM_SEED,
@@ -203,6 +218,7 @@ impl PlanParams {
             stop_on_first_solution: self.stop_on_first_solution.unwrap_or(false),
             smooth: self.smooth.unwrap_or(false),
             seed,
+            uniform_ratio,
         })
     }
 }
@@ -259,6 +275,14 @@ mod tests {
             },
             PlanParams {
                 max_iterations: Some(0),
+                ..Default::default()
+            },
+            PlanParams {
+                uniform_ratio: Some(-0.1),
+                ..Default::default()
+            },
+            PlanParams {
+                uniform_ratio: Some(f64::NAN),
                 ..Default::default()
             },
         ];

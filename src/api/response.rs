@@ -26,8 +26,25 @@ pub struct PlanResponse {
     pub planner: String,
     /// The seed used (echoed when it was chosen at random).
     pub seed: u64,
+    /// The learned model that guided sampling (`rrt_star_former` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelRef>,
     /// Run statistics.
     pub stats: ResponseStats,
+}
+
+/// Which learned model ran: compare the digests with `models/manifest.json`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct ModelRef {
+    /// Model name (`rrtformer2d`, `rrtformer3d`).
+    #[schema(example = "rrtformer2d")]
+    pub name: String,
+    /// First 12 hex digits of the sampler graph's sha256.
+    #[schema(example = "70571c54cafe")]
+    pub sha256: String,
+    /// First 12 hex digits of the encoder graph's sha256.
+    #[schema(example = "b34879be2bfd")]
+    pub encoder_sha256: String,
 }
 
 /// Statistics of a run (times in milliseconds, costs in world units).
@@ -64,4 +81,26 @@ pub struct ResponseStats {
     /// Why planning stopped (`time_budget`, `max_iterations`, `max_nodes`,
     /// `first_solution`, `cost_threshold`, `cancelled`).
     pub stop_reason: String,
+    /// `rrt_star_former`: samples drawn from a predicted mixture.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learned_samples: Option<u64>,
+    /// `rrt_star_former`: uniform samples (the α coin). Goal-biased samples
+    /// are neither learned nor uniform.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uniform_samples: Option<u64>,
+    /// `rrt_star_former`: sampler-graph runs (one prediction serves many
+    /// draws until the branch it conditions on changes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inference_calls: Option<u64>,
+    /// `rrt_star_former`: time in the sampler graph.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inference_time_ms: Option<f64>,
+    /// `rrt_star_former`: time in the encoder (0 when the map's features
+    /// were cached). Included in `planning_time_ms` and
+    /// `time_to_first_solution_ms`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_time_ms: Option<f64>,
+    /// `rrt_star_former`: the map's encoder features came from the cache.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_cache_hit: Option<bool>,
 }

@@ -59,6 +59,28 @@ pub struct ResultRow {
     pub defect: Option<String>,
     /// `[t_ms, cost]` improvements.
     pub cost_history: Vec<[f64; 2]>,
+    /// Learned planners: the sampler's and encoder's work.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learned: Option<LearnedRow>,
+}
+
+/// The learned sampler's counters in one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnedRow {
+    /// α of the run.
+    pub uniform_ratio: f64,
+    /// Samples drawn from a predicted mixture.
+    pub learned_samples: u64,
+    /// Uniform samples.
+    pub uniform_samples: u64,
+    /// Sampler-graph runs.
+    pub inference_calls: u64,
+    /// Time in the sampler graph, ms.
+    pub inference_time_ms: f64,
+    /// Time in the encoder, ms.
+    pub encoder_time_ms: f64,
+    /// Set-up (resampling + encoder), ms; included in the times above.
+    pub setup_time_ms: f64,
 }
 
 /// Best cost known at `t_ms` from an improvement history.

@@ -23,7 +23,28 @@ pub struct Provenance {
     pub scenes: u64,
     /// Budget per run.
     pub budget_ms: f64,
+    /// The learned models used (`name sha256-prefix`), if any.
+    pub models: Vec<String>,
 }
+
+/// The paper's Table II (their machine, GPU, Python; not like-for-like, see
+/// BENCHMARK.md): scenario, method, time (s), nodes, iterations, initial
+/// cost, final cost.
+const PAPER_TABLE_II: [(&str, &str, f64, f64, f64, f64, f64); 6] = [
+    ("2D", "RRT*", 0.15, 286.04, 335.19, 159.00, 128.67),
+    ("2D", "NRRT*", 0.80, 202.45, 314.91, 151.53, 132.47),
+    ("2D", "NIRRT*", 1.37, 164.56, 211.96, 147.13, 132.10),
+    ("2D", "RRT*former", 0.40, 79.70, 159.22, 139.45, 129.36),
+    ("3D", "RRT*", 0.04, 86.45, 98.09, 105.26, 77.71),
+    ("3D", "RRT*former", 0.29, 16.65, 36.81, 94.82, 78.27),
+];
+
+/// The paper's Table I (2D RRT*former): α, nodes, success %.
+const PAPER_TABLE_I: [(f64, f64, f64); 3] = [
+    (0.0, 47.02, 84.14),
+    (0.5, 79.70, 100.0),
+    (1.0, 275.14, 100.0),
+];
 
 fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
@@ -70,6 +91,117 @@ pub fn planner_names(rows: &[ResultRow]) -> Vec<String> {
     names
 }
 
+/// The learned sampler's work, Table I (α ablation) and the paper's
+/// figures, when learned planners ran.
+fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: &Provenance) {
+    let learned: Vec<&String> = names
+        .iter()
+        .filter(|n| rows.iter().any(|r| &r.planner == *n && r.learned.is_some()))
+        .collect();
+    if learned.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "\n## Learned sampler work (means over all scenes)\n");
+    let _ = writeln!(s, "| method | α | learned samples | uniform samples | inference calls | inference (ms) | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for name in &learned {
+        let ls: Vec<&super::LearnedRow> = rows
+            .iter()
+            .filter(|r| &r.planner == *name)
+            .filter_map(|r| r.learned.as_ref())
+            .collect();
+        let m = |f: &dyn Fn(&super::LearnedRow) -> f64| {
+            mean(&ls.iter().map(|l| f(l)).collect::<Vec<_>>())
+        };
+        let per_call: Vec<f64> = ls
+            .iter()
+            .filter(|l| l.inference_calls > 0)
+            .map(|l| l.inference_time_ms / l.inference_calls as f64)
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            fmt(ls.first().map(|l| l.uniform_ratio), 2),
+            fmt(m(&|l| l.learned_samples as f64), 1),
+            fmt(m(&|l| l.uniform_samples as f64), 1),
+            fmt(m(&|l| l.inference_calls as f64), 1),
+            fmt(m(&|l| l.inference_time_ms), 3),
+            fmt(m(&|l| l.encoder_time_ms), 3),
+            fmt(m(&|l| l.setup_time_ms), 3),
+            fmt(median(&per_call), 3),
+        );
+    }
+    // Table I: the α ablation, when more than one α ran.
+    let mut alphas: Vec<(f64, &String)> = learned
+        .iter()
+        .filter_map(|n| {
+            let a = rows
+                .iter()
+                .find(|r| &r.planner == *n)?
+                .learned
+                .as_ref()?
+                .uniform_ratio;
+            Some((a, *n))
+        })
+        .collect();
+    alphas.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if alphas.len() > 1 {
+        let _ = writeln!(
+            s,
+            "\n## Table I layout: the α ablation (ours next to the paper's 2D figures)\n"
+        );
+        let _ = writeln!(
+            s,
+            "| α | method | nodes (mean, successful) | success | paper: nodes | paper: success |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        for (a, name) in &alphas {
+            let rs: Vec<&ResultRow> = rows.iter().filter(|r| &r.planner == *name).collect();
+            let ok: Vec<f64> = rs
+                .iter()
+                .filter(|r| r.success)
+                .filter_map(|r| r.nodes_at_first_solution.map(|n| n as f64))
+                .collect();
+            let paper = PAPER_TABLE_I.iter().find(|p| (p.0 - a).abs() < 1e-9);
+            let _ = writeln!(
+                s,
+                "| {a} | {name} | {} | {:.1} % | {} | {} |",
+                fmt(mean(&ok), 1),
+                100.0 * rs.iter().filter(|r| r.success).count() as f64 / rs.len().max(1) as f64,
+                paper.map_or("–".into(), |p| format!("{:.2}", p.1)),
+                paper.map_or("–".into(), |p| format!("{:.2} %", p.2)),
+            );
+        }
+    }
+    let scenario = if prov.family.contains("3d") {
+        "3D"
+    } else {
+        "2D"
+    };
+    let _ = writeln!(s, "\n## The paper's Table II figures ({scenario}; their machine, GPU, Python — context, not like-for-like)\n");
+    let _ = writeln!(
+        s,
+        "| method | time (s) | nodes | iterations | initial cost | final cost |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for p in PAPER_TABLE_II.iter().filter(|p| p.0 == scenario) {
+        let _ = writeln!(
+            s,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            p.1, p.2, p.3, p.4, p.5, p.6
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nThe paper's public code checks only new points (not edges) against obstacles, \
+         charges a fixed step per edge and fixes start (5, 5) and goal (90, 90); compare \
+         its ratios (RRT*former ÷ RRT*: nodes {:.2} in 2D, {:.2} in 3D) with ours, not the \
+         absolute figures.",
+        79.70 / 286.04,
+        16.65 / 86.45
+    );
+}
+
 /// Renders the report.
 pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     let mut s = String::new();
@@ -82,6 +214,13 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     let _ = writeln!(s, "- commit: `{}`", prov.commit);
     let _ = writeln!(s, "- machine: {}", prov.machine);
     let _ = writeln!(s, "- date: {}", prov.date);
+    if !prov.models.is_empty() {
+        let _ = writeln!(
+            s,
+            "- learned models (sampler sha256): {}",
+            prov.models.join(", ")
+        );
+    }
     let invalid = rows.iter().filter(|r| r.defect.is_some()).count();
     let _ = writeln!(
         s,
@@ -149,11 +288,11 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
     let baseline = "rrt_star";
     if names.iter().any(|n| n == baseline) && names.len() > 1 {
         let _ = writeln!(s, "\n## Ratios against `{baseline}` (per scene, geometric mean over scenes both solved)\n");
-        let _ = writeln!(s, "| method | scenes | time to first solution | iterations to first solution | initial cost | final cost |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| method | scenes | time to first solution | nodes at first solution | iterations to first solution | initial cost | final cost |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
         let base: Vec<&ResultRow> = by(baseline);
         for name in names.iter().filter(|n| *n != baseline) {
-            let mut ratios: [Vec<f64>; 4] = Default::default();
+            let mut ratios: [Vec<f64>; 5] = Default::default();
             let mut n = 0;
             for r in by(name).iter().filter(|r| r.success) {
                 let Some(b) = base.iter().find(|b| b.seed == r.seed && b.success) else {
@@ -162,6 +301,10 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
                 n += 1;
                 let pairs = [
                     (r.time_to_first_solution_ms, b.time_to_first_solution_ms),
+                    (
+                        r.nodes_at_first_solution.map(|x| x as f64),
+                        b.nodes_at_first_solution.map(|x| x as f64),
+                    ),
                     (
                         r.iterations_to_first_solution.map(|x| x as f64),
                         b.iterations_to_first_solution.map(|x| x as f64),
@@ -179,14 +322,16 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
             }
             let _ = writeln!(
                 s,
-                "| {name} | {n} | {} | {} | {} | {} |",
+                "| {name} | {n} | {} | {} | {} | {} | {} |",
                 fmt(geo_mean(&ratios[0]), 3),
                 fmt(geo_mean(&ratios[1]), 3),
-                fmt(geo_mean(&ratios[2]), 4),
+                fmt(geo_mean(&ratios[2]), 3),
                 fmt(geo_mean(&ratios[3]), 4),
+                fmt(geo_mean(&ratios[4]), 4),
             );
         }
     }
+    learned_sections(&mut s, rows, &names, prov);
     if invalid > 0 {
         let _ = writeln!(s, "\n## Invalid paths (the run fails)\n");
         for r in rows.iter().filter(|r| r.defect.is_some()) {
@@ -233,6 +378,7 @@ mod tests {
             valid: true,
             defect: None,
             cost_history: vec![[ttfs, cost]],
+            learned: None,
         }
     }
 
@@ -252,17 +398,61 @@ mod tests {
             family: "paper2d".into(),
             scenes: 2,
             budget_ms: 1000.0,
+            models: Vec::new(),
         };
         let md = markdown(&rows, &prov);
         // Ratios 2 and 0.5 → geometric mean 1.000.
         assert!(
-            md.contains("| other | 2 | 1.000 | 1.000 | 1.0000 | 1.0000 |"),
+            md.contains("| other | 2 | 1.000 | 1.000 | 1.000 | 1.0000 | 1.0000 |"),
             "{md}"
         );
+        assert!(!md.contains("Table I layout"), "{md}");
         assert!(
             md.contains("| rrt_star | 100.0 % (2/2) | 0.00250 |"),
             "{md}"
         );
         assert!(md.contains("0 invalid"));
+    }
+
+    #[test]
+    fn alpha_ablation_is_reported_next_to_the_paper() {
+        let learned = |alpha: f64| super::super::LearnedRow {
+            uniform_ratio: alpha,
+            learned_samples: 10,
+            uniform_samples: 10,
+            inference_calls: 4,
+            inference_time_ms: 0.8,
+            encoder_time_ms: 0.2,
+            setup_time_ms: 0.3,
+        };
+        let mut rows = vec![row("rrt_star", 0, 1.0, 100.0)];
+        for (name, a) in [("rrt_star_former@0", 0.0), ("rrt_star_former", 0.5)] {
+            let mut r = row(name, 0, 2.0, 100.0);
+            r.learned = Some(learned(a));
+            rows.push(r);
+        }
+        rows[1].success = false;
+        let prov = Provenance {
+            command: "x".into(),
+            commit: "c".into(),
+            machine: "m".into(),
+            date: "d".into(),
+            family: "paper2d".into(),
+            scenes: 1,
+            budget_ms: 1000.0,
+            models: vec!["rrtformer2d 0123456789ab".into()],
+        };
+        let md = markdown(&rows, &prov);
+        assert!(
+            md.contains("| 0 | rrt_star_former@0 | – | 0.0 % | 47.02 | 84.14 % |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| 0.5 | rrt_star_former | 80.0 | 100.0 % | 79.70 | 100.00 % |"),
+            "{md}"
+        );
+        // Median time per inference call: 0.8 ms / 4 calls.
+        assert!(md.contains("| 0.200 |"), "{md}");
+        assert!(md.contains("rrtformer2d 0123456789ab"), "{md}");
     }
 }

@@ -7,10 +7,13 @@ use std::time::Instant;
 
 use serde::Deserialize;
 
-use super::{cost_at, ResultRow};
+use std::sync::Arc;
+
+use super::{cost_at, LearnedRow, ResultRow};
 use crate::api::plan::{solve, ExecutionLimits};
 use crate::api::planners::PlannerKind;
-use crate::api::request::ResolvedParams;
+use crate::api::request::{ResolvedParams, DEFAULT_UNIFORM_RATIO};
+use crate::learned::ModelRegistry;
 use crate::map::{Grid, MapLimits, MapOptions};
 use crate::planning::GridChecker;
 use crate::scenes::{generate, reference, Family, Scene};
@@ -49,6 +52,50 @@ pub struct BenchConfig {
     pub out_dir: PathBuf,
     /// Print progress to stderr.
     pub progress: bool,
+    /// Learned models, needed by `rrt_star_former` planners.
+    pub models: Option<Arc<ModelRegistry>>,
+    /// Scenes planned in parallel (each scene's planners run one after the
+    /// other on one thread, so per-scene ratios compare like with like).
+    pub jobs: usize,
+    /// Stop each run at its first solution (first-solution metrics only;
+    /// final costs are then initial costs).
+    pub stop_on_first_solution: bool,
+}
+
+/// One of our planners as a benchmark column: `rrt_star`,
+/// `rrt_star_former`, or `rrt_star_former@A` for α = A.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSpec {
+    /// The column name (the name as given).
+    pub label: String,
+    /// The planner.
+    pub kind: PlannerKind,
+    /// α (learned planners).
+    pub uniform_ratio: f64,
+}
+
+impl PlannerSpec {
+    /// Parses `name` or `name@alpha`.
+    ///
+    /// # Errors
+    /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α` on a
+    /// planner that is not learned or outside [0, 1].
+    pub fn parse(label: &str) -> Result<Self, BenchError> {
+        let bad = || BenchError::UnknownPlanner(label.to_string());
+        let (name, alpha) = match label.split_once('@') {
+            Some((n, a)) => (n, Some(a.parse::<f64>().map_err(|_| bad())?)),
+            None => (label, None),
+        };
+        let kind = PlannerKind::from_name(name).map_err(|_| bad())?;
+        if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a)) {
+            return Err(bad());
+        }
+        Ok(Self {
+            label: label.to_string(),
+            kind,
+            uniform_ratio: alpha.unwrap_or(DEFAULT_UNIFORM_RATIO),
+        })
+    }
 }
 
 /// Why a benchmark could not run.
@@ -66,6 +113,9 @@ pub enum BenchError {
     /// The OMPL peer failed.
     #[error("OMPL peer: {0}")]
     Peer(String),
+    /// A learned planner could not run (no model, inference failure).
+    #[error("learned planner: {0}")]
+    Model(String),
 }
 
 enum AnyScene {
@@ -117,7 +167,7 @@ fn make_scenes(config: &BenchConfig) -> Result<Vec<AnyScene>, BenchError> {
 /// Runs the benchmark and returns one row per scene × planner.
 ///
 /// # Errors
-/// [`BenchError`] for unknown planners, scene or peer failures.
+/// [`BenchError`] for unknown planners, scene, model or peer failures.
 pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
     let mut ours = Vec::new();
     let mut grid_planners = Vec::new();
@@ -128,28 +178,73 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
         } else if GRID_PLANNERS.contains(&name.as_str()) {
             grid_planners.push(name.clone());
         } else {
-            let kind = PlannerKind::from_name(Some(name))
-                .map_err(|_| BenchError::UnknownPlanner(name.clone()))?;
-            ours.push(kind);
+            ours.push(PlannerSpec::parse(name)?);
         }
     }
     let scenes = make_scenes(config)?;
-    let started = Instant::now();
-    let mut rows = Vec::new();
-    for (i, scene) in scenes.iter().enumerate() {
-        match scene {
-            AnyScene::D2(s) => rows.extend(scene_rows(s, &ours, &grid_planners, config.budget_ms)),
-            AnyScene::D3(s) => rows.extend(scene_rows(s, &ours, &grid_planners, config.budget_ms)),
-        }
-        if config.progress && ((i + 1) % 10 == 0 || i + 1 == scenes.len()) {
-            eprintln!(
-                "[bench] {}/{} scenes, {:.0} s elapsed",
-                i + 1,
-                scenes.len(),
-                started.elapsed().as_secs_f64()
-            );
+    if let Some(learned) = ours.iter().find(|p| p.kind.learned()) {
+        let dim = match scenes.first() {
+            Some(AnyScene::D3(_)) => 3,
+            _ => 2,
+        };
+        if !config
+            .models
+            .as_ref()
+            .is_some_and(|m| m.for_dim(dim).is_some())
+        {
+            return Err(BenchError::Model(format!(
+                "{} needs a {dim}D model; none is loaded (see --models)",
+                learned.label
+            )));
         }
     }
+    let limits = ExecutionLimits {
+        models: config.models.clone(),
+        ..ExecutionLimits::default()
+    };
+    let started = Instant::now();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let jobs = config.jobs.clamp(1, scenes.len().max(1));
+    let worker = |w: usize| -> Result<Vec<(usize, Vec<ResultRow>)>, BenchError> {
+        let mut out = Vec::new();
+        for (i, scene) in scenes.iter().enumerate().skip(w).step_by(jobs) {
+            let rows = match scene {
+                AnyScene::D2(s) => scene_rows(s, &ours, &grid_planners, config, &limits)?,
+                AnyScene::D3(s) => scene_rows(s, &ours, &grid_planners, config, &limits)?,
+            };
+            out.push((i, rows));
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if config.progress && (n % 10 == 0 || n == scenes.len()) {
+                eprintln!(
+                    "[bench] {n}/{} scenes, {:.0} s elapsed",
+                    scenes.len(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
+        }
+        Ok(out)
+    };
+    let mut per_scene: Vec<(usize, Vec<ResultRow>)> = if jobs == 1 {
+        worker(0)?
+    } else {
+        let results: Vec<_> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..jobs).map(|w| scope.spawn(move || worker(w))).collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(BenchError::Model("a worker panicked".into())))
+                })
+                .collect()
+        });
+        let mut all = Vec::new();
+        for r in results {
+            all.extend(r?);
+        }
+        all
+    };
+    per_scene.sort_by_key(|(i, _)| *i);
+    let mut rows: Vec<ResultRow> = per_scene.into_iter().flat_map(|(_, r)| r).collect();
     if !ompl.is_empty() {
         rows.extend(run_ompl(config, &scenes, &ompl)?);
     }
@@ -158,10 +253,12 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
 
 fn scene_rows<const D: usize>(
     scene: &Scene<D>,
-    ours: &[PlannerKind],
+    ours: &[PlannerSpec],
     grid_planners: &[String],
-    budget_ms: f64,
-) -> Vec<ResultRow> {
+    config: &BenchConfig,
+    limits: &ExecutionLimits,
+) -> Result<Vec<ResultRow>, BenchError> {
+    let budget_ms = config.budget_ms;
     let grid = &scene.grid;
     let family = scene.family.to_string();
     let t0 = Instant::now();
@@ -189,30 +286,43 @@ fn scene_rows<const D: usize>(
         valid: false,
         defect: None,
         cost_history: Vec::new(),
+        learned: None,
     };
     let step = STEP_CELLS * grid.resolution();
-    let params = ResolvedParams {
-        step_size: step,
-        goal_tolerance: step,
-        goal_bias: GOAL_BIAS,
-        max_time_ms: budget_ms,
-        max_iterations: None,
-        stop_on_first_solution: false,
-        smooth: false,
-        seed: scene.seed,
-    };
     let checker = GridChecker::new(grid);
-    for &kind in ours {
-        let out = solve(
+    for spec in ours {
+        let params = ResolvedParams {
+            step_size: step,
+            goal_tolerance: step,
+            goal_bias: GOAL_BIAS,
+            max_time_ms: budget_ms,
+            max_iterations: None,
+            stop_on_first_solution: config.stop_on_first_solution,
+            smooth: false,
+            seed: scene.seed,
+            uniform_ratio: spec.uniform_ratio,
+        };
+        let solution = solve(
             grid,
             &checker,
-            kind,
+            spec.kind,
             scene.start,
             scene.goal,
             &params,
-            &ExecutionLimits::default(),
-        );
-        let mut row = base(kind.name());
+            limits,
+        )
+        .map_err(|e| BenchError::Model(format!("seed {}: {e}", scene.seed)))?;
+        let out = solution.outcome;
+        let mut row = base(&spec.label);
+        row.learned = solution.learned.map(|l| LearnedRow {
+            uniform_ratio: spec.uniform_ratio,
+            learned_samples: l.stats.learned_samples,
+            uniform_samples: l.stats.uniform_samples,
+            inference_calls: l.stats.inference_calls,
+            inference_time_ms: l.stats.inference_time.as_secs_f64() * 1e3,
+            encoder_time_ms: l.encoder_time.as_secs_f64() * 1e3,
+            setup_time_ms: l.setup_time.as_secs_f64() * 1e3,
+        });
         let s = &out.stats;
         row.time_to_first_solution_ms = s.time_to_first_solution_ms;
         row.iterations_to_first_solution = s.iterations_to_first_solution;
@@ -252,7 +362,7 @@ fn scene_rows<const D: usize>(
         finish_row(&mut row, grid, scene, &path, cost);
         rows.push(row);
     }
-    rows
+    Ok(rows)
 }
 
 /// Validates a row's path and fills `success`, `valid`, `final_cost`.
@@ -439,6 +549,7 @@ fn peer_row<const D: usize>(scene: &Scene<D>, peer: PeerLine) -> ResultRow {
         valid: false,
         defect: None,
         cost_history: peer.cost_history,
+        learned: None,
     };
     let path: Vec<[f64; D]> = peer
         .path

@@ -46,6 +46,16 @@ pub struct Config {
     pub shutdown_grace_ms: u64,
     /// `Retry-After` seconds sent with `OVERLOADED`.
     pub retry_after_s: u64,
+    /// The learned models' `manifest.json` (relative to the working
+    /// directory), loaded at start-up; empty = run without learned models
+    /// (`rrt_star_former` then answers `MODEL_UNAVAILABLE` and the default
+    /// planner is `rrt_star`).
+    pub models: String,
+    /// The ONNX Runtime library; empty = search `ORT_DYLIB_PATH`,
+    /// `vendor/onnxruntime/` and the executable's folder.
+    pub onnxruntime: String,
+    /// Encoder feature maps cached by map content (0 = no cache).
+    pub feature_cache: usize,
 }
 
 impl Default for Config {
@@ -69,6 +79,9 @@ impl Default for Config {
             log_format: LogFormat::Text,
             shutdown_grace_ms: 15_000,
             retry_after_s: 1,
+            models: "models/manifest.json".into(),
+            onnxruntime: String::new(),
+            feature_cache: crate::learned::DEFAULT_FEATURE_CACHE,
         }
     }
 }
@@ -79,7 +92,7 @@ impl Default for Config {
 pub struct ConfigError(pub String);
 
 /// The environment variables the service reads, with the field each sets.
-pub const ENV_VARS: [(&str, &str); 12] = [
+pub const ENV_VARS: [(&str, &str); 15] = [
     ("RRTFORMER_ADDR", "addr"),
     ("RRTFORMER_WORKERS", "workers"),
     ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
@@ -92,6 +105,9 @@ pub const ENV_VARS: [(&str, &str); 12] = [
     ("RRTFORMER_LOG_FORMAT", "log_format"),
     ("RRTFORMER_SHUTDOWN_GRACE_MS", "shutdown_grace_ms"),
     ("RRTFORMER_RETRY_AFTER_S", "retry_after_s"),
+    ("RRTFORMER_MODELS", "models"),
+    ("RRTFORMER_ONNXRUNTIME", "onnxruntime"),
+    ("RRTFORMER_FEATURE_CACHE", "feature_cache"),
 ];
 
 /// Overrides given on the command line (`None` = not given).
@@ -107,6 +123,8 @@ pub struct CliOverrides {
     pub max_time_ms: Option<f64>,
     /// `--log-json`.
     pub log_json: bool,
+    /// `--models` (`""` = none).
+    pub models: Option<String>,
 }
 
 fn parse_env<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, ConfigError>
@@ -175,6 +193,9 @@ impl Config {
                 }
                 "RRTFORMER_SHUTDOWN_GRACE_MS" => c.shutdown_grace_ms = parse_env(&name, &value)?,
                 "RRTFORMER_RETRY_AFTER_S" => c.retry_after_s = parse_env(&name, &value)?,
+                "RRTFORMER_MODELS" => c.models = value.trim().to_string(),
+                "RRTFORMER_ONNXRUNTIME" => c.onnxruntime = value.trim().to_string(),
+                "RRTFORMER_FEATURE_CACHE" => c.feature_cache = parse_env(&name, &value)?,
                 _ => {
                     let known: Vec<&str> = ENV_VARS.iter().map(|v| v.0).collect();
                     return Err(ConfigError(format!(
@@ -198,6 +219,9 @@ impl Config {
         }
         if cli.log_json {
             c.log_format = LogFormat::Json;
+        }
+        if let Some(m) = &cli.models {
+            c.models = m.clone();
         }
         c.validate()?;
         Ok(c)

@@ -82,11 +82,14 @@ impl Metrics {
         }
     }
 
-    /// Records a planning run's wall time and its model inference time.
-    pub fn observe_plan(&self, planning_s: f64, inference_s: f64) {
+    /// Records a planning run's wall time and, for learned planners, its
+    /// model time (encoder + sampler graph) in the inference histogram.
+    pub fn observe_plan(&self, planning_s: f64, inference_s: Option<f64>) {
         if let Ok(mut m) = self.inner.lock() {
             m.planning.observe(planning_s);
-            m.inference.observe(inference_s);
+            if let Some(s) = inference_s {
+                m.inference.observe(s);
+            }
         }
     }
 
@@ -125,7 +128,7 @@ impl Metrics {
         s.push_str("# TYPE rrtformer_planning_duration_seconds histogram\n");
         m.planning
             .write(&mut s, "rrtformer_planning_duration_seconds", "");
-        s.push_str("# HELP rrtformer_inference_duration_seconds Model inference time per plan.\n");
+        s.push_str("# HELP rrtformer_inference_duration_seconds Model time (encoder + sampler graph) per rrt_star_former plan.\n");
         s.push_str("# TYPE rrtformer_inference_duration_seconds histogram\n");
         m.inference
             .write(&mut s, "rrtformer_inference_duration_seconds", "");
@@ -164,7 +167,7 @@ mod tests {
         m.observe_request("/v1/plan", 200, 0.003);
         m.observe_request("/v1/plan", 200, 0.2);
         m.observe_request("/v1/plan", 503, 0.0001);
-        m.observe_plan(0.1, 0.0);
+        m.observe_plan(0.1, Some(0.0));
         m.reject_overload();
         let text = m.render(&PoolGauges::default());
         assert!(text.contains("rrtformer_http_requests_total{route=\"/v1/plan\",status=\"200\"} 2"));

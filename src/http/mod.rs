@@ -34,6 +34,7 @@ use axum::Router;
 use crate::api::plan::{execute, ExecutionLimits, PlanRun};
 use crate::api::problem::ApiError;
 use crate::api::request::PlanRequest;
+use crate::learned::{LearnedError, ModelRegistry};
 use crate::map::MapLimits;
 use config::Config;
 use metrics::Metrics;
@@ -58,6 +59,8 @@ pub struct AppState {
     pub shutting_down: Arc<AtomicBool>,
     /// The plan executor (the engine's `execute` outside tests).
     pub executor: Executor,
+    /// The learned models, loaded at start-up (`None`: configured off).
+    pub models: Option<Arc<ModelRegistry>>,
 }
 
 impl AppState {
@@ -79,8 +82,38 @@ impl AppState {
             metrics: Arc::new(Metrics::default()),
             shutting_down: Arc::new(AtomicBool::new(false)),
             executor,
+            models: None,
         }
     }
+
+    /// The same state serving `models`.
+    pub fn with_models(mut self, models: Option<Arc<ModelRegistry>>) -> Self {
+        self.models = models;
+        self
+    }
+}
+
+/// Loads the models `config.models` names (with `config.onnxruntime`, or
+/// the default library search), one ONNX Runtime session per worker;
+/// `Ok(None)` when `config.models` is empty.
+///
+/// # Errors
+/// The [`LearnedError`] that names the fix (fetch the library, restore a
+/// model file, ...). The service does not start without the models it was
+/// told to load.
+pub fn load_models(config: &Config) -> Result<Option<Arc<ModelRegistry>>, LearnedError> {
+    if config.models.trim().is_empty() {
+        return Ok(None);
+    }
+    let explicit = (!config.onnxruntime.trim().is_empty())
+        .then(|| std::path::PathBuf::from(config.onnxruntime.trim()));
+    crate::learned::init_runtime(explicit.as_deref())?;
+    let registry = ModelRegistry::load(
+        std::path::Path::new(config.models.trim()),
+        config.worker_count(),
+        config.feature_cache,
+    )?;
+    Ok(Some(Arc::new(registry)))
 }
 
 /// The router with every route and layer.

@@ -195,7 +195,7 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::GoalOccupied => "goal (17.5, 2.5) is in collision",
         ErrorCode::InvalidParameter => "goal_bias must be in [0, 1], got 1.5",
         ErrorCode::UnknownPlanner => {
-            "unknown planner \"rrt\"; known planners: rrt_star, informed_rrt_star"
+            "unknown planner \"rrt\"; known planners: rrt_star_former, rrt_star, informed_rrt_star"
         }
         ErrorCode::UnsupportedMediaType => "send the body as Content-Type: application/json",
         ErrorCode::PayloadTooLarge => "the body exceeds the limit of 67108864 bytes",
@@ -203,6 +203,9 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::MethodNotAllowed => "this route does not take that method; see /openapi.json",
         ErrorCode::Overloaded => "all planning workers are busy and the queue is full; retry later",
         ErrorCode::Unauthorized => "send Authorization: Bearer <api key>",
+        ErrorCode::ModelUnavailable => {
+            "no learned model for 3D maps is loaded (from models/manifest.json); name another planner"
+        }
         ErrorCode::Internal => "the request could not be completed; see the service log",
     }
 }
@@ -249,7 +252,9 @@ fn problem_response(status: u16, summary: &str) -> Response {
                             .schema_type(Type::Integer)
                             .minimum(Some(0)),
                     )
-                    .description(Some("Seconds to wait before retrying (`retry_after_s`)."))
+                    .description(Some(
+                        "With `OVERLOADED`: seconds to wait before retrying (`retry_after_s`).",
+                    ))
                     .build(),
             );
         }

@@ -16,7 +16,7 @@ use super::openapi::{
 };
 use super::{docs, AppState};
 use crate::api::plan::ExecutionLimits;
-use crate::api::planners::{parameters, ParameterSpec, PlannerKind};
+use crate::api::planners::{parameters_of, ParameterSpec, PlannerKind};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::response::PlanResponse;
@@ -96,6 +96,8 @@ pub async fn plan(
         max_time_ms_cap: Some(state.config.max_time_ms),
         cancel: Some(cancel),
         keep_tree: false,
+        models: state.models.clone(),
+        cache_features: true,
     };
     let executor = state.executor.clone();
     let rx = state
@@ -114,9 +116,13 @@ pub async fn plan(
     guard.armed = false; // finished: nothing to cancel
     match result {
         Ok(Ok(run)) => {
-            state
-                .metrics
-                .observe_plan(run.response.stats.planning_time_ms / 1e3, 0.0);
+            let stats = &run.response.stats;
+            let inference_ms =
+                stats.inference_time_ms.unwrap_or(0.0) + stats.encoder_time_ms.unwrap_or(0.0);
+            state.metrics.observe_plan(
+                stats.planning_time_ms / 1e3,
+                (run.response.model.is_some()).then_some(inference_ms / 1e3),
+            );
             Ok(Json(run.response))
         }
         Ok(Err(e)) => Err(e),
@@ -134,8 +140,13 @@ pub struct PlannerInfo {
     pub name: &'static str,
     /// What it is.
     pub description: &'static str,
-    /// Whether it runs when a request names none.
-    pub default: bool,
+    /// The map dimensions it runs on right now, when a request names no
+    /// planner (`rrt_star_former` where a model is loaded, `rrt_star`
+    /// elsewhere).
+    pub default_for: Vec<usize>,
+    /// The map dimensions it can run on right now (learned: those with a
+    /// loaded model).
+    pub dimensions: Vec<usize>,
     /// Accepted parameters.
     pub parameters: Vec<ParameterSpec>,
 }
@@ -145,10 +156,16 @@ pub struct PlannerInfo {
 pub struct ModelInfo {
     /// Model name.
     pub name: String,
-    /// First 12 hex digits of the model file's sha256.
+    /// First 12 hex digits of the sampler graph's sha256 (as in plan
+    /// responses' `model.sha256`).
     pub sha256: String,
+    /// First 12 hex digits of the encoder graph's sha256.
+    pub encoder_sha256: String,
     /// 2 or 3.
     pub dimension: usize,
+    /// The model's input grid, cells per axis, x first; maps of other sizes
+    /// are resampled to it.
+    pub model_size: Vec<usize>,
 }
 
 /// `GET /v1/planners` body.
@@ -156,7 +173,7 @@ pub struct ModelInfo {
 pub struct PlannersResponse {
     /// Every planner.
     pub planners: Vec<PlannerInfo>,
-    /// Loaded models (none until the learned sampler lands).
+    /// Loaded learned models.
     pub models: Vec<ModelInfo>,
 }
 
@@ -175,18 +192,48 @@ pub struct PlannersResponse {
     ),
     security((), ("api_key" = [])),
 )]
-pub async fn planners() -> Json<PlannersResponse> {
+pub async fn planners(State(state): State<AppState>) -> Json<PlannersResponse> {
+    let learned = |dim: usize| {
+        state
+            .models
+            .as_ref()
+            .is_some_and(|m| m.for_dim(dim).is_some())
+    };
     Json(PlannersResponse {
         planners: PlannerKind::ALL
             .iter()
-            .map(|k| PlannerInfo {
-                name: k.name(),
-                description: k.description(),
-                default: *k == PlannerKind::DEFAULT,
-                parameters: parameters(),
+            .map(|&k| {
+                let dims = [2, 3];
+                PlannerInfo {
+                    name: k.name(),
+                    description: k.description(),
+                    default_for: dims
+                        .into_iter()
+                        .filter(|&d| PlannerKind::resolve(None, learned(d)).is_ok_and(|p| p == k))
+                        .collect(),
+                    dimensions: dims
+                        .into_iter()
+                        .filter(|&d| !k.learned() || learned(d))
+                        .collect(),
+                    parameters: parameters_of(k),
+                }
             })
             .collect(),
-        models: Vec::new(),
+        models: state
+            .models
+            .iter()
+            .flat_map(|m| m.models())
+            .map(|m| {
+                let info = m.info();
+                ModelInfo {
+                    name: info.name.clone(),
+                    sha256: info.sampler_sha256.chars().take(12).collect(),
+                    encoder_sha256: info.encoder_sha256.chars().take(12).collect(),
+                    dimension: info.dim,
+                    model_size: info.model_size.clone(),
+                }
+            })
+            .collect(),
     })
 }
 
@@ -198,6 +245,9 @@ pub struct Health {
     /// Planning worker threads.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub workers: Option<usize>,
+    /// Names of the loaded learned models (readiness only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub models: Option<Vec<String>>,
 }
 
 /// `GET /healthz`: the process is alive.
@@ -217,22 +267,26 @@ pub async fn healthz() -> Json<Health> {
     Json(Health {
         status: "ok",
         workers: None,
+        models: None,
     })
 }
 
-/// `GET /readyz`: workers up (and, once there are models, models loaded).
+/// `GET /readyz`: workers up and not shutting down. Models are loaded
+/// before the listener opens, so a process that answers has its models.
 #[utoipa::path(
     get,
     path = "/readyz",
     tag = "operations",
     operation_id = "readyz",
     summary = "Readiness",
-    description = "Ready when the planning workers are up and shutdown has not begun.",
+    description = "Ready when the planning workers are up and shutdown has not begun. \
+                   The learned models are loaded (and their sha256 checked) before the \
+                   service listens; `models` lists them.",
     responses(
         (status = 200, description = "Ready.", body = Health,
-         example = json!({"status": "ready", "workers": 4})),
+         example = json!({"status": "ready", "workers": 4, "models": ["rrtformer2d", "rrtformer3d"]})),
         (status = 503, description = "Not ready (starting or shutting down).", body = Health,
-         example = json!({"status": "not_ready", "workers": 4})),
+         example = json!({"status": "not_ready", "workers": 4, "models": ["rrtformer2d", "rrtformer3d"]})),
     ),
 )]
 pub async fn readyz(State(state): State<AppState>) -> Response {
@@ -240,6 +294,14 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
     let body = Health {
         status: if ready { "ready" } else { "not_ready" },
         workers: Some(state.pool.size()),
+        models: Some(
+            state
+                .models
+                .iter()
+                .flat_map(|m| m.models())
+                .map(|m| m.info().name.clone())
+                .collect(),
+        ),
     };
     let status = if ready {
         StatusCode::OK

@@ -8,6 +8,9 @@
 //!   Gaussian mixture over the next offset`), batch 1.
 //! - [`sampler`]: [`LearnedSampler`] — branch selection, resampling,
 //!   prediction caching, mixture draws, uniform mixing and statistics.
+//! - [`registry`]: [`ModelRegistry`] — the models a process serves (one per
+//!   dimension, sha256-checked against the manifest) and a bounded cache of
+//!   encoder features keyed by map content.
 //!
 //! The graphs' contract (shapes, normalisation, mask convention) is the one
 //! `models/training/export.py` writes and `models/training/README.md`
@@ -15,12 +18,14 @@
 //! never panics.
 
 pub mod model;
+pub mod registry;
 pub mod runtime;
 pub mod sampler;
 
 use std::path::PathBuf;
 
 pub use model::{Features, LearnedModel, Mixture, ModelInfo};
+pub use registry::{MapFeatures, ModelRegistry, DEFAULT_FEATURE_CACHE};
 pub use runtime::{init_runtime, ORT_LIBRARY_FILE};
 pub use sampler::{resample_occupancy, LearnedSampler, LearnedSamplerConfig, LearnedStats};
 

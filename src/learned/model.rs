@@ -48,6 +48,10 @@ pub struct ModelInfo {
     pub max_nodes: usize,
     /// Mixture components K.
     pub n_components: usize,
+    /// SHA-256 of the encoder graph file, hex.
+    pub encoder_sha256: String,
+    /// SHA-256 of the sampler graph file, hex.
+    pub sampler_sha256: String,
 }
 
 /// Encoder output for one map (batch 1): shape `[1, C, ...]`.
@@ -167,6 +171,38 @@ fn manifest_entry(manifest: &Path, name: &str) -> Result<Value, LearnedError> {
         .ok_or_else(|| err(format!("no model named `{name}`")))
 }
 
+/// SHA-256 of a file, lowercase hex.
+fn file_sha256(path: &Path) -> Result<String, LearnedError> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).map_err(|e| model_err(path, e))?;
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
+}
+
+/// Checks a graph file against the manifest's `files.<key>.sha256`, when the
+/// manifest has one, and returns the file's digest.
+fn verified_sha256(path: &Path, entry: Option<&Value>, key: &str) -> Result<String, LearnedError> {
+    if !path.is_file() {
+        return Err(model_err(path, "file does not exist"));
+    }
+    let actual = file_sha256(path)?;
+    let expected = entry
+        .and_then(|e| e.get("files")?.get(key)?.get("sha256")?.as_str())
+        .map(str::to_ascii_lowercase);
+    match expected {
+        Some(exp) if exp != actual => Err(model_err(
+            path,
+            format!(
+                "sha256 is {actual} but the manifest lists {exp}; the file is corrupt or \
+                 out of date (restore it from git, or re-export the model)"
+            ),
+        )),
+        _ => Ok(actual),
+    }
+}
+
 fn entry_file(entry: &Value, key: &str) -> Option<String> {
     entry
         .get("files")?
@@ -223,6 +259,8 @@ impl LearnedModel {
             dir.join(entry.and_then(|e| entry_file(e, key)).unwrap_or(default))
         };
         let (enc_path, smp_path) = (file("encoder"), file("sampler"));
+        let encoder_sha256 = verified_sha256(&enc_path, entry, "encoder")?;
+        let sampler_sha256 = verified_sha256(&smp_path, entry, "sampler")?;
         let pool_size = pool_size.max(1);
         let mut encoders = Vec::with_capacity(pool_size);
         let mut samplers = Vec::with_capacity(pool_size);
@@ -271,6 +309,8 @@ impl LearnedModel {
                 step,
                 max_nodes,
                 n_components,
+                encoder_sha256,
+                sampler_sha256,
             },
             encoder: Pool {
                 sessions: encoders.into_iter().map(Mutex::new).collect(),

@@ -1,0 +1,270 @@
+//! [`ModelRegistry`]: the models a process serves (one per dimension), and
+//! a bounded cache of their encoder features keyed by map content.
+//!
+//! The service loads the registry once at start-up from
+//! `models/manifest.json` (every graph's sha256 checked), so a request never
+//! pays for loading, and a map seen again (the same warehouse, re-planned
+//! many times) never pays for the encoder again.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use sha2::{Digest, Sha256};
+
+use super::model::{Features, LearnedModel};
+use super::sampler::resample_occupancy;
+use super::LearnedError;
+use crate::map::Grid;
+
+/// Default number of cached feature maps (2D features are 80 KB, 3D 280 KB).
+pub const DEFAULT_FEATURE_CACHE: usize = 64;
+
+/// The loaded models, at most one per dimension, and their feature cache.
+pub struct ModelRegistry {
+    manifest: PathBuf,
+    models: Vec<Arc<LearnedModel>>,
+    cache: FeatureCache,
+}
+
+impl std::fmt::Debug for ModelRegistry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ModelRegistry")
+            .field("manifest", &self.manifest)
+            .field(
+                "models",
+                &self
+                    .models
+                    .iter()
+                    .map(|m| m.info().name.clone())
+                    .collect::<Vec<_>>(),
+            )
+            .finish()
+    }
+}
+
+/// Encoder features for one planning run.
+#[derive(Debug, Clone)]
+pub struct MapFeatures {
+    /// The features (shared with the cache).
+    pub features: Arc<Features>,
+    /// Time spent in the encoder for this run (zero on a cache hit).
+    pub encoder_time: Duration,
+    /// Whether the features came from the cache.
+    pub cache_hit: bool,
+}
+
+impl ModelRegistry {
+    /// Loads every model listed in `manifest` (a `manifest.json`; graph
+    /// paths are relative to its folder), with `pool_size` ONNX Runtime
+    /// sessions per graph and a feature cache of `cache_capacity` maps
+    /// (0 disables caching).
+    ///
+    /// # Errors
+    /// [`LearnedError::Manifest`] for an unreadable manifest, one without
+    /// models, or two models of the same dimension; any error of
+    /// [`LearnedModel::from_manifest`] (missing runtime, missing or corrupt
+    /// graph, sha256 mismatch).
+    pub fn load(
+        manifest: &Path,
+        pool_size: usize,
+        cache_capacity: usize,
+    ) -> Result<Self, LearnedError> {
+        let err = |message: String| LearnedError::Manifest {
+            path: manifest.to_path_buf(),
+            message,
+        };
+        let text = std::fs::read_to_string(manifest).map_err(|e| err(e.to_string()))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
+        let names: Vec<String> = v
+            .get("models")
+            .and_then(|m| m.as_object())
+            .map(|m| m.keys().cloned().collect())
+            .unwrap_or_default();
+        if names.is_empty() {
+            return Err(err("lists no models".into()));
+        }
+        let mut models: Vec<Arc<LearnedModel>> = Vec::new();
+        for name in names {
+            let model = LearnedModel::from_manifest(manifest, &name, pool_size)?;
+            if let Some(other) = models.iter().find(|m| m.info().dim == model.info().dim) {
+                return Err(err(format!(
+                    "models `{}` and `{name}` are both {}D; keep one per dimension",
+                    other.info().name,
+                    model.info().dim
+                )));
+            }
+            models.push(Arc::new(model));
+        }
+        models.sort_by_key(|m| m.info().dim);
+        Ok(Self {
+            manifest: manifest.to_path_buf(),
+            models,
+            cache: FeatureCache::new(cache_capacity),
+        })
+    }
+
+    /// The manifest the models came from.
+    pub fn manifest(&self) -> &Path {
+        &self.manifest
+    }
+
+    /// Every loaded model, 2D first.
+    pub fn models(&self) -> &[Arc<LearnedModel>] {
+        &self.models
+    }
+
+    /// The model for maps of dimension `dim`, if one is loaded.
+    pub fn for_dim(&self, dim: usize) -> Option<&Arc<LearnedModel>> {
+        self.models.iter().find(|m| m.info().dim == dim)
+    }
+
+    /// Encoder features of `grid` for `model`: from the cache when this map
+    /// (after resampling to the model's size) was encoded before, otherwise
+    /// by running the encoder (and caching the result). `use_cache: false`
+    /// always runs the encoder and leaves the cache alone (benchmarks).
+    ///
+    /// # Errors
+    /// Encoder errors ([`LearnedError::Shape`], [`LearnedError::Inference`]).
+    pub fn features<const D: usize>(
+        &self,
+        model: &LearnedModel,
+        grid: &Grid<D>,
+        use_cache: bool,
+    ) -> Result<MapFeatures, LearnedError> {
+        let occupancy = resample_occupancy(grid, &model.info().model_size);
+        let key = use_cache.then(|| content_key(&model.info().sampler_sha256, &occupancy));
+        if let Some(features) = key.as_ref().and_then(|k| self.cache.get(k)) {
+            return Ok(MapFeatures {
+                features,
+                encoder_time: Duration::ZERO,
+                cache_hit: true,
+            });
+        }
+        let t = Instant::now();
+        let features = Arc::new(model.encode(&occupancy)?);
+        let encoder_time = t.elapsed();
+        if let Some(k) = key {
+            self.cache.put(k, features.clone());
+        }
+        Ok(MapFeatures {
+            features,
+            encoder_time,
+            cache_hit: false,
+        })
+    }
+
+    /// Cached feature maps right now.
+    pub fn cached_maps(&self) -> usize {
+        self.cache.len()
+    }
+}
+
+/// SHA-256 over the model id and the resampled occupancy bits.
+fn content_key(model_id: &str, occupancy: &[f32]) -> [u8; 32] {
+    let mut h = Sha256::new();
+    h.update(model_id.as_bytes());
+    h.update((occupancy.len() as u64).to_le_bytes());
+    let mut byte = 0u8;
+    for (i, &v) in occupancy.iter().enumerate() {
+        if v > 0.5 {
+            byte |= 1 << (i % 8);
+        }
+        if i % 8 == 7 {
+            h.update([byte]);
+            byte = 0;
+        }
+    }
+    h.update([byte]);
+    h.finalize().into()
+}
+
+/// A small least-recently-used map from content keys to features.
+struct FeatureCache {
+    capacity: usize,
+    entries: Mutex<HashMap<[u8; 32], (u64, Arc<Features>)>>,
+    clock: std::sync::atomic::AtomicU64,
+}
+
+impl FeatureCache {
+    fn new(capacity: usize) -> Self {
+        Self {
+            capacity,
+            entries: Mutex::new(HashMap::new()),
+            clock: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+
+    fn tick(&self) -> u64 {
+        self.clock
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn get(&self, key: &[u8; 32]) -> Option<Arc<Features>> {
+        let now = self.tick();
+        let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        let entry = entries.get_mut(key)?;
+        entry.0 = now;
+        Some(entry.1.clone())
+    }
+
+    fn put(&self, key: [u8; 32], features: Arc<Features>) {
+        if self.capacity == 0 {
+            return;
+        }
+        let now = self.tick();
+        let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
+        if entries.len() >= self.capacity && !entries.contains_key(&key) {
+            // Linear scan: the cache holds tens of entries.
+            if let Some(oldest) = entries.iter().min_by_key(|(_, v)| v.0).map(|(k, _)| *k) {
+                entries.remove(&oldest);
+            }
+        }
+        entries.insert(key, (now, features));
+    }
+
+    fn len(&self) -> usize {
+        self.entries.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn features(v: f32) -> Arc<Features> {
+        Arc::new(Features {
+            shape: vec![1, 1],
+            data: vec![v],
+        })
+    }
+
+    #[test]
+    fn cache_evicts_the_least_recently_used_entry() {
+        let c = FeatureCache::new(2);
+        c.put([1; 32], features(1.0));
+        c.put([2; 32], features(2.0));
+        assert!(c.get(&[1; 32]).is_some()); // 2 is now the oldest
+        c.put([3; 32], features(3.0));
+        assert_eq!(c.len(), 2);
+        assert!(c.get(&[2; 32]).is_none());
+        assert_eq!(c.get(&[1; 32]).unwrap().data, vec![1.0]);
+        assert_eq!(c.get(&[3; 32]).unwrap().data, vec![3.0]);
+        let off = FeatureCache::new(0);
+        off.put([1; 32], features(1.0));
+        assert_eq!(off.len(), 0);
+    }
+
+    #[test]
+    fn content_key_depends_on_every_cell_and_the_model() {
+        let mut occ = vec![0.0f32; 17];
+        let a = content_key("m", &occ);
+        occ[16] = 1.0;
+        let b = content_key("m", &occ);
+        assert_ne!(a, b);
+        assert_ne!(content_key("n", &occ), b);
+        // Length is part of the key: trailing free cells are not ignored.
+        assert_ne!(content_key("m", &[0.0; 8]), content_key("m", &[0.0; 9]));
+    }
+}

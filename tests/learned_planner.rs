@@ -1,0 +1,272 @@
+//! `rrt_star_former` end to end with the committed models: every path passes
+//! the independent validator (paper2d, paper3d, nav2 maps, a non-square map
+//! of another size), the response names the model, α = 1 makes no inference
+//! calls, the default planner follows the loaded models, and missing or
+//! corrupt models are the documented errors.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
+
+use rrtformer::api::plan::{execute, solve, ExecutionLimits};
+use rrtformer::api::planners::PlannerKind;
+use rrtformer::api::problem::ErrorCode;
+use rrtformer::api::request::{PlanRequest, ResolvedParams};
+use rrtformer::api::response::PlanStatus;
+use rrtformer::bench::runner::load_nav2_maps;
+use rrtformer::learned::{init_runtime, LearnedError, ModelRegistry};
+use rrtformer::planning::GridChecker;
+use rrtformer::scenes::{generate, Scene};
+use rrtformer::validate::validate_path;
+use serde_json::{json, Value};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn manifest() -> PathBuf {
+    root().join("models/manifest.json")
+}
+
+/// The committed models (fetching ONNX Runtime first on a fresh clone).
+fn registry() -> Arc<ModelRegistry> {
+    static REG: OnceLock<Arc<ModelRegistry>> = OnceLock::new();
+    REG.get_or_init(|| {
+        if let Err(LearnedError::RuntimeNotFound { .. }) = init_runtime(None) {
+            let status = std::process::Command::new("bash")
+                .arg(root().join("scripts/fetch_onnxruntime.sh"))
+                .current_dir(root())
+                .status();
+            eprintln!("bash scripts/fetch_onnxruntime.sh: {status:?}");
+        }
+        init_runtime(None).expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
+        Arc::new(ModelRegistry::load(&manifest(), 1, 8).expect("committed models load"))
+    })
+    .clone()
+}
+
+fn limits() -> ExecutionLimits {
+    ExecutionLimits {
+        models: Some(registry()),
+        ..ExecutionLimits::default()
+    }
+}
+
+fn params(seed: u64, step: f64, uniform_ratio: f64) -> ResolvedParams {
+    ResolvedParams {
+        step_size: step,
+        goal_tolerance: step,
+        goal_bias: 0.05,
+        max_time_ms: 30.0,
+        max_iterations: None,
+        stop_on_first_solution: false,
+        smooth: false,
+        seed,
+        uniform_ratio,
+    }
+}
+
+/// Plans `scene` with `rrt_star_former` and checks the path independently.
+fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64) -> u64 {
+    let grid = &scene.grid;
+    let step = 4.0 * grid.resolution();
+    let sol = solve(
+        grid,
+        &GridChecker::new(grid),
+        PlannerKind::RrtStarFormer,
+        scene.start,
+        scene.goal,
+        &params(scene.seed, step, uniform_ratio),
+        &limits(),
+    )
+    .unwrap_or_else(|e| panic!("seed {}: {e}", scene.seed));
+    let out = sol.outcome;
+    let learned = sol.learned.expect("learned report");
+    assert!(
+        out.solved(),
+        "{} seed {}: no path in 30 ms ({:?})",
+        scene.family,
+        scene.seed,
+        learned.stats
+    );
+    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
+    validate_path(grid, scene.start, scene.goal, &path, out.cost.unwrap())
+        .unwrap_or_else(|d| panic!("{} seed {}: {d}", scene.family, scene.seed));
+    assert!(learned.stats.last_error.is_none(), "{:?}", learned.stats);
+    learned.stats.inference_calls
+}
+
+#[test]
+fn paths_pass_the_validator_on_many_2d_seeds() {
+    let mut calls = 0;
+    for seed in 0..40 {
+        calls += plan_and_validate(&generate::paper2d(seed), 0.5);
+    }
+    for seed in 0..10 {
+        calls += plan_and_validate(&generate::paper2d_fixed(seed), 0.5);
+    }
+    assert!(calls > 0, "the model never ran");
+}
+
+#[test]
+fn paths_pass_the_validator_on_3d_seeds() {
+    let mut calls = 0;
+    for seed in 0..15 {
+        calls += plan_and_validate(&generate::paper3d(seed), 0.5);
+    }
+    assert!(calls > 0, "the model never ran");
+}
+
+#[test]
+fn paths_pass_the_validator_on_nav2_maps() {
+    // 384 × 384 (tb3_sandbox), and the other bundled nav2 maps, resampled
+    // to the model's 100 × 100.
+    let maps = load_nav2_maps(&root().join("../shared/maps/nav2"))
+        .or_else(|_| load_nav2_maps(&root().join("tests/fixtures/maps")))
+        .expect("nav2 maps");
+    for seed in 0..6 {
+        let scene = generate::nav2_real(&maps, seed).expect("scene");
+        plan_and_validate(&scene, 0.5);
+    }
+}
+
+fn non_square_request(planner: Option<&str>, params: Value) -> PlanRequest {
+    // 150 × 70 cells at 0.1 m with two walls: neither square nor 100 wide.
+    let (w, h) = (150usize, 70usize);
+    let cells: Vec<i64> = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            if (x == 50 && y < 50) || (x == 100 && y > 20) {
+                100
+            } else {
+                0
+            }
+        })
+        .collect();
+    let mut v = json!({
+        "map": {"format": "grid", "size": [w, h], "resolution": 0.1, "origin": [-3.0, 2.0], "cells": cells},
+        "start": [-2.5, 2.5],
+        "goal": [11.5, 8.5],
+        "params": params,
+    });
+    if let Some(p) = planner {
+        v["planner"] = json!(p);
+    }
+    serde_json::from_value(v).unwrap()
+}
+
+#[test]
+fn non_square_map_plans_and_names_the_model() {
+    let req = non_square_request(
+        Some("rrt_star_former"),
+        json!({"seed": 4, "max_time_ms": 200}),
+    );
+    let r = execute(&req, &limits()).unwrap().response;
+    assert_eq!(r.status, PlanStatus::Solved);
+    assert_eq!(r.planner, "rrt_star_former");
+    let model = r.model.expect("model named");
+    assert_eq!(model.name, "rrtformer2d");
+    // The prefix is the manifest's digest of the sampler graph.
+    let m: Value = serde_json::from_str(&std::fs::read_to_string(manifest()).unwrap()).unwrap();
+    let digest = m["models"]["rrtformer2d"]["files"]["sampler"]["sha256"]
+        .as_str()
+        .unwrap();
+    assert_eq!(model.sha256, digest[..12]);
+    assert!(r.stats.inference_calls.unwrap() > 0);
+    assert!(r.stats.learned_samples.unwrap() > 0);
+    assert!(r.stats.encoder_time_ms.unwrap() > 0.0);
+    assert!(r.stats.inference_time_ms.unwrap() > 0.0);
+}
+
+#[test]
+fn uniform_ratio_one_makes_no_inference_calls() {
+    let req = non_square_request(
+        Some("rrt_star_former"),
+        json!({"seed": 4, "max_time_ms": 50, "uniform_ratio": 1.0}),
+    );
+    let r = execute(&req, &limits()).unwrap().response;
+    assert_eq!(r.status, PlanStatus::Solved);
+    assert_eq!(r.stats.inference_calls, Some(0));
+    assert_eq!(r.stats.learned_samples, Some(0));
+    assert_eq!(r.stats.encoder_time_ms, Some(0.0));
+    assert!(r.stats.uniform_samples.unwrap() > 0);
+}
+
+#[test]
+fn the_default_planner_follows_the_loaded_models() {
+    let req = non_square_request(None, json!({"seed": 1, "max_time_ms": 30}));
+    let with = execute(&req, &limits()).unwrap().response;
+    assert_eq!(with.planner, "rrt_star_former");
+    let without = execute(&req, &ExecutionLimits::default()).unwrap().response;
+    assert_eq!(without.planner, "rrt_star");
+    assert!(without.model.is_none() && without.stats.inference_calls.is_none());
+}
+
+#[test]
+fn features_are_cached_by_map_content() {
+    let limits = ExecutionLimits {
+        cache_features: true,
+        ..limits()
+    };
+    let req = non_square_request(
+        Some("rrt_star_former"),
+        json!({"seed": 2, "max_time_ms": 20}),
+    );
+    execute(&req, &limits).unwrap();
+    let again = execute(&req, &limits).unwrap().response;
+    assert_eq!(again.stats.encoder_cache_hit, Some(true));
+    assert_eq!(again.stats.encoder_time_ms, Some(0.0));
+}
+
+#[test]
+fn learned_planner_errors_are_documented_codes() {
+    // Named without models: MODEL_UNAVAILABLE, never a silent fall-back.
+    let req = non_square_request(Some("rrt_star_former"), json!({"seed": 1}));
+    let e = execute(&req, &ExecutionLimits::default()).unwrap_err();
+    assert_eq!(e.code, ErrorCode::ModelUnavailable);
+    assert!(e.detail.contains("name another planner"), "{}", e.detail);
+    // uniform_ratio on a planner that has no learned sampler.
+    let req = non_square_request(Some("rrt_star"), json!({"uniform_ratio": 0.5}));
+    assert_eq!(
+        execute(&req, &limits()).unwrap_err().code,
+        ErrorCode::InvalidParameter
+    );
+    // Out of range.
+    let req = non_square_request(Some("rrt_star_former"), json!({"uniform_ratio": 1.5}));
+    assert_eq!(
+        execute(&req, &limits()).unwrap_err().code,
+        ErrorCode::InvalidParameter
+    );
+}
+
+#[test]
+fn a_corrupt_or_missing_model_file_fails_loading_with_the_fix() {
+    registry(); // runtime loaded
+    let dir = std::env::temp_dir().join(format!("rrtformer-models-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for entry in std::fs::read_dir(root().join("models")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    // Flip one byte of the 2D sampler graph.
+    let sampler = dir.join("rrtformer2d.sampler.onnx");
+    let mut bytes = std::fs::read(&sampler).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0xff;
+    std::fs::write(&sampler, &bytes).unwrap();
+    let err = ModelRegistry::load(&dir.join("manifest.json"), 1, 0).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(&err, LearnedError::ModelFile { path, .. } if path.ends_with("rrtformer2d.sampler.onnx")),
+        "{err:?}"
+    );
+    assert!(msg.contains("sha256") && msg.contains("restore"), "{msg}");
+    // Missing.
+    std::fs::remove_file(&sampler).unwrap();
+    let err = ModelRegistry::load(&dir.join("manifest.json"), 1, 0).unwrap_err();
+    assert!(err.to_string().contains("does not exist"), "{err}");
+    let err = ModelRegistry::load(&dir.join("no-manifest.json"), 1, 0).unwrap_err();
+    assert!(matches!(err, LearnedError::Manifest { .. }), "{err:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
