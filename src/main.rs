@@ -448,7 +448,7 @@ fn load_registry(
     if manifest.trim().is_empty() {
         return Ok(None);
     }
-    rrtformer::learned::init_runtime(None)?;
+    rrtformer::learned::init_runtime_or_fetch()?;
     let registry = ModelRegistry::load(std::path::Path::new(manifest.trim()), sessions, 0)?;
     Ok(Some(std::sync::Arc::new(registry)))
 }

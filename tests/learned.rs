@@ -306,12 +306,25 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
         s.sample(&ctx(&bounds, &tree, goal), &mut rng);
     }
     assert_eq!(s.stats().inference_calls, 1, "{:?}", s.stats());
-    // ... one beyond it runs the model once more.
+    // ... one beyond it runs the model once more (3 draws: fewer than the
+    // 4 failures that make a node a dead end; the tree is static here, so
+    // every learned draw "fails").
     tree.add(Point::<2>::new(20.0, 20.0), 1);
-    for _ in 0..20 {
+    let before = s.stats().learned_samples;
+    let mut drawn = 0;
+    while s.stats().learned_samples < before + 3 && drawn < 200 {
         s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+        drawn += 1;
     }
     assert_eq!(s.stats().inference_calls, 2, "{:?}", s.stats());
+    // Draws from (20, 20) keep failing: it becomes a dead end, and so does
+    // (8, 8); the root (never a dead end) is used again, far from the last
+    // prediction's anchor, so the model runs a third time.
+    for _ in 0..40 {
+        s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    }
+    assert_eq!(s.stats().dead_ends, 2, "{:?}", s.stats());
+    assert_eq!(s.stats().inference_calls, 3, "{:?}", s.stats());
 }
 
 #[test]

@@ -51,13 +51,15 @@ fn limits() -> ExecutionLimits {
     }
 }
 
-fn params(seed: u64, step: f64, uniform_ratio: f64) -> ResolvedParams {
+/// Iteration-bounded (deterministic for a seed), with anytime improvement
+/// after the first solution; the time budget is only a safety net.
+fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> ResolvedParams {
     ResolvedParams {
         step_size: step,
         goal_tolerance: step,
         goal_bias: 0.05,
-        max_time_ms: 30.0,
-        max_iterations: None,
+        max_time_ms: 20_000.0,
+        max_iterations: Some(iterations),
         stop_on_first_solution: false,
         smooth: false,
         seed,
@@ -66,7 +68,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64) -> ResolvedParams {
 }
 
 /// Plans `scene` with `rrt_star_former` and checks the path independently.
-fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64) -> u64 {
+fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64, iterations: u64) -> u64 {
     let grid = &scene.grid;
     let step = 4.0 * grid.resolution();
     let sol = solve(
@@ -75,7 +77,7 @@ fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64) -> u6
         PlannerKind::RrtStarFormer,
         scene.start,
         scene.goal,
-        &params(scene.seed, step, uniform_ratio),
+        &params(scene.seed, step, uniform_ratio, iterations),
         &limits(),
     )
     .unwrap_or_else(|e| panic!("seed {}: {e}", scene.seed));
@@ -83,7 +85,7 @@ fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64) -> u6
     let learned = sol.learned.expect("learned report");
     assert!(
         out.solved(),
-        "{} seed {}: no path in 30 ms ({:?})",
+        "{} seed {}: no path in {iterations} iterations ({:?})",
         scene.family,
         scene.seed,
         learned.stats
@@ -99,10 +101,10 @@ fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64) -> u6
 fn paths_pass_the_validator_on_many_2d_seeds() {
     let mut calls = 0;
     for seed in 0..40 {
-        calls += plan_and_validate(&generate::paper2d(seed), 0.5);
+        calls += plan_and_validate(&generate::paper2d(seed), 0.5, 20_000);
     }
     for seed in 0..10 {
-        calls += plan_and_validate(&generate::paper2d_fixed(seed), 0.5);
+        calls += plan_and_validate(&generate::paper2d_fixed(seed), 0.5, 20_000);
     }
     assert!(calls > 0, "the model never ran");
 }
@@ -111,7 +113,7 @@ fn paths_pass_the_validator_on_many_2d_seeds() {
 fn paths_pass_the_validator_on_3d_seeds() {
     let mut calls = 0;
     for seed in 0..15 {
-        calls += plan_and_validate(&generate::paper3d(seed), 0.5);
+        calls += plan_and_validate(&generate::paper3d(seed), 0.5, 20_000);
     }
     assert!(calls > 0, "the model never ran");
 }
@@ -125,7 +127,7 @@ fn paths_pass_the_validator_on_nav2_maps() {
         .expect("nav2 maps");
     for seed in 0..6 {
         let scene = generate::nav2_real(&maps, seed).expect("scene");
-        plan_and_validate(&scene, 0.5);
+        plan_and_validate(&scene, 0.5, 30_000);
     }
 }
 

@@ -93,8 +93,18 @@ class PathDataset:
         seq_len: int,
         rng: np.random.Generator | None,
         max_per_map: int = 64,
+        prefix_noise: float = 0.0,
     ) -> Iterator[Batch]:
-        """Yields map-grouped batches; ``rng=None`` → fixed order, all examples."""
+        """Yields map-grouped batches; ``rng=None`` → fixed order, all examples.
+
+        ``prefix_noise`` (normalised units, training only): half of the
+        examples get Gaussian noise of that σ on every prefix token, and the
+        target stays the true next node (so the offset is measured from the
+        noisy last token). At inference the model continues its own, slightly
+        off, rollouts; trained only on exact optimal prefixes it learns to
+        extrapolate straight lines and ignores the map (exposure bias). With
+        the noise it must read the map and the goal to steer back.
+        """
         order = rng.permutation(map_ids) if rng is not None else np.asarray(map_ids)
         d, L = self.dim, seq_len
         pending: list[tuple[int, np.ndarray]] = []
@@ -107,12 +117,19 @@ class PathDataset:
             pending.append((m, ks))
             count += len(ks)
             if count >= batch_size:
-                yield self._assemble(pending, L, d)
+                yield self._assemble(pending, L, d, rng, prefix_noise)
                 pending, count = [], 0
         if pending:
-            yield self._assemble(pending, L, d)
+            yield self._assemble(pending, L, d, rng, prefix_noise)
 
-    def _assemble(self, pending: list[tuple[int, np.ndarray]], L: int, d: int) -> Batch:
+    def _assemble(
+        self,
+        pending: list[tuple[int, np.ndarray]],
+        L: int,
+        d: int,
+        rng: np.random.Generator | None = None,
+        prefix_noise: float = 0.0,
+    ) -> Batch:
         total = sum(len(ks) for _, ks in pending)
         tokens = np.zeros((total, L, d), np.float32)
         mask = np.zeros((total, L), np.float32)
@@ -130,8 +147,10 @@ class PathDataset:
                 lo = max(0, k - L)
                 n = k - lo
                 tokens[row, :n] = path[lo:k]
+                if rng is not None and prefix_noise > 0.0 and rng.random() < 0.5:
+                    tokens[row, :n] += rng.normal(0.0, prefix_noise, (n, d)).astype(np.float32)
                 mask[row, :n] = 1.0
-                target[row] = path[k] - path[k - 1]
+                target[row] = path[k] - tokens[row, n - 1]
                 start[row], goal[row], map_index[row] = s, gl, g
                 row += 1
         return Batch(maps, map_index, tokens, mask, start, goal, target)

@@ -103,6 +103,18 @@ def golden_inputs(cfg: ModelConfig) -> tuple[np.ndarray, list[int], dict[str, np
     return occ, blocked, {"tokens": tokens, "mask": mask, "start": start, "goal": goal}
 
 
+def _git_commit() -> str:
+    """The repository commit the model was exported from (`-dirty` if modified)."""
+    import subprocess
+
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True).stdout.strip()
+        return rev + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--checkpoint", required=True)
@@ -245,6 +257,13 @@ def main() -> None:
         "verification_max_abs_diff": diffs,
         "latency_ms_1thread": lat,
         "exported_with": {"torch": torch.__version__, "onnxruntime": ort.__version__},
+        "commit": _git_commit(),
+        "map_resolution_handling": (
+            "any grid size and aspect ratio: the whole grid maps onto [0,1]^D per axis "
+            "(u = (world - origin) / (cells * resolution)), occupancy resampled to model_size "
+            "conservatively (a model cell is blocked iff any source cell it overlaps is); "
+            "samples map back the same way"
+        ),
     }
     man_path = out / "manifest.json"
     manifest = json.loads(man_path.read_text()) if man_path.exists() else {"format_version": 1, "models": {}}

@@ -86,6 +86,12 @@ def main() -> None:
     ap.add_argument("--val-fraction", type=float, default=0.05)
     ap.add_argument("--val-batches", type=int, default=50, help="cap on validation batches per epoch")
     ap.add_argument("--no-augment", action="store_true")
+    ap.add_argument(
+        "--prefix-noise-cells",
+        type=float,
+        default=1.0,
+        help="σ (cells at the model size) of the noise on half of the training prefixes; 0 = exact prefixes",
+    )
     ap.add_argument("--threads", type=int, default=0, help="torch intra-op threads (0 = default)")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
@@ -118,7 +124,7 @@ def main() -> None:
     step, history, best_val, stop = 0, [], math.inf, False
     for epoch in range(a.epochs):
         ep_loss, ep_n = 0.0, 0
-        for b in ds.batches(train_ids, a.batch, a.seq_len, rng):
+        for b in ds.batches(train_ids, a.batch, a.seq_len, rng, prefix_noise=a.prefix_noise_cells / cfg.model_size):
             elapsed = time.monotonic() - t0
             progress = min(1.0, max(step / planned, elapsed / budget_s))
             if elapsed >= budget_s:

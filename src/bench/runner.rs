@@ -187,10 +187,10 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
             Some(AnyScene::D3(_)) => 3,
             _ => 2,
         };
-        if !config
+        if config
             .models
             .as_ref()
-            .is_some_and(|m| m.for_dim(dim).is_some())
+            .is_none_or(|m| m.for_dim(dim).is_none())
         {
             return Err(BenchError::Model(format!(
                 "{} needs a {dim}D model; none is loaded (see --models)",
@@ -214,7 +214,7 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
             };
             out.push((i, rows));
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            if config.progress && (n % 10 == 0 || n == scenes.len()) {
+            if config.progress && (n.is_multiple_of(10) || n == scenes.len()) {
                 eprintln!(
                     "[bench] {n}/{} scenes, {:.0} s elapsed",
                     scenes.len(),

@@ -94,7 +94,9 @@ impl AppState {
 }
 
 /// Loads the models `config.models` names (with `config.onnxruntime`, or
-/// the default library search), one ONNX Runtime session per worker;
+/// the default library search, fetching the library when it is missing and
+/// the working directory is the repository), one ONNX Runtime session per
+/// worker;
 /// `Ok(None)` when `config.models` is empty.
 ///
 /// # Errors
@@ -105,9 +107,11 @@ pub fn load_models(config: &Config) -> Result<Option<Arc<ModelRegistry>>, Learne
     if config.models.trim().is_empty() {
         return Ok(None);
     }
-    let explicit = (!config.onnxruntime.trim().is_empty())
-        .then(|| std::path::PathBuf::from(config.onnxruntime.trim()));
-    crate::learned::init_runtime(explicit.as_deref())?;
+    if config.onnxruntime.trim().is_empty() {
+        crate::learned::init_runtime_or_fetch()?;
+    } else {
+        crate::learned::init_runtime(Some(std::path::Path::new(config.onnxruntime.trim())))?;
+    }
     let registry = ModelRegistry::load(
         std::path::Path::new(config.models.trim()),
         config.worker_count(),

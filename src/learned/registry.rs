@@ -180,10 +180,13 @@ fn content_key(model_id: &str, occupancy: &[f32]) -> [u8; 32] {
     h.finalize().into()
 }
 
+/// A content key → (last use, features).
+type CacheEntries = HashMap<[u8; 32], (u64, Arc<Features>)>;
+
 /// A small least-recently-used map from content keys to features.
 struct FeatureCache {
     capacity: usize,
-    entries: Mutex<HashMap<[u8; 32], (u64, Arc<Features>)>>,
+    entries: Mutex<CacheEntries>,
     clock: std::sync::atomic::AtomicU64,
 }
 

@@ -101,6 +101,37 @@ pub fn init_runtime(explicit: Option<&Path>) -> Result<PathBuf, LearnedError> {
     Ok(path)
 }
 
+/// [`init_runtime`] with the default search; when no library is found and
+/// the working directory is the repository (it has
+/// `scripts/fetch_onnxruntime.sh`), runs that script once (it takes the
+/// library from PyPI's `onnxruntime==1.31.1` wheel into `vendor/`) and
+/// tries again. This is what lets `cargo run --release -- serve` work on a
+/// fresh clone.
+///
+/// # Errors
+/// As [`init_runtime`]; a failed fetch leaves the `RuntimeNotFound` error.
+pub fn init_runtime_or_fetch() -> Result<PathBuf, LearnedError> {
+    match init_runtime(None) {
+        Err(LearnedError::RuntimeNotFound { searched }) => {
+            let script = Path::new("scripts/fetch_onnxruntime.sh");
+            if !script.is_file() {
+                return Err(LearnedError::RuntimeNotFound { searched });
+            }
+            tracing::info!("ONNX Runtime not found; running bash scripts/fetch_onnxruntime.sh");
+            eprintln!(
+                "ONNX Runtime not found; running `bash {}` …",
+                script.display()
+            );
+            let status = std::process::Command::new("bash").arg(script).status();
+            if !status.as_ref().is_ok_and(|s| s.success()) {
+                tracing::warn!(?status, "fetching ONNX Runtime failed");
+            }
+            init_runtime(None)
+        }
+        other => other,
+    }
+}
+
 /// The loaded library's path, if [`init_runtime`] succeeded.
 pub fn loaded_path() -> Option<&'static Path> {
     RUNTIME.get().map(|r| r.path.as_path())

@@ -3,8 +3,11 @@
 //! Per sample:
 //! 1. With probability `uniform_ratio` (α) a uniform sample over the bounds
 //!    (counted as uniform).
-//! 2. Otherwise the branch from the root to the tree node nearest the goal
-//!    ([`Tree::branch`]) is converted to normalised coordinates, resampled at
+//! 2. Otherwise the draw continues the learned rollout: from the node the
+//!    last successful learned draw added (its head), or, when there is none
+//!    or it became a dead end (`max_failures` learned draws in a row from it
+//!    added nothing to the tree), from the alive node nearest the goal that
+//!    is not a dead end. That node's branch ([`Tree::branch`]) is converted to normalised coordinates, resampled at
 //!    the training step (from the root, so the tree node itself is the last
 //!    token) and cut to the last `max_nodes` nodes, as the model was trained.
 //! 3. The sampler graph predicts a Gaussian mixture over the offset from that
@@ -36,6 +39,8 @@
 //! `api::plan::solve` then fails the run with `MODEL_UNAVAILABLE` rather
 //! than return a path planned without the model under its name.
 
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashSet};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -56,6 +61,13 @@ pub struct LearnedSamplerConfig {
     /// the model was run for; beyond it the model runs again. 0 re-runs the
     /// model whenever the nearest node changes.
     pub reuse_radius_steps: f64,
+    /// Learned draws from one node that add nothing to the tree (the
+    /// motion collided) before the node counts as a dead end and the next
+    /// nearest node is used instead.
+    pub max_failures: u32,
+    /// Floor of a draw's standard deviation, in training steps; it grows by
+    /// the same amount after each failed draw from the same node.
+    pub min_spread_steps: f64,
 }
 
 impl Default for LearnedSamplerConfig {
@@ -63,9 +75,18 @@ impl Default for LearnedSamplerConfig {
         Self {
             uniform_ratio: 0.5,
             reuse_radius_steps: DEFAULT_REUSE_RADIUS_STEPS,
+            max_failures: DEFAULT_MAX_FAILURES,
+            min_spread_steps: DEFAULT_MIN_SPREAD_STEPS,
         }
     }
 }
+
+/// Default [`LearnedSamplerConfig::min_spread_steps`] (a quarter step,
+/// one cell on a 100-cell map).
+pub const DEFAULT_MIN_SPREAD_STEPS: f64 = 0.25;
+
+/// Default [`LearnedSamplerConfig::max_failures`].
+pub const DEFAULT_MAX_FAILURES: u32 = 4;
 
 /// Default [`LearnedSamplerConfig::reuse_radius_steps`]: one inference
 /// serves the next couple of steps (the offset distribution changes slowly
@@ -92,6 +113,8 @@ pub struct LearnedStats {
     pub fallbacks: u64,
     /// The last inference error, if any.
     pub last_error: Option<String>,
+    /// Nodes given up as dead ends (learned draws from them kept failing).
+    pub dead_ends: u64,
 }
 
 /// Resamples a grid's occupancy to the model's size (`model_size`, x
@@ -151,9 +174,21 @@ pub struct LearnedSampler<const D: usize> {
     origin: [f64; D],
     extent: [f64; D],
     stats: LearnedStats,
-    // Nearest-to-goal search, incremental over node ids.
+    // Nearest-to-goal search, incremental over node ids: a min-heap of
+    // (squared distance to the goal, id) holding every node scanned so far
+    // except dead ends.
     scanned: usize,
-    best: Option<(u32, f64)>,
+    candidates: BinaryHeap<Reverse<(OrdF64, u32)>>,
+    dead_ends: HashSet<u32>,
+    failures: u32,
+    /// Tree size when the last learned sample was handed out (to see
+    /// whether it added a node).
+    pending: Option<usize>,
+    /// The head of the learned rollout: the node the last successful
+    /// learned draw added. Draws continue from it, as the model was trained
+    /// (branch prefix → next node), even where the optimal path first moves
+    /// away from the goal.
+    head: Option<u32>,
     goal_seen: Option<Point<D>>,
     prediction: Option<Prediction>,
     /// The node (and its normalised position) the draws start from.
@@ -219,7 +254,11 @@ impl<const D: usize> LearnedSampler<D> {
             extent,
             stats: LearnedStats::default(),
             scanned: 0,
-            best: None,
+            candidates: BinaryHeap::new(),
+            dead_ends: HashSet::new(),
+            failures: 0,
+            pending: None,
+            head: None,
             goal_seen: None,
             prediction: None,
             from: None,
@@ -252,29 +291,68 @@ impl<const D: usize> LearnedSampler<D> {
         p
     }
 
-    /// The alive node nearest the goal (incremental over new node ids).
+    /// The alive node nearest the goal that is not a dead end (incremental
+    /// over new node ids; the root is never a dead end).
     fn nearest_to_goal(&mut self, tree: &Tree<D>, goal: &Point<D>) -> u32 {
         let ids = tree.id_count();
-        let stale = self.goal_seen != Some(*goal)
-            || ids < self.scanned
-            || self.best.is_some_and(|(id, _)| !tree.node(id).alive);
-        if stale {
+        if self.goal_seen != Some(*goal) || ids < self.scanned {
+            self.head = None;
             self.scanned = 0;
-            self.best = None;
+            self.candidates.clear();
+            self.dead_ends.clear();
             self.goal_seen = Some(*goal);
         }
         for id in self.scanned..ids {
-            let n = tree.node(id as u32);
-            if !n.alive {
-                continue;
-            }
-            let d = (n.pos - goal).norm_squared();
-            if self.best.is_none_or(|(_, bd)| d < bd) {
-                self.best = Some((id as u32, d));
-            }
+            let d = (tree.node(id as u32).pos - goal).norm_squared();
+            self.candidates.push(Reverse((OrdF64(d), id as u32)));
         }
         self.scanned = ids;
-        self.best.map_or(0, |(id, _)| id)
+        while let Some(&Reverse((_, id))) = self.candidates.peek() {
+            if id != 0 && (!tree.node(id).alive || self.dead_ends.contains(&id)) {
+                self.candidates.pop();
+                continue;
+            }
+            return id;
+        }
+        0
+    }
+
+    /// Books the outcome of the previous learned draw: a draw that did not
+    /// grow the tree is a failure of its node; `max_failures` of them in a
+    /// row make the node a dead end.
+    fn book_previous_draw(&mut self, tree: &Tree<D>) {
+        let Some(before) = self.pending.take() else {
+            return;
+        };
+        if tree.id_count() > before {
+            self.failures = 0;
+            self.head = Some((tree.id_count() - 1) as u32);
+            return;
+        }
+        self.failures += 1;
+        if self.failures >= self.config.max_failures {
+            self.failures = 0;
+            self.head = None;
+            if let Some((id, _)) = self.from {
+                if id != 0 {
+                    self.dead_ends.insert(id);
+                    self.stats.dead_ends += 1;
+                }
+            }
+        }
+    }
+
+    /// The node the next learned draw starts from: the rollout's head while
+    /// it is usable, otherwise the nearest non-dead-end node to the goal.
+    fn draw_origin(&mut self, tree: &Tree<D>, goal: &Point<D>) -> u32 {
+        let nearest = self.nearest_to_goal(tree, goal);
+        match self.head {
+            Some(h) if tree.node(h).alive && !self.dead_ends.contains(&h) => h,
+            _ => {
+                self.head = None;
+                nearest
+            }
+        }
     }
 
     fn predict(&mut self, node: u32, ctx: &SampleContext<'_, D>) -> Result<(), LearnedError> {
@@ -330,6 +408,9 @@ impl<const D: usize> LearnedSampler<D> {
     fn draw(&self, rng: &mut PlannerRng) -> Option<Point<D>> {
         let pred = self.prediction.as_ref()?;
         let (_, from) = self.from?;
+        let floor = self.model.info().step
+            * self.config.min_spread_steps
+            * (1.0 + f64::from(self.failures));
         let m = &pred.mixture;
         let max = m.logits.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
         let weights: Vec<f64> = m.logits.iter().map(|&l| (l as f64 - max).exp()).collect();
@@ -349,11 +430,33 @@ impl<const D: usize> LearnedSampler<D> {
         let mut u = from;
         for a in 0..D {
             let mean = m.means[k * D + a] as f64;
-            let sd = (m.log_stds[k * D + a] as f64).exp();
+            // The predicted spread is often a tenth of a cell: too sure to
+            // get around an obstacle the 4×-downsampled features blur. A
+            // floor, widened after each failed draw from the same node,
+            // lets retries explore instead of repeating the collision.
+            let sd = (m.log_stds[k * D + a] as f64).exp().max(floor);
             u[a] += mean + sd * standard_normal(rng);
         }
         let p = self.to_world(&u);
         p.iter().all(|v| v.is_finite()).then_some(p)
+    }
+}
+
+/// A totally ordered `f64` (distances are finite) for the candidate heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OrdF64(f64);
+
+impl Eq for OrdF64 {}
+
+impl PartialOrd for OrdF64 {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrdF64 {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
     }
 }
 
@@ -419,11 +522,17 @@ fn standard_normal(rng: &mut PlannerRng) -> f64 {
 
 impl<const D: usize> Sampler<D> for LearnedSampler<D> {
     fn sample(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Point<D> {
+        // Book the previous learned draw before anything else can grow the
+        // tree in its name.
+        self.book_previous_draw(ctx.tree);
         if self.config.uniform_ratio > 0.0 && rng.random::<f64>() < self.config.uniform_ratio {
             self.stats.uniform_samples += 1;
             return ctx.bounds.sample_uniform(rng);
         }
-        let id = self.nearest_to_goal(ctx.tree, &ctx.goal);
+        let id = self.draw_origin(ctx.tree, &ctx.goal);
+        if self.from.is_some_and(|(prev, _)| prev != id) {
+            self.failures = 0;
+        }
         let u = self.to_norm(&ctx.tree.node(id).pos);
         if !self.prediction_serves(id, &u) {
             self.prediction = None;
@@ -440,6 +549,7 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
                     p[a] = p[a].clamp(ctx.bounds.lo[a], ctx.bounds.hi[a]);
                 }
                 self.stats.learned_samples += 1;
+                self.pending = Some(ctx.tree.id_count());
                 p
             }
             None => {
