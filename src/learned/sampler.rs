@@ -65,8 +65,8 @@ pub struct LearnedSamplerConfig {
     /// motion collided) before the node counts as a dead end and the next
     /// nearest node is used instead.
     pub max_failures: u32,
-    /// Floor of a draw's standard deviation, in training steps; it grows by
-    /// the same amount after each failed draw from the same node.
+    /// Floor of a draw's standard deviation, in training steps, per failed
+    /// draw from the same node so far (none on the first draw).
     pub min_spread_steps: f64,
 }
 
@@ -408,9 +408,10 @@ impl<const D: usize> LearnedSampler<D> {
     fn draw(&self, rng: &mut PlannerRng) -> Option<Point<D>> {
         let pred = self.prediction.as_ref()?;
         let (_, from) = self.from?;
-        let floor = self.model.info().step
-            * self.config.min_spread_steps
-            * (1.0 + f64::from(self.failures));
+        // No floor on a node's first draw: the model's own spread is
+        // usually right, and extra noise only lengthens the path.
+        let floor =
+            self.model.info().step * self.config.min_spread_steps * f64::from(self.failures);
         let m = &pred.mixture;
         let max = m.logits.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
         let weights: Vec<f64> = m.logits.iter().map(|&l| (l as f64 - max).exp()).collect();
@@ -432,7 +433,7 @@ impl<const D: usize> LearnedSampler<D> {
             let mean = m.means[k * D + a] as f64;
             // The predicted spread is often a tenth of a cell: too sure to
             // get around an obstacle the 4×-downsampled features blur. A
-            // floor, widened after each failed draw from the same node,
+            // floor that widens with each failed draw from the same node
             // lets retries explore instead of repeating the collision.
             let sd = (m.log_stds[k * D + a] as f64).exp().max(floor);
             u[a] += mean + sd * standard_normal(rng);
