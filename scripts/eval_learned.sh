@@ -2,7 +2,7 @@
 # Evaluation of the learned sampler (issue 3): rrt_star, informed_rrt_star and
 # rrt_star_former on every scene family, the α ablation on paper2d.
 # Usage: bash scripts/eval_learned.sh [OUT_DIR]   (from the repository root,
-# after `cargo build --release`). Takes about 30 minutes on 2 cores.
+# after `cargo build --release`). Takes about 20 minutes on 2 cores (JOBS=2).
 #
 # Two kinds of runs per family, both on evaluation seeds 0..N-1:
 #   first/  500 scenes, --stop-on-first-solution: time, nodes, iterations and
@@ -20,10 +20,11 @@ run() { # family kind scenes planners extra...
   "$BIN" bench --family "$family" --scenes "$scenes" --planners "$planners" \
     --budget-ms 1000 --jobs "$JOBS" --out "$OUT/$family/$kind" "$@"
 }
-run paper2d first 500 "$PLANNERS,rrt_star_former@0,rrt_star_former@1" --stop-on-first-solution
-run paper2d budget "${BUDGET_SCENES_2D:-200}" "$PLANNERS"
-for family in paper2d-fixed paper3d nav2-real; do
-  run "$family" first 500 "$PLANNERS" --stop-on-first-solution
+for family in ${FAMILIES:-paper2d paper2d-fixed nav2-real paper3d}; do
+  extra=""
+  # The α ablation (the paper's Table I) on paper2d.
+  [ "$family" = paper2d ] && extra=",rrt_star_former@0,rrt_star_former@1"
+  run "$family" first 500 "$PLANNERS$extra" --stop-on-first-solution
   run "$family" budget "${BUDGET_SCENES:-100}" "$PLANNERS"
 done
 echo "reports: $OUT/*/*/report.md"

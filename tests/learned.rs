@@ -401,12 +401,19 @@ fn learned_sampler_plans_a_valid_path_on_a_small_map() {
     );
 }
 
-/// Not a benchmark: prints batch-1 latencies on this machine (one intra-op
-/// thread). `cargo test --release --test learned latency -- --nocapture`.
+/// Not a benchmark: prints batch-1 latencies of the committed models on
+/// this machine (one intra-op thread).
+/// `cargo test --release --test learned latency -- --nocapture`.
 #[test]
 fn latency_report() {
-    for (name, l) in [("rrtformer2d", 16usize), ("rrtformer3d", 16)] {
-        let m = model(name);
+    runtime();
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/manifest.json");
+    for (name, l) in [
+        ("rrtformer2d", 16usize),
+        ("rrtformer2d", 8),
+        ("rrtformer3d", 16),
+    ] {
+        let m = LearnedModel::from_manifest(&manifest, name, 1).expect("committed model");
         let d = m.info().dim;
         let cells: usize = m.info().model_size.iter().product();
         let occ = vec![0.0f32; cells];
