@@ -229,6 +229,15 @@ fn committed_2d_model_reproduces_its_golden_outputs() {
 }
 
 #[test]
+fn committed_3d_model_reproduces_its_golden_outputs() {
+    runtime();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let m = LearnedModel::load(&dir, "rrtformer3d").expect("committed model loads");
+    assert_eq!((m.info().dim, m.info().model_size.clone()), (3, vec![50, 50, 50]));
+    check_golden_with(&m, &dir, "rrtformer3d");
+}
+
+#[test]
 fn model_info_comes_from_the_manifest() {
     let m = model("rrtformer2d");
     let i = m.info();
