@@ -233,7 +233,10 @@ fn committed_3d_model_reproduces_its_golden_outputs() {
     runtime();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     let m = LearnedModel::load(&dir, "rrtformer3d").expect("committed model loads");
-    assert_eq!((m.info().dim, m.info().model_size.clone()), (3, vec![50, 50, 50]));
+    assert_eq!(
+        (m.info().dim, m.info().model_size.clone()),
+        (3, vec![50, 50, 50])
+    );
     check_golden_with(&m, &dir, "rrtformer3d");
 }
 
@@ -358,6 +361,36 @@ fn uniform_ratio_one_makes_no_inference_calls() {
     }
     assert_eq!(s.stats().inference_calls, 0);
     assert_eq!(s.stats().uniform_samples, 200);
+}
+
+#[test]
+fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
+    let solved = |tree| SampleContext {
+        best_cost: Some(150.0),
+        ..ctx(&bounds, tree, Point::<2>::new(90.0, 90.0))
+    };
+    let mut s =
+        LearnedSampler::new(model("rrtformer2d"), &grid, LearnedSamplerConfig::default()).unwrap();
+    let mut rng = PlannerRng::seed_from_u64(5);
+    for _ in 0..100 {
+        s.sample(&solved(&tree), &mut rng);
+    }
+    assert_eq!(s.stats().learned_samples, 0);
+    assert_eq!(s.stats().uniform_samples, 100);
+    assert_eq!(s.stats().inference_calls, 0);
+    let config = LearnedSamplerConfig {
+        learned_after_solution: true,
+        ..LearnedSamplerConfig::default()
+    };
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+    for _ in 0..100 {
+        s.sample(&solved(&tree), &mut rng);
+    }
+    assert!(s.stats().learned_samples > 20, "{:?}", s.stats());
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! [`LearnedSampler`]: the planner's [`Sampler`] backed by a [`LearnedModel`].
 //!
 //! Per sample:
-//! 1. With probability `uniform_ratio` (α) a uniform sample over the bounds
-//!    (counted as uniform).
+//! 1. With probability `uniform_ratio` (α), and always once a solution
+//!    exists (unless `learned_after_solution`), a uniform sample over the
+//!    bounds (counted as uniform).
 //! 2. Otherwise the draw continues the learned rollout: from the node the
 //!    last successful learned draw added (its head), or, when there is none
 //!    or it became a dead end (`max_failures` learned draws in a row from it
@@ -68,6 +69,12 @@ pub struct LearnedSamplerConfig {
     /// Floor of a draw's standard deviation, in training steps, per failed
     /// draw from the same node so far (none on the first draw).
     pub min_spread_steps: f64,
+    /// Keep drawing learned samples after the first solution (the paper's
+    /// behaviour). Off by default: afterwards every sample is uniform, which
+    /// refines the path as well as plain RRT* does and runs no inference
+    /// (with it on, the final cost at 1 s was 2 % worse than `rrt_star`'s on
+    /// `paper2d`).
+    pub learned_after_solution: bool,
 }
 
 impl Default for LearnedSamplerConfig {
@@ -77,6 +84,7 @@ impl Default for LearnedSamplerConfig {
             reuse_radius_steps: DEFAULT_REUSE_RADIUS_STEPS,
             max_failures: DEFAULT_MAX_FAILURES,
             min_spread_steps: DEFAULT_MIN_SPREAD_STEPS,
+            learned_after_solution: false,
         }
     }
 }
@@ -526,7 +534,13 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
         // Book the previous learned draw before anything else can grow the
         // tree in its name.
         self.book_previous_draw(ctx.tree);
-        if self.config.uniform_ratio > 0.0 && rng.random::<f64>() < self.config.uniform_ratio {
+        // Once a solution exists the model has done its job (guiding the
+        // tree to the goal); refinement needs samples spread over the whole
+        // free space, which uniform sampling gives without inference.
+        let refining = ctx.best_cost.is_some() && !self.config.learned_after_solution;
+        if refining
+            || (self.config.uniform_ratio > 0.0 && rng.random::<f64>() < self.config.uniform_ratio)
+        {
             self.stats.uniform_samples += 1;
             return ctx.bounds.sample_uniform(rng);
         }
