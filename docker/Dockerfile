@@ -10,6 +10,9 @@ RUN mkdir src && echo 'fn main() {}' > src/main.rs && echo '' > src/lib.rs \
     && cargo build --release --locked || true
 COPY . .
 RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin rrtformer
+# The ONNX Runtime library for the learned sampler, from PyPI's wheel.
+RUN apt-get update && apt-get install -y --no-install-recommends python3-pip \
+    && bash scripts/fetch_onnxruntime.sh
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update \
@@ -19,10 +22,13 @@ RUN apt-get update \
 WORKDIR /app
 COPY --from=build /src/target/release/rrtformer /usr/local/bin/rrtformer
 COPY --from=build /src/models /app/models
+COPY --from=build /src/vendor/onnxruntime/libonnxruntime.so.1.31.1 /usr/local/lib/libonnxruntime.so.1.31.1
 COPY --from=build /src/examples /app/examples
 USER rrtformer
 ENV RRTFORMER_ADDR=0.0.0.0:8080 \
-    RRTFORMER_LOG_FORMAT=json
+    RRTFORMER_LOG_FORMAT=json \
+    RRTFORMER_MODELS=/app/models/manifest.json \
+    RRTFORMER_ONNXRUNTIME=/usr/local/lib/libonnxruntime.so.1.31.1
 EXPOSE 8080
 HEALTHCHECK --interval=10s --timeout=2s --start-period=5s --retries=3 \
     CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
