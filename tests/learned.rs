@@ -10,8 +10,8 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rrtformer::api::plan::free_volume;
 use rrtformer::learned::{
-    init_runtime, resample_occupancy, LearnedError, LearnedModel, LearnedSampler,
-    LearnedSamplerConfig,
+    init_runtime, init_runtime_or_fetch, resample_occupancy, LearnedError, LearnedModel,
+    LearnedSampler, LearnedSamplerConfig,
 };
 use rrtformer::map::Grid;
 use rrtformer::planning::{
@@ -25,22 +25,12 @@ fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/learned")
 }
 
-/// Loads ONNX Runtime; when it is missing (a fresh clone), runs
-/// `bash scripts/fetch_onnxruntime.sh` once first, so that plain
+/// Loads ONNX Runtime; when it is missing (a fresh clone), the library's
+/// `init_runtime_or_fetch` runs `bash scripts/fetch_onnxruntime.sh` once
+/// first (integration tests run in the package root), so that plain
 /// `cargo test --release` works. CI runs the script before the tests.
 fn runtime() -> PathBuf {
-    static FETCH: OnceLock<()> = OnceLock::new();
-    if let Err(LearnedError::RuntimeNotFound { .. }) = init_runtime(None) {
-        FETCH.get_or_init(|| {
-            let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-            let status = std::process::Command::new("bash")
-                .arg(root.join("scripts/fetch_onnxruntime.sh"))
-                .current_dir(root)
-                .status();
-            eprintln!("bash scripts/fetch_onnxruntime.sh: {status:?}");
-        });
-    }
-    init_runtime(None).unwrap_or_else(|e| {
+    init_runtime_or_fetch().unwrap_or_else(|e| {
         panic!("{e}\n(the tests need the library: run `bash scripts/fetch_onnxruntime.sh`)")
     })
 }

@@ -13,7 +13,7 @@ use rrtformer::api::problem::ErrorCode;
 use rrtformer::api::request::{PlanRequest, ResolvedParams};
 use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
-use rrtformer::learned::{init_runtime, LearnedError, ModelRegistry};
+use rrtformer::learned::{init_runtime_or_fetch, LearnedError, ModelRegistry};
 use rrtformer::planning::GridChecker;
 use rrtformer::scenes::{generate, Scene};
 use rrtformer::validate::validate_path;
@@ -31,14 +31,9 @@ fn manifest() -> PathBuf {
 fn registry() -> Arc<ModelRegistry> {
     static REG: OnceLock<Arc<ModelRegistry>> = OnceLock::new();
     REG.get_or_init(|| {
-        if let Err(LearnedError::RuntimeNotFound { .. }) = init_runtime(None) {
-            let status = std::process::Command::new("bash")
-                .arg(root().join("scripts/fetch_onnxruntime.sh"))
-                .current_dir(root())
-                .status();
-            eprintln!("bash scripts/fetch_onnxruntime.sh: {status:?}");
-        }
-        init_runtime(None).expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
+        // Integration tests run in the package root, where the library's
+        // fetch-when-missing finds scripts/fetch_onnxruntime.sh.
+        init_runtime_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
         Arc::new(ModelRegistry::load(&manifest(), 1, 8).expect("committed models load"))
     })
     .clone()

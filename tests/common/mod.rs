@@ -122,18 +122,11 @@ pub fn panicky_executor() -> Executor {
 /// The committed models (`models/manifest.json`), loaded once per test
 /// binary; fetches ONNX Runtime first when it is missing (a fresh clone).
 pub fn committed_models() -> Arc<rrtformer::learned::ModelRegistry> {
-    use rrtformer::learned::{init_runtime, LearnedError, ModelRegistry};
+    use rrtformer::learned::{init_runtime_or_fetch, ModelRegistry};
     static REG: OnceLock<Arc<ModelRegistry>> = OnceLock::new();
     REG.get_or_init(|| {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        if let Err(LearnedError::RuntimeNotFound { .. }) = init_runtime(None) {
-            let status = std::process::Command::new("bash")
-                .arg(root.join("scripts/fetch_onnxruntime.sh"))
-                .current_dir(root)
-                .status();
-            eprintln!("bash scripts/fetch_onnxruntime.sh: {status:?}");
-        }
-        init_runtime(None).expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
+        init_runtime_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
         Arc::new(
             ModelRegistry::load(&root.join("models/manifest.json"), 2, 8)
                 .expect("committed models load"),
