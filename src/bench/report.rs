@@ -382,6 +382,19 @@ mod tests {
         }
     }
 
+    fn provenance(scenes: u64, models: Vec<String>) -> Provenance {
+        Provenance {
+            command: "x".into(),
+            commit: "c".into(),
+            machine: "m".into(),
+            date: "d".into(),
+            family: "paper2d".into(),
+            scenes,
+            budget_ms: 1000.0,
+            models,
+        }
+    }
+
     #[test]
     fn ratios_are_geometric_means_of_per_scene_ratios() {
         let rows = vec![
@@ -390,17 +403,7 @@ mod tests {
             row("other", 0, 2.0, 100.0),
             row("other", 1, 2.0, 100.0),
         ];
-        let prov = Provenance {
-            command: "x".into(),
-            commit: "c".into(),
-            machine: "m".into(),
-            date: "d".into(),
-            family: "paper2d".into(),
-            scenes: 2,
-            budget_ms: 1000.0,
-            models: Vec::new(),
-        };
-        let md = markdown(&rows, &prov);
+        let md = markdown(&rows, &provenance(2, Vec::new()));
         // Ratios 2 and 0.5 → geometric mean 1.000.
         assert!(
             md.contains("| other | 2 | 1.000 | 1.000 | 1.000 | 1.0000 | 1.0000 |"),
@@ -432,17 +435,10 @@ mod tests {
             rows.push(r);
         }
         rows[1].success = false;
-        let prov = Provenance {
-            command: "x".into(),
-            commit: "c".into(),
-            machine: "m".into(),
-            date: "d".into(),
-            family: "paper2d".into(),
-            scenes: 1,
-            budget_ms: 1000.0,
-            models: vec!["rrtformer2d 0123456789ab".into()],
-        };
-        let md = markdown(&rows, &prov);
+        let md = markdown(
+            &rows,
+            &provenance(1, vec!["rrtformer2d 0123456789ab".into()]),
+        );
         assert!(
             md.contains("| 0 | rrt_star_former@0 | – | 0.0 % | 47.02 | 84.14 % |"),
             "{md}"
