@@ -52,4 +52,5 @@ pub mod map;
 pub mod planning;
 pub mod render;
 pub mod scenes;
+pub mod session;
 pub mod validate;

@@ -689,6 +689,9 @@ async fn every_error_code_has_a_test_here() {
         ErrorCode::Overloaded,
         ErrorCode::Unauthorized,
         ErrorCode::ModelUnavailable,
+        // Tested with the sessions they belong to, in tests/sessions.rs.
+        ErrorCode::InvalidUpdate,
+        ErrorCode::TooManySessions,
         ErrorCode::Internal,
     ];
     assert_eq!(covered.len(), ErrorCode::ALL.len());

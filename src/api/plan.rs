@@ -10,7 +10,7 @@ use rand::SeedableRng;
 
 use super::planners::PlannerKind;
 use super::problem::{ApiError, ErrorCode};
-use super::request::{PlanRequest, ResolvedParams};
+use super::request::{PlanParams, PlanRequest, ResolvedParams};
 use super::response::{ModelRef, PlanResponse, PlanStatus, ResponseStats};
 use crate::learned::{
     Features, LearnedSampler, LearnedSamplerConfig, LearnedStats, MapFeatures, ModelRegistry,
@@ -105,11 +105,32 @@ pub fn execute(req: &PlanRequest, limits: &ExecutionLimits) -> Result<PlanRun, A
     }
     let options = req.params.map_options()?;
     let grid = req.map.to_grid(&options, &limits.map)?;
-    let kind = PlannerKind::resolve(
+    let kind = planner_for(
         req.planner.as_deref(),
-        limits.learned_available(grid.dimension()),
+        &req.params,
+        grid.dimension(),
+        limits,
     )?;
-    if req.params.uniform_ratio.is_some() && !kind.learned() {
+    match grid {
+        AnyGrid::D2(g) => run_dim::<2>(req, kind, g, limits, AnyGrid::D2),
+        AnyGrid::D3(g) => run_dim::<3>(req, kind, g, limits, AnyGrid::D3),
+    }
+}
+
+/// The planner a request gets on a `dim`-dimensional map (see
+/// [`PlannerKind::resolve`]), with its parameters checked against it.
+///
+/// # Errors
+/// `UNKNOWN_PLANNER`; `INVALID_PARAMETER` for `uniform_ratio` on a planner
+/// without a learned sampler.
+pub fn planner_for(
+    name: Option<&str>,
+    params: &PlanParams,
+    dim: usize,
+    limits: &ExecutionLimits,
+) -> Result<PlannerKind, ApiError> {
+    let kind = PlannerKind::resolve(name, limits.learned_available(dim))?;
+    if params.uniform_ratio.is_some() && !kind.learned() {
         return Err(ApiError::new(
             ErrorCode::InvalidParameter,
             format!(
@@ -118,10 +139,7 @@ pub fn execute(req: &PlanRequest, limits: &ExecutionLimits) -> Result<PlanRun, A
             ),
         ));
     }
-    match grid {
-        AnyGrid::D2(g) => run_dim::<2>(req, kind, g, limits, AnyGrid::D2),
-        AnyGrid::D3(g) => run_dim::<3>(req, kind, g, limits, AnyGrid::D3),
-    }
+    Ok(kind)
 }
 
 fn point_of<const D: usize>(name: &str, v: &[f64]) -> Result<[f64; D], ApiError> {
@@ -156,13 +174,38 @@ fn run_dim<const D: usize>(
     limits: &ExecutionLimits,
     wrap: fn(Grid<D>) -> AnyGrid,
 ) -> Result<PlanRun, ApiError> {
-    let start = point_of::<D>("start", &req.start)?;
-    let goal = point_of::<D>("goal", &req.goal)?;
-    let params = req
-        .params
-        .resolve(grid.resolution(), limits.max_time_ms_cap)?;
-    let checker = GridChecker::new(&grid);
-    if !strictly_inside(&grid, start) {
+    let (response, tree_edges) =
+        plan_on_grid(&grid, &req.start, &req.goal, kind, &req.params, limits)?;
+    Ok(PlanRun {
+        response,
+        grid: wrap(grid),
+        tree_edges,
+    })
+}
+
+/// Tree edges, world coordinates, for drawing.
+pub type TreeEdges = Vec<(Vec<f64>, Vec<f64>)>;
+
+/// Plans from `start` to `goal` on an already built (inflated) grid with
+/// planner `kind` and the request parameters `params`: the part of
+/// [`execute`] after the map is parsed (planning sessions call it for every
+/// re-plan). The path is checked by the independent validator.
+///
+/// # Errors
+/// As [`execute`], except map errors.
+pub fn plan_on_grid<const D: usize>(
+    grid: &Grid<D>,
+    start: &[f64],
+    goal: &[f64],
+    kind: PlannerKind,
+    plan_params: &PlanParams,
+    limits: &ExecutionLimits,
+) -> Result<(PlanResponse, TreeEdges), ApiError> {
+    let start = point_of::<D>("start", start)?;
+    let goal = point_of::<D>("goal", goal)?;
+    let params = plan_params.resolve(grid.resolution(), limits.max_time_ms_cap)?;
+    let checker = GridChecker::new(grid);
+    if !strictly_inside(grid, start) {
         return Err(ApiError::new(
             ErrorCode::StartOutsideMap,
             format!(
@@ -171,7 +214,7 @@ fn run_dim<const D: usize>(
             ),
         ));
     }
-    if !strictly_inside(&grid, goal) {
+    if !strictly_inside(grid, goal) {
         return Err(ApiError::new(
             ErrorCode::GoalOutsideMap,
             format!(
@@ -180,7 +223,7 @@ fn run_dim<const D: usize>(
             ),
         ));
     }
-    let radius_note = if req.params.robot_radius.unwrap_or(0.0) > 0.0 {
+    let radius_note = if plan_params.robot_radius.unwrap_or(0.0) > 0.0 {
         " (after inflating obstacles by robot_radius)"
     } else {
         ""
@@ -198,7 +241,7 @@ fn run_dim<const D: usize>(
         ));
     }
 
-    let Solution { outcome, learned } = solve(&grid, &checker, kind, start, goal, &params, limits)?;
+    let Solution { outcome, learned } = solve(grid, &checker, kind, start, goal, &params, limits)?;
     let mut rng = PlannerRng::seed_from_u64(params.seed ^ 0x5300_7700);
     let raw_cost = outcome.cost;
     let (path, smoothed_cost) = if params.smooth && outcome.solved() {
@@ -215,7 +258,7 @@ fn run_dim<const D: usize>(
         Some(planning::path_length(&path))
     };
     if let Some(c) = cost {
-        validate_path(&grid, start, goal, &path_arrays, c).map_err(|defect| {
+        validate_path(grid, start, goal, &path_arrays, c).map_err(|defect| {
             // A planner bug: never hand out an unchecked path.
             ApiError::new(
                 ErrorCode::Internal,
@@ -268,11 +311,7 @@ fn run_dim<const D: usize>(
     } else {
         Vec::new()
     };
-    Ok(PlanRun {
-        response,
-        grid: wrap(grid),
-        tree_edges,
-    })
+    Ok((response, tree_edges))
 }
 
 /// Free-space measure of a grid, world units^D.

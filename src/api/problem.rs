@@ -44,13 +44,18 @@ pub enum ErrorCode {
     /// `rrt_star_former` was asked for but no learned model for the map's
     /// dimension is loaded (or its inference failed).
     ModelUnavailable,
+    /// A session update is invalid (the detail names its index); nothing
+    /// of the batch was applied.
+    InvalidUpdate,
+    /// The service holds its maximum number of planning sessions.
+    TooManySessions,
     /// A bug: details are in the log, not in the response.
     Internal,
 }
 
 impl ErrorCode {
     /// Every code, for documentation and tests.
-    pub const ALL: [ErrorCode; 17] = [
+    pub const ALL: [ErrorCode; 19] = [
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
@@ -67,6 +72,8 @@ impl ErrorCode {
         ErrorCode::Overloaded,
         ErrorCode::Unauthorized,
         ErrorCode::ModelUnavailable,
+        ErrorCode::InvalidUpdate,
+        ErrorCode::TooManySessions,
         ErrorCode::Internal,
     ];
 
@@ -89,6 +96,8 @@ impl ErrorCode {
             ErrorCode::Overloaded => "OVERLOADED",
             ErrorCode::Unauthorized => "UNAUTHORIZED",
             ErrorCode::ModelUnavailable => "MODEL_UNAVAILABLE",
+            ErrorCode::InvalidUpdate => "INVALID_UPDATE",
+            ErrorCode::TooManySessions => "TOO_MANY_SESSIONS",
             ErrorCode::Internal => "INTERNAL",
         }
     }
@@ -102,14 +111,15 @@ impl ErrorCode {
             ErrorCode::MethodNotAllowed => 405,
             ErrorCode::MapTooLarge | ErrorCode::PayloadTooLarge => 413,
             ErrorCode::UnsupportedMediaType => 415,
-            ErrorCode::Overloaded | ErrorCode::ModelUnavailable => 503,
+            ErrorCode::Overloaded | ErrorCode::ModelUnavailable | ErrorCode::TooManySessions => 503,
             ErrorCode::InvalidMap
             | ErrorCode::StartOutsideMap
             | ErrorCode::GoalOutsideMap
             | ErrorCode::StartOccupied
             | ErrorCode::GoalOccupied
             | ErrorCode::InvalidParameter
-            | ErrorCode::UnknownPlanner => 422,
+            | ErrorCode::UnknownPlanner
+            | ErrorCode::InvalidUpdate => 422,
             ErrorCode::Internal => 500,
         }
     }
@@ -133,6 +143,8 @@ impl ErrorCode {
             ErrorCode::Overloaded => "Service overloaded",
             ErrorCode::Unauthorized => "Unauthorized",
             ErrorCode::ModelUnavailable => "The learned model is unavailable",
+            ErrorCode::InvalidUpdate => "A session update is invalid",
+            ErrorCode::TooManySessions => "Too many planning sessions",
             ErrorCode::Internal => "Internal error",
         }
     }

@@ -80,6 +80,11 @@ pub struct PlanParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.0, maximum = 1.0)]
     pub uniform_ratio: Option<f64>,
+    /// Planning sessions only (`POST /v1/sessions`): the time budget of
+    /// each re-plan after an update, ms. Default 50. Ignored by `/v1/plan`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 50)]
+    pub replan_time_ms: Option<f64>,
 }
 
 /// Default time budget.

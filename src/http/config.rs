@@ -56,6 +56,12 @@ pub struct Config {
     pub onnxruntime: String,
     /// Encoder feature maps cached by map content (0 = no cache).
     pub feature_cache: usize,
+    /// Planning sessions held at most; more get 503 `TOO_MANY_SESSIONS`.
+    pub max_sessions: usize,
+    /// A session idle this long (seconds) is removed; its id answers 404.
+    pub session_ttl_s: f64,
+    /// Largest `map_patch` of a session update, cells.
+    pub max_patch_cells: usize,
 }
 
 impl Default for Config {
@@ -82,6 +88,9 @@ impl Default for Config {
             models: "models/manifest.json".into(),
             onnxruntime: String::new(),
             feature_cache: crate::learned::DEFAULT_FEATURE_CACHE,
+            max_sessions: 1000,
+            session_ttl_s: 600.0,
+            max_patch_cells: 1 << 20,
         }
     }
 }
@@ -92,7 +101,7 @@ impl Default for Config {
 pub struct ConfigError(pub String);
 
 /// The environment variables the service reads, with the field each sets.
-pub const ENV_VARS: [(&str, &str); 15] = [
+pub const ENV_VARS: [(&str, &str); 18] = [
     ("RRTFORMER_ADDR", "addr"),
     ("RRTFORMER_WORKERS", "workers"),
     ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
@@ -108,6 +117,9 @@ pub const ENV_VARS: [(&str, &str); 15] = [
     ("RRTFORMER_MODELS", "models"),
     ("RRTFORMER_ONNXRUNTIME", "onnxruntime"),
     ("RRTFORMER_FEATURE_CACHE", "feature_cache"),
+    ("RRTFORMER_MAX_SESSIONS", "max_sessions"),
+    ("RRTFORMER_SESSION_TTL_S", "session_ttl_s"),
+    ("RRTFORMER_MAX_PATCH_CELLS", "max_patch_cells"),
 ];
 
 /// Overrides given on the command line (`None` = not given).
@@ -196,6 +208,9 @@ impl Config {
                 "RRTFORMER_MODELS" => c.models = value.trim().to_string(),
                 "RRTFORMER_ONNXRUNTIME" => c.onnxruntime = value.trim().to_string(),
                 "RRTFORMER_FEATURE_CACHE" => c.feature_cache = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_SESSIONS" => c.max_sessions = parse_env(&name, &value)?,
+                "RRTFORMER_SESSION_TTL_S" => c.session_ttl_s = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_PATCH_CELLS" => c.max_patch_cells = parse_env(&name, &value)?,
                 _ => {
                     let known: Vec<&str> = ENV_VARS.iter().map(|v| v.0).collect();
                     return Err(ConfigError(format!(
@@ -259,6 +274,12 @@ impl Config {
             return Err(ConfigError(
                 "every API key must be at least 16 characters".into(),
             ));
+        }
+        if !(self.session_ttl_s.is_finite() && self.session_ttl_s > 0.0) {
+            return Err(ConfigError(format!(
+                "session_ttl_s must be positive, got {}",
+                self.session_ttl_s
+            )));
         }
         if self.auth_exempt.iter().any(|p| p.starts_with("/v1")) {
             return Err(ConfigError("auth_exempt may not open /v1 routes".into()));

@@ -9,6 +9,8 @@
 //! - [`middleware`]: request ids, tracing, metrics, auth.
 //! - [`pool`]: the bounded planning worker pool.
 //! - [`metrics`]: Prometheus metrics.
+//! - [`sessions`]: planning sessions (`/v1/sessions`): the in-memory store
+//!   and its handlers.
 //! - [`openapi`]: the OpenAPI 3.1 document (`/openapi.json`).
 //! - [`docs`]: the offline Swagger UI page (`/docs`).
 //!
@@ -24,6 +26,7 @@ pub mod openapi;
 pub mod pool;
 pub mod routes;
 pub mod server;
+pub mod sessions;
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -61,6 +64,8 @@ pub struct AppState {
     pub executor: Executor,
     /// The learned models, loaded at start-up (`None`: configured off).
     pub models: Option<Arc<ModelRegistry>>,
+    /// Planning sessions.
+    pub sessions: Arc<sessions::SessionStore>,
 }
 
 impl AppState {
@@ -72,6 +77,10 @@ impl AppState {
     /// State with a custom executor (tests).
     pub fn with_executor(config: Config, executor: Executor) -> Self {
         let pool = WorkerPool::new(config.worker_count(), config.queue_capacity);
+        let sessions = sessions::SessionStore::new(
+            config.max_sessions,
+            std::time::Duration::from_secs_f64(config.session_ttl_s),
+        );
         Self {
             map_limits: MapLimits {
                 max_cells_2d: config.max_cells_2d,
@@ -83,6 +92,7 @@ impl AppState {
             shutting_down: Arc::new(AtomicBool::new(false)),
             executor,
             models: None,
+            sessions: Arc::new(sessions),
         }
     }
 
@@ -129,6 +139,12 @@ pub fn app(state: AppState) -> Router {
     Router::new()
         .route("/v1/plan", post(routes::plan))
         .route("/v1/planners", get(routes::planners))
+        .route("/v1/sessions", post(sessions::create))
+        .route(
+            "/v1/sessions/{id}",
+            get(sessions::get).delete(sessions::delete),
+        )
+        .route("/v1/sessions/{id}/updates", post(sessions::update))
         .route("/healthz", get(routes::healthz))
         .route("/readyz", get(routes::readyz))
         .route("/metrics", get(routes::metrics))

@@ -67,6 +67,10 @@ sent a valid one).";
     paths(
         routes::plan,
         routes::planners,
+        super::sessions::create,
+        super::sessions::get,
+        super::sessions::delete,
+        super::sessions::update,
         routes::healthz,
         routes::readyz,
         routes::metrics,
@@ -92,6 +96,7 @@ sent a valid one).";
     modifiers(&BearerAuth, &MapFormatDiscriminator),
     tags(
         (name = "planning", description = "Path planning."),
+        (name = "sessions", description = "Planning sessions: incremental map, robot and goal updates with re-planning."),
         (name = "operations", description = "Health, readiness and metrics."),
         (name = "documentation", description = "This document and its interactive page."),
     ),
@@ -203,6 +208,10 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::MethodNotAllowed => "this route does not take that method; see /openapi.json",
         ErrorCode::Overloaded => "all planning workers are busy and the queue is full; retry later",
         ErrorCode::Unauthorized => "send Authorization: Bearer <api key>",
+        ErrorCode::InvalidUpdate => {
+            "updates[1]: patch at [95, 0] of size [10, 1] does not fit inside the map of [100, 100] cells"
+        }
+        ErrorCode::TooManySessions => "the service holds its maximum of 1000 sessions; delete one or retry later",
         ErrorCode::ModelUnavailable => {
             "no learned model for 3D maps is loaded (from models/manifest.json); name another planner"
         }
@@ -288,13 +297,13 @@ macro_rules! problem_responses {
 problem_responses! {
     BadRequest = 400, "The body is not a valid request (malformed JSON, missing or unknown fields, wrong types)";
     Unauthorized = 401, "Auth is on and the request has no valid `Authorization: Bearer <key>`";
-    NotFound = 404, "No such route";
+    NotFound = 404, "No such route, or no such session (unknown, expired, or created with another API key)";
     MethodNotAllowed = 405, "The route exists but not for this method";
     PayloadTooLarge = 413, "The map has more cells than the configured limit, or the body (also after gzip decompression) is larger than `max_body_bytes`";
     UnsupportedMediaType = 415, "The body is not `application/json`, or its `Content-Encoding` is neither `gzip` nor `identity`";
     Unprocessable = 422, "The request is well-formed but cannot be planned (bad map, start or goal, parameter or planner name)";
     Internal = 500, "A bug; the details are in the service log, not in the response";
-    Overloaded = 503, "Every planning worker is busy and the queue is full; retry after `Retry-After` seconds";
+    Overloaded = 503, "The service cannot take the request now: every planning worker is busy and the queue is full (retry after `Retry-After` seconds), the learned model is unavailable, or the session limit is reached";
 }
 
 /// The request examples: name, summary and file text (the repository's own
@@ -378,11 +387,25 @@ mod tests {
     fn routed() -> Vec<(String, String)> {
         let src = include_str!("mod.rs");
         let mut out = Vec::new();
-        for chunk in src.split(".route(\"").skip(1) {
+        for chunk in src.split(".route(").skip(1) {
+            let chunk = chunk.trim_start();
+            let Some(chunk) = chunk.strip_prefix('"') else {
+                continue;
+            };
             let (path, rest) = chunk.split_once('"').expect("route path literal");
-            let rest = rest.trim_start_matches(',').trim_start();
-            let method = rest.split('(').next().expect("method router").trim();
-            out.push((method.to_string(), path.to_string()));
+            // The method routers up to the end of this `.route(…)` call:
+            // `get(h)`, `get(h).delete(h2)`, … (the chunk ends at the next
+            // `.route(`; stop at the first other builder call).
+            let rest = rest.split("\n        .").next().unwrap_or(rest);
+            for m in ["get", "post", "delete"] {
+                let direct = rest
+                    .trim_start_matches(',')
+                    .trim_start()
+                    .starts_with(&format!("{m}("));
+                if direct || rest.contains(&format!(").{m}(")) {
+                    out.push((m.to_string(), path.to_string()));
+                }
+            }
         }
         assert!(out.len() >= 9, "parsed too few routes: {out:?}");
         out
@@ -392,6 +415,7 @@ mod tests {
         match name {
             "get" => HttpMethod::Get,
             "post" => HttpMethod::Post,
+            "delete" => HttpMethod::Delete,
             other => panic!("unexpected method router {other}"),
         }
     }
@@ -409,6 +433,7 @@ mod tests {
             let op = match method(m) {
                 HttpMethod::Get => item.get.as_ref(),
                 HttpMethod::Post => item.post.as_ref(),
+                HttpMethod::Delete => item.delete.as_ref(),
                 _ => None,
             };
             assert!(op.is_some(), "{m} {path} is routed but not documented");

@@ -1,0 +1,412 @@
+//! Planning sessions over HTTP: the in-memory store (ids, owners, idle
+//! expiry, the session limit) and the thin handlers of `/v1/sessions`.
+//!
+//! Sessions live in this process's memory only: behind several replicas a
+//! client must reach the replica that created its session (route by the
+//! session id), and after a restart its id answers 404 (create a new one).
+//! With auth on, a session is visible only to the API key that created it;
+//! other keys get 404, as for an unknown id.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use axum::extract::{Path, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use uuid::Uuid;
+
+use super::extract::JsonBody;
+use super::openapi::{
+    BadRequest, Internal, NotFound, Overloaded, PayloadTooLarge, Unauthorized, Unprocessable,
+    UnsupportedMediaType,
+};
+use super::AppState;
+use crate::api::plan::ExecutionLimits;
+use crate::api::problem::{ApiError, ErrorCode};
+use crate::api::request::PlanRequest;
+use crate::api::response::PlanResponse;
+use crate::session::{ReplanReason, Session, Update, UpdateLimits};
+
+/// A hash of the API key that created a session (`None` with auth off).
+type Owner = Option<[u8; 32]>;
+
+struct Entry {
+    owner: Owner,
+    last_used: Instant,
+    session: Arc<Mutex<Session>>,
+}
+
+/// The sessions of this process.
+pub struct SessionStore {
+    entries: Mutex<HashMap<Uuid, Entry>>,
+    max_sessions: usize,
+    ttl: Duration,
+}
+
+fn not_found(id: &str) -> ApiError {
+    ApiError::new(
+        ErrorCode::NotFound,
+        format!("no session {id} (it may have expired after its idle TTL; create a new one)"),
+    )
+}
+
+impl SessionStore {
+    /// A store holding at most `max_sessions`, each removed after `ttl`
+    /// without a request.
+    pub fn new(max_sessions: usize, ttl: Duration) -> Self {
+        Self {
+            entries: Mutex::new(HashMap::new()),
+            max_sessions,
+            ttl,
+        }
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<Uuid, Entry>> {
+        self.entries.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn sweep(&self, entries: &mut HashMap<Uuid, Entry>) {
+        let ttl = self.ttl;
+        entries.retain(|_, e| e.last_used.elapsed() < ttl);
+    }
+
+    /// Adds a session and returns its new (random, v4) id.
+    ///
+    /// # Errors
+    /// `TOO_MANY_SESSIONS` at the limit (after removing expired ones).
+    pub fn insert(&self, owner: Owner, session: Session) -> Result<Uuid, ApiError> {
+        let mut entries = self.lock();
+        self.sweep(&mut entries);
+        if entries.len() >= self.max_sessions {
+            return Err(ApiError::new(
+                ErrorCode::TooManySessions,
+                format!(
+                    "the service holds its maximum of {} sessions; delete one or retry later",
+                    self.max_sessions
+                ),
+            ));
+        }
+        let id = Uuid::new_v4();
+        entries.insert(
+            id,
+            Entry {
+                owner,
+                last_used: Instant::now(),
+                session: Arc::new(Mutex::new(session)),
+            },
+        );
+        Ok(id)
+    }
+
+    /// The session `id` if it exists, has not expired and belongs to
+    /// `owner`; touching it restarts its idle TTL.
+    ///
+    /// # Errors
+    /// `NOT_FOUND` otherwise.
+    pub fn get(&self, id: &str, owner: &Owner) -> Result<Arc<Mutex<Session>>, ApiError> {
+        let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
+        let mut entries = self.lock();
+        self.sweep(&mut entries);
+        match entries.get_mut(&uuid) {
+            Some(e) if &e.owner == owner => {
+                e.last_used = Instant::now();
+                Ok(e.session.clone())
+            }
+            _ => Err(not_found(id)),
+        }
+    }
+
+    /// Removes the session `id` of `owner`.
+    ///
+    /// # Errors
+    /// `NOT_FOUND` as for [`SessionStore::get`].
+    pub fn remove(&self, id: &str, owner: &Owner) -> Result<(), ApiError> {
+        let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
+        let mut entries = self.lock();
+        self.sweep(&mut entries);
+        match entries.get(&uuid) {
+            Some(e) if &e.owner == owner => {
+                entries.remove(&uuid);
+                Ok(())
+            }
+            _ => Err(not_found(id)),
+        }
+    }
+
+    /// Sessions held now (expired ones included until the next sweep).
+    pub fn len(&self) -> usize {
+        self.lock().len()
+    }
+
+    /// Whether no session is held.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The owner of a request: a hash of its bearer key when auth is on (the
+/// auth middleware has already checked the key).
+fn owner_of(state: &AppState, headers: &HeaderMap) -> Owner {
+    if state.config.api_keys.is_empty() {
+        return None;
+    }
+    let token = headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim().split_once(' '))
+        .map(|(_, t)| t.trim())
+        .unwrap_or_default();
+    Some(Sha256::digest(token.as_bytes()).into())
+}
+
+fn limits(state: &AppState) -> ExecutionLimits {
+    ExecutionLimits {
+        map: state.map_limits,
+        max_time_ms_cap: Some(state.config.max_time_ms),
+        cancel: None,
+        keep_tree: false,
+        models: state.models.clone(),
+        cache_features: true,
+    }
+}
+
+/// Runs `f` on a planning worker and maps pool and panic failures.
+async fn on_worker<R: Send + 'static>(
+    state: &AppState,
+    f: impl FnOnce() -> Result<R, ApiError> + Send + 'static,
+) -> Result<R, ApiError> {
+    let rx = state.pool.submit(f).map_err(|_| {
+        state.metrics.reject_overload();
+        ApiError::new(
+            ErrorCode::Overloaded,
+            "all planning workers are busy and the queue is full; retry later",
+        )
+    })?;
+    match rx.await {
+        Ok(Ok(r)) => r,
+        Ok(Err(panic)) => Err(ApiError::new(
+            ErrorCode::Internal,
+            format!("planner panicked: {}", panic.0),
+        )),
+        Err(_) => Err(ApiError::new(
+            ErrorCode::Internal,
+            "planning worker vanished",
+        )),
+    }
+}
+
+/// `POST /v1/sessions` response.
+#[derive(Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct SessionCreated {
+    /// The session id (UUID v4); use it in the session's URLs.
+    pub id: String,
+    /// Always 0 for a new session.
+    pub map_version: u64,
+    /// The first plan.
+    pub plan: PlanResponse,
+}
+
+/// `GET /v1/sessions/{id}` response.
+#[derive(Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct SessionInfo {
+    /// The session id.
+    pub id: String,
+    /// The current map version.
+    pub map_version: u64,
+    /// The robot's last known position.
+    pub robot: Vec<f64>,
+    /// The current goal.
+    pub goal: Vec<f64>,
+    /// The latest plan (valid on `map_version`, from `robot` to `goal`).
+    pub plan: PlanResponse,
+    /// Updates applied so far.
+    pub updates_applied: u64,
+    /// Re-plans so far (the first plan not counted).
+    pub replans: u64,
+}
+
+/// One update or a batch, applied in order and atomically.
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(untagged)]
+pub enum UpdateBatch {
+    /// A single update.
+    One(Update),
+    /// Several updates.
+    Many(Vec<Update>),
+}
+
+/// `POST /v1/sessions/{id}/updates` response.
+#[derive(Debug, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct UpdateResult {
+    /// The map version after the batch.
+    pub map_version: u64,
+    /// Whether the plan was recomputed.
+    pub replanned: bool,
+    /// Why (`null` when the plan was kept: still free on the new map).
+    #[schema(required = true)]
+    pub reason: Option<ReplanReason>,
+    /// The current plan.
+    pub plan: PlanResponse,
+}
+
+/// `POST /v1/sessions`.
+#[utoipa::path(
+    post,
+    path = "/v1/sessions",
+    tag = "sessions",
+    operation_id = "create_session",
+    summary = "Open a planning session",
+    description = "Same body as `POST /v1/plan` (plus `params.replan_time_ms`, the budget of \
+                   each re-plan, default 50 ms). Plans once and keeps the map, robot, goal and \
+                   plan in this process's memory until the session is deleted or idle for \
+                   `session_ttl_s`.",
+    request_body(content = PlanRequest, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created, with the first plan.", body = SessionCreated),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+        (status = 500, response = Internal),
+        (status = 503, response = Overloaded),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn create(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    JsonBody(req): JsonBody<PlanRequest>,
+) -> Result<Response, ApiError> {
+    let limits = limits(&state);
+    let session = on_worker(&state, move || {
+        Session::open(&req, req.params.replan_time_ms, &limits)
+    })
+    .await?;
+    let plan = session.plan().clone();
+    let id = state.sessions.insert(owner_of(&state, &headers), session)?;
+    let body = SessionCreated {
+        id: id.to_string(),
+        map_version: 0,
+        plan,
+    };
+    Ok((StatusCode::CREATED, Json(body)).into_response())
+}
+
+/// `GET /v1/sessions/{id}`.
+#[utoipa::path(
+    get,
+    path = "/v1/sessions/{id}",
+    tag = "sessions",
+    operation_id = "get_session",
+    summary = "A session's state",
+    params(("id" = String, Path, description = "The session id")),
+    responses(
+        (status = 200, description = "The session.", body = SessionInfo),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn get(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<Json<SessionInfo>, ApiError> {
+    let session = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let s = session.lock().unwrap_or_else(|e| e.into_inner());
+    Ok(Json(SessionInfo {
+        id,
+        map_version: s.map_version(),
+        robot: s.robot().to_vec(),
+        goal: s.goal().to_vec(),
+        plan: s.plan().clone(),
+        updates_applied: s.updates_applied(),
+        replans: s.replans(),
+    }))
+}
+
+/// `DELETE /v1/sessions/{id}`.
+#[utoipa::path(
+    delete,
+    path = "/v1/sessions/{id}",
+    tag = "sessions",
+    operation_id = "delete_session",
+    summary = "Close a session",
+    params(("id" = String, Path, description = "The session id")),
+    responses(
+        (status = 204, description = "Deleted."),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn delete(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<StatusCode, ApiError> {
+    state.sessions.remove(&id, &owner_of(&state, &headers))?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// `POST /v1/sessions/{id}/updates`.
+#[utoipa::path(
+    post,
+    path = "/v1/sessions/{id}/updates",
+    tag = "sessions",
+    operation_id = "update_session",
+    summary = "Apply map, robot or goal updates",
+    description = "One update or an array, applied in order and atomically: if any is \
+                   invalid, none is applied and the answer is `INVALID_UPDATE` naming its \
+                   index. Then the plan is kept if it is still free on the new map, or \
+                   re-planned from the robot's position within `replan_time_ms` (`reason`: \
+                   `blocked`, `robot_moved`, `goal_changed`).",
+    params(("id" = String, Path, description = "The session id")),
+    request_body(content = UpdateBatch, content_type = "application/json"),
+    responses(
+        (status = 200, description = "Applied.", body = UpdateResult),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+        (status = 500, response = Internal),
+        (status = 503, response = Overloaded),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn update(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+    JsonBody(batch): JsonBody<UpdateBatch>,
+) -> Result<Json<UpdateResult>, ApiError> {
+    let session = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let updates = match batch {
+        UpdateBatch::One(u) => vec![u],
+        UpdateBatch::Many(v) => v,
+    };
+    let limits = limits(&state);
+    let update_limits = UpdateLimits {
+        max_patch_cells: state.config.max_patch_cells,
+        ..UpdateLimits::default()
+    };
+    on_worker(&state, move || {
+        let mut s = session.lock().unwrap_or_else(|e| e.into_inner());
+        let applied = s.apply(&updates, &update_limits, &limits)?;
+        Ok(UpdateResult {
+            map_version: applied.map_version,
+            replanned: applied.reason.is_some(),
+            reason: applied.reason,
+            plan: s.plan().clone(),
+        })
+    })
+    .await
+    .map(Json)
+}
