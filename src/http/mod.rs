@@ -145,6 +145,7 @@ pub fn app(state: AppState) -> Router {
             get(sessions::get).delete(sessions::delete),
         )
         .route("/v1/sessions/{id}/updates", post(sessions::update))
+        .route("/v1/sessions/{id}/stream", get(sessions::stream))
         .route("/healthz", get(routes::healthz))
         .route("/readyz", get(routes::readyz))
         .route("/metrics", get(routes::metrics))

@@ -71,6 +71,7 @@ sent a valid one).";
         super::sessions::get,
         super::sessions::delete,
         super::sessions::update,
+        super::sessions::stream,
         routes::healthz,
         routes::readyz,
         routes::metrics,
@@ -80,7 +81,12 @@ sent a valid one).";
         routes::docs_css,
     ),
     components(
-        schemas(Problem, ErrorCode),
+        schemas(
+            Problem,
+            ErrorCode,
+            super::sessions::StreamRequest,
+            super::sessions::StreamMessage
+        ),
         responses(
             BadRequest,
             Unauthorized,

@@ -11,12 +11,14 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
+use tokio::sync::watch;
 use uuid::Uuid;
 
 use super::extract::JsonBody;
@@ -37,7 +39,30 @@ type Owner = Option<[u8; 32]>;
 struct Entry {
     owner: Owner,
     last_used: Instant,
-    session: Arc<Mutex<Session>>,
+    handle: SessionHandle,
+}
+
+/// A session and the channel its plans are published on.
+#[derive(Clone)]
+pub struct SessionHandle {
+    /// The session (locked by the worker that applies an update).
+    pub session: Arc<Mutex<Session>>,
+    /// The latest plan event; every stream watches it. A watch channel keeps
+    /// only the newest value, so a slow reader skips intermediate plans
+    /// (latest wins) instead of buffering them.
+    pub events: Arc<watch::Sender<Arc<PlanEvent>>>,
+}
+
+/// A `plan` message: the plan for `map_version`, and why it changed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct PlanEvent {
+    /// The map version the plan is valid on.
+    pub map_version: u64,
+    /// Why it changed (`null` for the plan sent when a stream opens).
+    #[schema(required = true)]
+    pub reason: Option<ReplanReason>,
+    /// The plan.
+    pub plan: PlanResponse,
 }
 
 /// The sessions of this process.
@@ -91,12 +116,21 @@ impl SessionStore {
             ));
         }
         let id = Uuid::new_v4();
+        let first = PlanEvent {
+            map_version: session.map_version(),
+            reason: None,
+            plan: session.plan().clone(),
+        };
+        let (events, _) = watch::channel(Arc::new(first));
         entries.insert(
             id,
             Entry {
                 owner,
                 last_used: Instant::now(),
-                session: Arc::new(Mutex::new(session)),
+                handle: SessionHandle {
+                    session: Arc::new(Mutex::new(session)),
+                    events: Arc::new(events),
+                },
             },
         );
         Ok(id)
@@ -107,14 +141,14 @@ impl SessionStore {
     ///
     /// # Errors
     /// `NOT_FOUND` otherwise.
-    pub fn get(&self, id: &str, owner: &Owner) -> Result<Arc<Mutex<Session>>, ApiError> {
+    pub fn get(&self, id: &str, owner: &Owner) -> Result<SessionHandle, ApiError> {
         let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
         let mut entries = self.lock();
         self.sweep(&mut entries);
         match entries.get_mut(&uuid) {
             Some(e) if &e.owner == owner => {
                 e.last_used = Instant::now();
-                Ok(e.session.clone())
+                Ok(e.handle.clone())
             }
             _ => Err(not_found(id)),
         }
@@ -317,8 +351,8 @@ pub async fn get(
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<Json<SessionInfo>, ApiError> {
-    let session = state.sessions.get(&id, &owner_of(&state, &headers))?;
-    let s = session.lock().unwrap_or_else(|e| e.into_inner());
+    let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let s = handle.session.lock().unwrap_or_else(|e| e.into_inner());
     Ok(Json(SessionInfo {
         id,
         map_version: s.map_version(),
@@ -387,19 +421,37 @@ pub async fn update(
     Path(id): Path<String>,
     JsonBody(batch): JsonBody<UpdateBatch>,
 ) -> Result<Json<UpdateResult>, ApiError> {
-    let session = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
     let updates = match batch {
         UpdateBatch::One(u) => vec![u],
         UpdateBatch::Many(v) => v,
     };
-    let limits = limits(&state);
+    apply_updates(&state, handle, updates).await.map(Json)
+}
+
+/// Applies `updates` to a session on a planning worker and publishes a new
+/// plan to its streams when it changed (shared by the HTTP route and the
+/// stream).
+async fn apply_updates(
+    state: &AppState,
+    handle: SessionHandle,
+    updates: Vec<Update>,
+) -> Result<UpdateResult, ApiError> {
+    let limits = limits(state);
     let update_limits = UpdateLimits {
         max_patch_cells: state.config.max_patch_cells,
         ..UpdateLimits::default()
     };
-    on_worker(&state, move || {
-        let mut s = session.lock().unwrap_or_else(|e| e.into_inner());
+    on_worker(state, move || {
+        let mut s = handle.session.lock().unwrap_or_else(|e| e.into_inner());
         let applied = s.apply(&updates, &update_limits, &limits)?;
+        if applied.reason.is_some() {
+            handle.events.send_replace(Arc::new(PlanEvent {
+                map_version: applied.map_version,
+                reason: applied.reason,
+                plan: s.plan().clone(),
+            }));
+        }
         Ok(UpdateResult {
             map_version: applied.map_version,
             replanned: applied.reason.is_some(),
@@ -408,5 +460,187 @@ pub async fn update(
         })
     })
     .await
-    .map(Json)
+}
+
+/// A message from a stream client: one update or a batch, with an optional
+/// client sequence number echoed in the answer.
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StreamRequest {
+    /// Echoed in the `ack` or `error`.
+    #[serde(default)]
+    pub seq: Option<u64>,
+    /// One update.
+    #[serde(default)]
+    pub update: Option<Update>,
+    /// Several updates, applied in order and atomically.
+    #[serde(default)]
+    pub updates: Option<Vec<Update>>,
+}
+
+/// A message from the server on a stream.
+#[derive(Debug, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum StreamMessage {
+    /// The plan changed (also sent once when the stream opens).
+    Plan(Box<PlanEvent>),
+    /// An update message was applied.
+    Ack {
+        /// The client's `seq`.
+        #[schema(required = true)]
+        seq: Option<u64>,
+        /// The map version after it.
+        map_version: u64,
+        /// Whether the plan changed (a `plan` message follows).
+        replanned: bool,
+    },
+    /// An update message was rejected; the session is unchanged.
+    Error {
+        /// The client's `seq`.
+        #[schema(required = true)]
+        seq: Option<u64>,
+        /// The stable error code (`INVALID_UPDATE`, ...).
+        code: ErrorCode,
+        /// What was wrong.
+        detail: String,
+    },
+}
+
+/// Interval of the server's keep-alive pings.
+const PING_INTERVAL: Duration = Duration::from_secs(20);
+
+/// `GET /v1/sessions/{id}/stream`.
+#[utoipa::path(
+    get,
+    path = "/v1/sessions/{id}/stream",
+    tag = "sessions",
+    operation_id = "stream_session",
+    summary = "Stream updates and plans (WebSocket)",
+    description = "Upgrades to a WebSocket. The server first sends the current `plan` \
+                   message, then a `plan` message whenever the plan changes (from this or \
+                   any other client, or the HTTP `updates` route; a slow reader gets the \
+                   latest plan, not every intermediate one). The client sends \
+                   `{\"seq\": n, \"update\": {…}}` or `{\"seq\": n, \"updates\": […]}`; \
+                   each is answered by an `ack` or an `error` (the session unchanged). \
+                   Messages: the `StreamRequest` and `StreamMessage` schemas.",
+    params(("id" = String, Path, description = "The session id")),
+    responses(
+        (status = 101, description = "Switching to the WebSocket protocol."),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn stream(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+    ws: WebSocketUpgrade,
+) -> Result<Response, ApiError> {
+    let owner = owner_of(&state, &headers);
+    let handle = state.sessions.get(&id, &owner)?;
+    Ok(ws.on_upgrade(move |socket| run_stream(socket, state, id, owner, handle)))
+}
+
+async fn send(socket: &mut WebSocket, msg: &StreamMessage) -> bool {
+    match serde_json::to_string(msg) {
+        Ok(text) => socket.send(Message::Text(text.into())).await.is_ok(),
+        Err(_) => false,
+    }
+}
+
+async fn run_stream(
+    mut socket: WebSocket,
+    state: AppState,
+    id: String,
+    owner: Owner,
+    handle: SessionHandle,
+) {
+    let mut events = handle.events.subscribe();
+    // Hold only the receiver: when the session is deleted or expires, its
+    // sender is dropped and `changed()` ends this stream.
+    drop(handle);
+    let first = events.borrow_and_update().clone();
+    if !send(
+        &mut socket,
+        &StreamMessage::Plan(Box::new((*first).clone())),
+    )
+    .await
+    {
+        return;
+    }
+    let mut ping = tokio::time::interval(PING_INTERVAL);
+    ping.tick().await;
+    loop {
+        tokio::select! {
+            changed = events.changed() => {
+                if changed.is_err() {
+                    break; // the session is gone
+                }
+                let event = events.borrow_and_update().clone();
+                if !send(&mut socket, &StreamMessage::Plan(Box::new((*event).clone()))).await {
+                    break;
+                }
+            }
+            msg = socket.recv() => {
+                let text = match msg {
+                    Some(Ok(Message::Text(t))) => t,
+                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => break,
+                    Some(Ok(_)) => continue, // pings are answered by the library
+                };
+                let reply = handle_message(&state, &id, &owner, text.as_str()).await;
+                if !send(&mut socket, &reply).await {
+                    break;
+                }
+            }
+            _ = ping.tick() => {
+                if socket.send(Message::Ping(Vec::new().into())).await.is_err() {
+                    break;
+                }
+            }
+        }
+    }
+}
+
+async fn handle_message(state: &AppState, id: &str, owner: &Owner, text: &str) -> StreamMessage {
+    let req: StreamRequest = match serde_json::from_str(text) {
+        Ok(r) => r,
+        Err(e) => {
+            return StreamMessage::Error {
+                seq: None,
+                code: ErrorCode::InvalidRequest,
+                detail: e.to_string(),
+            }
+        }
+    };
+    let seq = req.seq;
+    let updates = match (req.update, req.updates) {
+        (Some(u), None) => vec![u],
+        (None, Some(v)) => v,
+        _ => {
+            return StreamMessage::Error {
+                seq,
+                code: ErrorCode::InvalidRequest,
+                detail: "send exactly one of `update` and `updates`".into(),
+            }
+        }
+    };
+    // Looked up again: the session may have been deleted or expired, and a
+    // message keeps it alive like a request does.
+    let result = match state.sessions.get(id, owner) {
+        Ok(handle) => apply_updates(state, handle, updates).await,
+        Err(e) => Err(e),
+    };
+    match result {
+        Ok(r) => StreamMessage::Ack {
+            seq,
+            map_version: r.map_version,
+            replanned: r.replanned,
+        },
+        Err(e) => StreamMessage::Error {
+            seq,
+            code: e.code,
+            detail: e.detail,
+        },
+    }
 }

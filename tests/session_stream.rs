@@ -1,0 +1,210 @@
+//! The session stream over a real socket with a real WebSocket client: the
+//! first message is the current plan; a blocking patch is acknowledged and
+//! followed by a plan that avoids it (checked by the independent validator
+//! on the updated map); an invalid update gets an `error` and changes
+//! nothing; a dropped connection leaves the session alive and a new
+//! connection starts from the latest plan; the HTTP `updates` route pushes
+//! to the stream too.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use futures_util::{SinkExt, StreamExt};
+use rrtformer::http::config::Config;
+use rrtformer::http::{server, AppState};
+use rrtformer::map::Grid;
+use rrtformer::validate::validate_path;
+use serde_json::{json, Value};
+use tokio_tungstenite::tungstenite::Message;
+
+const W: usize = 30;
+const H: usize = 20;
+
+async fn start() -> SocketAddr {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let state = AppState::new(Config {
+        workers: 2,
+        ..Config::default()
+    });
+    tokio::spawn(server::run(listener, state, std::future::pending()));
+    addr
+}
+
+async fn create(addr: SocketAddr) -> String {
+    let body = json!({
+        "map": {"format": "grid", "size": [W, H], "resolution": 1.0, "cells": vec![0; W * H]},
+        "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
+        "params": {"seed": 5, "max_time_ms": 50, "replan_time_ms": 50}
+    });
+    let v: Value = reqwest::Client::new()
+        .post(format!("http://{addr}/v1/sessions"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    v["id"].as_str().unwrap().to_string()
+}
+
+type Ws =
+    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+async fn connect(addr: SocketAddr, id: &str) -> Ws {
+    let (ws, _) = tokio_tungstenite::connect_async(format!("ws://{addr}/v1/sessions/{id}/stream"))
+        .await
+        .unwrap();
+    ws
+}
+
+/// The next JSON text message (pings skipped), within 10 s.
+async fn next(ws: &mut Ws) -> Value {
+    loop {
+        let msg = tokio::time::timeout(Duration::from_secs(10), ws.next())
+            .await
+            .expect("a message within 10 s")
+            .expect("stream open")
+            .expect("no error");
+        if let Message::Text(t) = msg {
+            return serde_json::from_str(t.as_str()).unwrap();
+        }
+    }
+}
+
+async fn send(ws: &mut Ws, v: Value) {
+    ws.send(Message::Text(v.to_string().into())).await.unwrap();
+}
+
+fn wall() -> Value {
+    json!({"type": "map_patch", "x": 15, "y": 0, "width": 1, "height": 18, "data": vec![100; 18]})
+}
+
+#[tokio::test]
+async fn a_blocking_patch_is_acked_and_a_new_plan_is_pushed() {
+    let addr = start().await;
+    let id = create(addr).await;
+    let mut ws = connect(addr, &id).await;
+    let first = next(&mut ws).await;
+    assert_eq!(
+        (first["type"].clone(), first["map_version"].clone()),
+        (json!("plan"), json!(0))
+    );
+    send(&mut ws, json!({"seq": 1, "update": wall()})).await;
+    // The plan push and the ack may come in either order.
+    let (a, b) = (next(&mut ws).await, next(&mut ws).await);
+    let (ack, plan) = if a["type"] == "ack" { (a, b) } else { (b, a) };
+    assert_eq!(
+        ack,
+        json!({"type": "ack", "seq": 1, "map_version": 1, "replanned": true})
+    );
+    assert_eq!(
+        (
+            plan["type"].clone(),
+            plan["map_version"].clone(),
+            plan["reason"].clone()
+        ),
+        (json!("plan"), json!(1), json!("blocked"))
+    );
+    let mut grid = Grid::<2>::empty([W, H], 1.0, [0.0, 0.0]).unwrap();
+    for y in 0..18 {
+        grid.set_blocked([15, y], true);
+    }
+    let path: Vec<[f64; 2]> = serde_json::from_value(plan["plan"]["path"].clone()).unwrap();
+    validate_path(
+        &grid,
+        [2.5, 10.5],
+        [27.5, 10.5],
+        &path,
+        plan["plan"]["cost"].as_f64().unwrap(),
+    )
+    .unwrap();
+
+    // An invalid update: an error with the seq, and nothing changes.
+    send(&mut ws, json!({"seq": 2, "update": {"type": "map_patch", "x": 29, "y": 0, "width": 5, "height": 1, "data": [0, 0, 0, 0, 0]}})).await;
+    let err = next(&mut ws).await;
+    assert_eq!(
+        (err["type"].clone(), err["seq"].clone(), err["code"].clone()),
+        (json!("error"), json!(2), json!("INVALID_UPDATE"))
+    );
+    let info: Value = reqwest::get(format!("http://{addr}/v1/sessions/{id}"))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(info["map_version"], 1);
+    assert_eq!(info["plan"], plan["plan"]);
+
+    // Drop the connection; the session lives on, and a new stream starts
+    // from the latest plan.
+    drop(ws);
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    let mut ws = connect(addr, &id).await;
+    let again = next(&mut ws).await;
+    assert_eq!(again["map_version"], 1);
+    assert_eq!(again["plan"], plan["plan"]);
+
+    // The HTTP route pushes to the stream as well.
+    let robot = json!({"type": "robot", "position": [5.5, 19.0]});
+    let r: Value = reqwest::Client::new()
+        .post(format!("http://{addr}/v1/sessions/{id}/updates"))
+        .json(&robot)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(r["reason"], "robot_moved");
+    let pushed = next(&mut ws).await;
+    assert_eq!(
+        (pushed["type"].clone(), pushed["reason"].clone()),
+        (json!("plan"), json!("robot_moved"))
+    );
+    assert_eq!(pushed["plan"], r["plan"]);
+
+    // Deleting the session ends the stream.
+    let status = reqwest::Client::new()
+        .delete(format!("http://{addr}/v1/sessions/{id}"))
+        .send()
+        .await
+        .unwrap()
+        .status();
+    assert_eq!(status, 204);
+    let end = tokio::time::timeout(Duration::from_secs(10), async {
+        loop {
+            match ws.next().await {
+                None | Some(Err(_)) | Some(Ok(Message::Close(_))) => return,
+                Some(Ok(_)) => continue,
+            }
+        }
+    })
+    .await;
+    assert!(end.is_ok(), "the stream did not end after DELETE");
+}
+
+#[tokio::test]
+async fn unknown_sessions_do_not_upgrade_and_bad_messages_are_errors() {
+    let addr = start().await;
+    let err = tokio_tungstenite::connect_async(format!(
+        "ws://{addr}/v1/sessions/00000000-0000-4000-8000-000000000000/stream"
+    ))
+    .await;
+    match err {
+        Err(tokio_tungstenite::tungstenite::Error::Http(resp)) => assert_eq!(resp.status(), 404),
+        other => panic!("expected a 404, got {other:?}"),
+    }
+    let id = create(addr).await;
+    let mut ws = connect(addr, &id).await;
+    next(&mut ws).await;
+    ws.send(Message::Text("not json".into())).await.unwrap();
+    assert_eq!(next(&mut ws).await["code"], "INVALID_REQUEST");
+    send(&mut ws, json!({"seq": 9})).await;
+    let e = next(&mut ws).await;
+    assert_eq!(
+        (e["seq"].clone(), e["code"].clone()),
+        (json!(9), json!("INVALID_REQUEST"))
+    );
+}
