@@ -58,6 +58,17 @@ pub async fn observe(State(state): State<AppState>, mut req: Request, next: Next
     resp
 }
 
+/// The token of an `Authorization: Bearer <token>` header (the scheme name
+/// is case-insensitive, RFC 9110 §11.1).
+pub(crate) fn bearer_token(headers: &axum::http::HeaderMap) -> Option<&str> {
+    headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.trim().split_once(' '))
+        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
+        .map(|(_, token)| token.trim())
+}
+
 /// API-key auth: with keys configured, every path not in `auth_exempt`
 /// (and always every `/v1` path) needs `Authorization: Bearer <key>`; an
 /// exempt `/docs` also exempts the paths under `/docs/`. Keys
@@ -77,14 +88,7 @@ pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Re
     if exempt {
         return next.run(req).await;
     }
-    let presented = req
-        .headers()
-        .get(header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.trim().split_once(' '))
-        // The scheme name is case-insensitive (RFC 9110 §11.1).
-        .filter(|(scheme, _)| scheme.eq_ignore_ascii_case("bearer"))
-        .map(|(_, token)| token.trim());
+    let presented = bearer_token(req.headers());
     let ok = presented.is_some_and(|p| {
         // Check every key so the time does not depend on which one matched.
         keys.iter().fold(0u8, |acc, k| {

@@ -35,7 +35,7 @@ use axum::routing::{get, post};
 use axum::Router;
 
 use crate::api::plan::{execute, ExecutionLimits, PlanRun};
-use crate::api::problem::ApiError;
+use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::learned::{LearnedError, ModelRegistry};
 use crate::map::MapLimits;
@@ -93,6 +93,49 @@ impl AppState {
             executor,
             models: None,
             sessions: Arc::new(sessions),
+        }
+    }
+
+    /// What every request handed to the engine is bound by; `cancel` is
+    /// raised when the client goes away.
+    pub fn execution_limits(&self, cancel: Option<Arc<AtomicBool>>) -> ExecutionLimits {
+        ExecutionLimits {
+            map: self.map_limits,
+            max_time_ms_cap: Some(self.config.max_time_ms),
+            cancel,
+            keep_tree: false,
+            models: self.models.clone(),
+            cache_features: true,
+        }
+    }
+
+    /// Runs `f` on a planning worker: `OVERLOADED` when the queue is full,
+    /// `INTERNAL` when the job panicked (its message goes to the log only
+    /// through the pool) or the worker vanished.
+    ///
+    /// # Errors
+    /// Those, and `f`'s own error.
+    pub async fn on_worker<R: Send + 'static>(
+        &self,
+        f: impl FnOnce() -> Result<R, ApiError> + Send + 'static,
+    ) -> Result<R, ApiError> {
+        let rx = self.pool.submit(f).map_err(|_| {
+            self.metrics.reject_overload();
+            ApiError::new(
+                ErrorCode::Overloaded,
+                "all planning workers are busy and the queue is full; retry later",
+            )
+        })?;
+        match rx.await {
+            Ok(Ok(r)) => r,
+            Ok(Err(panic)) => Err(ApiError::new(
+                ErrorCode::Internal,
+                format!("planner panicked: {}", panic.0),
+            )),
+            Err(_) => Err(ApiError::new(
+                ErrorCode::Internal,
+                "planning worker vanished",
+            )),
         }
     }
 

@@ -15,7 +15,6 @@ use super::openapi::{
     UnsupportedMediaType,
 };
 use super::{docs, AppState};
-use crate::api::plan::ExecutionLimits;
 use crate::api::planners::{parameters_of, ParameterSpec, PlannerKind};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
@@ -91,46 +90,19 @@ pub async fn plan(
         flag: cancel.clone(),
         armed: true,
     };
-    let limits = ExecutionLimits {
-        map: state.map_limits,
-        max_time_ms_cap: Some(state.config.max_time_ms),
-        cancel: Some(cancel),
-        keep_tree: false,
-        models: state.models.clone(),
-        cache_features: true,
-    };
+    let limits = state.execution_limits(Some(cancel));
     let executor = state.executor.clone();
-    let rx = state
-        .pool
-        .submit(move || executor(&req, &limits))
-        .map_err(|_| {
-            state.metrics.reject_overload();
-            ApiError::new(
-                ErrorCode::Overloaded,
-                "all planning workers are busy and the queue is full; retry later",
-            )
-        })?;
-    let result = rx
-        .await
-        .map_err(|_| ApiError::new(ErrorCode::Internal, "planning worker vanished"))?;
+    let result = state.on_worker(move || executor(&req, &limits)).await;
     guard.armed = false; // finished: nothing to cancel
-    match result {
-        Ok(Ok(run)) => {
-            let stats = &run.response.stats;
-            let inference_ms =
-                stats.inference_time_ms.unwrap_or(0.0) + stats.encoder_time_ms.unwrap_or(0.0);
-            state.metrics.observe_plan(
-                stats.planning_time_ms / 1e3,
-                (run.response.model.is_some()).then_some(inference_ms / 1e3),
-            );
-            Ok(Json(run.response))
-        }
-        Ok(Err(e)) => Err(e),
-        Err(panic) => Err(ApiError::new(
-            ErrorCode::Internal,
-            format!("planner panicked: {}", panic.0),
-        )),
-    }
+    let run = result?;
+    let stats = &run.response.stats;
+    let inference_ms =
+        stats.inference_time_ms.unwrap_or(0.0) + stats.encoder_time_ms.unwrap_or(0.0);
+    state.metrics.observe_plan(
+        stats.planning_time_ms / 1e3,
+        (run.response.model.is_some()).then_some(inference_ms / 1e3),
+    );
+    Ok(Json(run.response))
 }
 
 /// One planner in `GET /v1/planners`.

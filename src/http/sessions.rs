@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, State};
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
@@ -27,7 +27,6 @@ use super::openapi::{
     UnsupportedMediaType,
 };
 use super::AppState;
-use crate::api::plan::ExecutionLimits;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::response::PlanResponse;
@@ -188,49 +187,8 @@ fn owner_of(state: &AppState, headers: &HeaderMap) -> Owner {
     if state.config.api_keys.is_empty() {
         return None;
     }
-    let token = headers
-        .get(header::AUTHORIZATION)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.trim().split_once(' '))
-        .map(|(_, t)| t.trim())
-        .unwrap_or_default();
+    let token = super::middleware::bearer_token(headers).unwrap_or_default();
     Some(Sha256::digest(token.as_bytes()).into())
-}
-
-fn limits(state: &AppState) -> ExecutionLimits {
-    ExecutionLimits {
-        map: state.map_limits,
-        max_time_ms_cap: Some(state.config.max_time_ms),
-        cancel: None,
-        keep_tree: false,
-        models: state.models.clone(),
-        cache_features: true,
-    }
-}
-
-/// Runs `f` on a planning worker and maps pool and panic failures.
-async fn on_worker<R: Send + 'static>(
-    state: &AppState,
-    f: impl FnOnce() -> Result<R, ApiError> + Send + 'static,
-) -> Result<R, ApiError> {
-    let rx = state.pool.submit(f).map_err(|_| {
-        state.metrics.reject_overload();
-        ApiError::new(
-            ErrorCode::Overloaded,
-            "all planning workers are busy and the queue is full; retry later",
-        )
-    })?;
-    match rx.await {
-        Ok(Ok(r)) => r,
-        Ok(Err(panic)) => Err(ApiError::new(
-            ErrorCode::Internal,
-            format!("planner panicked: {}", panic.0),
-        )),
-        Err(_) => Err(ApiError::new(
-            ErrorCode::Internal,
-            "planning worker vanished",
-        )),
-    }
 }
 
 /// `POST /v1/sessions` response.
@@ -316,11 +274,10 @@ pub async fn create(
     headers: HeaderMap,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
-    let limits = limits(&state);
-    let session = on_worker(&state, move || {
-        Session::open(&req, req.params.replan_time_ms, &limits)
-    })
-    .await?;
+    let limits = state.execution_limits(None);
+    let session = state
+        .on_worker(move || Session::open(&req, req.params.replan_time_ms, &limits))
+        .await?;
     let plan = session.plan().clone();
     let id = state.sessions.insert(owner_of(&state, &headers), session)?;
     let body = SessionCreated {
@@ -437,29 +394,30 @@ async fn apply_updates(
     handle: SessionHandle,
     updates: Vec<Update>,
 ) -> Result<UpdateResult, ApiError> {
-    let limits = limits(state);
+    let limits = state.execution_limits(None);
     let update_limits = UpdateLimits {
         max_patch_cells: state.config.max_patch_cells,
         ..UpdateLimits::default()
     };
-    on_worker(state, move || {
-        let mut s = handle.session.lock().unwrap_or_else(|e| e.into_inner());
-        let applied = s.apply(&updates, &update_limits, &limits)?;
-        if applied.reason.is_some() {
-            handle.events.send_replace(Arc::new(PlanEvent {
+    state
+        .on_worker(move || {
+            let mut s = handle.session.lock().unwrap_or_else(|e| e.into_inner());
+            let applied = s.apply(&updates, &update_limits, &limits)?;
+            if applied.reason.is_some() {
+                handle.events.send_replace(Arc::new(PlanEvent {
+                    map_version: applied.map_version,
+                    reason: applied.reason,
+                    plan: s.plan().clone(),
+                }));
+            }
+            Ok(UpdateResult {
                 map_version: applied.map_version,
+                replanned: applied.reason.is_some(),
                 reason: applied.reason,
                 plan: s.plan().clone(),
-            }));
-        }
-        Ok(UpdateResult {
-            map_version: applied.map_version,
-            replanned: applied.reason.is_some(),
-            reason: applied.reason,
-            plan: s.plan().clone(),
+            })
         })
-    })
-    .await
+        .await
 }
 
 /// A message from a stream client: one update or a batch, with an optional
