@@ -18,7 +18,7 @@ use crate::learned::{
 use crate::map::{AnyGrid, Grid, MapLimits};
 use crate::planning::{
     self, smoothing, Bounds, GoalBiased, GridChecker, InformedSampler, MotionValidator, Outcome,
-    PlannerRng, Point, Problem, RrtStarConfig, Sampler, Termination, UniformSampler,
+    PlannerRng, Point, Problem, RrtStarConfig, Sampler, Termination, Tree, UniformSampler,
 };
 use crate::validate::validate_path;
 
@@ -174,8 +174,19 @@ fn run_dim<const D: usize>(
     limits: &ExecutionLimits,
     wrap: fn(Grid<D>) -> AnyGrid,
 ) -> Result<PlanRun, ApiError> {
-    let (response, tree_edges) =
-        plan_on_grid(&grid, &req.start, &req.goal, kind, &req.params, limits)?;
+    let GridPlan {
+        response,
+        tree_edges,
+        ..
+    } = plan_on_grid(
+        &grid,
+        &req.start,
+        &req.goal,
+        kind,
+        &req.params,
+        limits,
+        None,
+    )?;
     Ok(PlanRun {
         response,
         grid: wrap(grid),
@@ -186,10 +197,22 @@ fn run_dim<const D: usize>(
 /// Tree edges, world coordinates, for drawing.
 pub type TreeEdges = Vec<(Vec<f64>, Vec<f64>)>;
 
+/// What [`plan_on_grid`] returns.
+#[derive(Debug, Clone)]
+pub struct GridPlan<const D: usize> {
+    /// The response body.
+    pub response: PlanResponse,
+    /// Tree edges for drawing (only with `keep_tree`).
+    pub tree_edges: TreeEdges,
+    /// The final tree (sessions keep it for the next re-plan).
+    pub tree: Tree<D>,
+}
+
 /// Plans from `start` to `goal` on an already built (inflated) grid with
 /// planner `kind` and the request parameters `params`: the part of
 /// [`execute`] after the map is parsed (planning sessions call it for every
-/// re-plan). The path is checked by the independent validator.
+/// re-plan, growing `warm`, the repaired tree of the previous run, when
+/// given). The path is checked by the independent validator.
 ///
 /// # Errors
 /// As [`execute`], except map errors.
@@ -200,7 +223,8 @@ pub fn plan_on_grid<const D: usize>(
     kind: PlannerKind,
     plan_params: &PlanParams,
     limits: &ExecutionLimits,
-) -> Result<(PlanResponse, TreeEdges), ApiError> {
+    warm: Option<Tree<D>>,
+) -> Result<GridPlan<D>, ApiError> {
     let start = point_of::<D>("start", start)?;
     let goal = point_of::<D>("goal", goal)?;
     let params = plan_params.resolve(grid.resolution(), limits.max_time_ms_cap)?;
@@ -241,7 +265,9 @@ pub fn plan_on_grid<const D: usize>(
         ));
     }
 
-    let Solution { outcome, learned } = solve(grid, &checker, kind, start, goal, &params, limits)?;
+    let reused_nodes = warm.as_ref().map(|t| t.len() - 1);
+    let Solution { outcome, learned } =
+        solve(grid, &checker, kind, start, goal, &params, limits, warm)?;
     let mut rng = PlannerRng::seed_from_u64(params.seed ^ 0x5300_7700);
     let raw_cost = outcome.cost;
     let (path, smoothed_cost) = if params.smooth && outcome.solved() {
@@ -300,6 +326,7 @@ pub fn plan_on_grid<const D: usize>(
             inference_time_ms: learned.as_ref().map(|l| ms(l.stats.inference_time)),
             encoder_time_ms: learned.as_ref().map(|l| ms(l.encoder_time)),
             encoder_cache_hit: learned.as_ref().map(|l| l.cache_hit),
+            reused_nodes,
         },
     };
     let tree_edges = if limits.keep_tree {
@@ -311,7 +338,11 @@ pub fn plan_on_grid<const D: usize>(
     } else {
         Vec::new()
     };
-    Ok((response, tree_edges))
+    Ok(GridPlan {
+        response,
+        tree_edges,
+        tree: outcome.tree,
+    })
 }
 
 /// Free-space measure of a grid, world units^D.
@@ -335,6 +366,7 @@ fn ms(d: Duration) -> f64 {
 /// `MODEL_UNAVAILABLE` when `kind` is learned and no model for `D` is
 /// loaded, or when the model fails to run (never a silent fall-back to
 /// uniform sampling).
+#[allow(clippy::too_many_arguments)] // one call site per caller, all named
 pub fn solve<const D: usize>(
     grid: &Grid<D>,
     checker: &GridChecker<'_, D>,
@@ -343,6 +375,7 @@ pub fn solve<const D: usize>(
     goal: [f64; D],
     params: &ResolvedParams,
     limits: &ExecutionLimits,
+    warm: Option<Tree<D>>,
 ) -> Result<Solution<D>, ApiError> {
     let (lo, hi) = grid
         .free_world_bounds()
@@ -364,8 +397,9 @@ pub fn solve<const D: usize>(
         termination = termination.with_cancel(flag.clone());
     }
     let mut rng = PlannerRng::seed_from_u64(params.seed);
-    let run = |sampler: &mut dyn Sampler<D>, rng: &mut PlannerRng| {
-        planning::plan(&problem, checker, sampler, &config, &termination, rng)
+    let tree = warm.unwrap_or_else(|| Tree::new(problem.start));
+    let run = move |sampler: &mut dyn Sampler<D>, rng: &mut PlannerRng| {
+        planning::plan_from(&problem, checker, sampler, &config, &termination, rng, tree)
     };
     if kind.learned() {
         return solve_learned(grid, params, limits, |s| run(s, &mut rng));

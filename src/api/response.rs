@@ -103,4 +103,8 @@ pub struct ResponseStats {
     /// `rrt_star_former`: the map's encoder features came from the cache.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoder_cache_hit: Option<bool>,
+    /// Session re-plans: nodes of the previous tree kept by the repair and
+    /// grown further (absent for a plan from scratch).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reused_nodes: Option<usize>,
 }

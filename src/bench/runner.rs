@@ -310,6 +310,7 @@ fn scene_rows<const D: usize>(
             scene.goal,
             &params,
             limits,
+            None,
         )
         .map_err(|e| BenchError::Model(format!("seed {}: {e}", scene.seed)))?;
         let out = solution.outcome;

@@ -10,6 +10,7 @@
 //! - [`termination`]: composable stopping rules.
 //! - [`tree`]: the search tree with consistent costs.
 //! - [`rrt_star`]: RRT* / Informed RRT*.
+//! - [`repair`]: tree repair and re-rooting for dynamic re-planning.
 //! - [`smoothing`]: shortcut post-processing.
 //!
 //! # Example
@@ -52,6 +53,7 @@
 
 pub mod checker;
 pub mod nn;
+pub mod repair;
 pub mod rrt_star;
 pub mod sampler;
 pub mod smoothing;
@@ -61,7 +63,8 @@ pub mod tree;
 use rand::Rng;
 
 pub use checker::{GridChecker, MotionValidator};
-pub use rrt_star::{path_length, plan, Outcome, PlanStats, Problem, RrtStarConfig};
+pub use repair::{repair, Changed, RepairStats};
+pub use rrt_star::{path_length, plan, plan_from, Outcome, PlanStats, Problem, RrtStarConfig};
 pub use sampler::{GoalBiased, InformedSampler, SampleContext, Sampler, UniformSampler};
 pub use termination::{StopReason, Termination};
 pub use tree::Tree;

@@ -132,6 +132,36 @@ where
     V: MotionValidator<D>,
     S: Sampler<D> + ?Sized,
 {
+    plan_from(
+        problem,
+        validator,
+        sampler,
+        config,
+        termination,
+        rng,
+        Tree::new(problem.start),
+    )
+}
+
+/// [`plan`] continuing from `tree` (dynamic re-planning reuses the previous
+/// tree after [`super::repair::repair`]). The tree must be rooted at
+/// `problem.start` and every edge of it valid for `validator`; a tree with
+/// another root is ignored and the run starts from scratch. Nodes already
+/// within the goal tolerance are connected to the goal first (with checked
+/// final edges), so a run with `stop_on_first_solution` may stop at once.
+pub fn plan_from<const D: usize, V, S>(
+    problem: &Problem<D>,
+    validator: &V,
+    sampler: &mut S,
+    config: &RrtStarConfig,
+    termination: &Termination,
+    rng: &mut PlannerRng,
+    tree: Tree<D>,
+) -> Outcome<D>
+where
+    V: MotionValidator<D>,
+    S: Sampler<D> + ?Sized,
+{
     let started = Instant::now();
     let d = D as f64;
     let step = config.step_size;
@@ -141,7 +171,11 @@ where
     let radius_cap = config.radius_cap_steps * step;
     let c_min = (problem.goal - problem.start).norm();
 
-    let mut tree = Tree::new(problem.start);
+    let mut tree = if (tree.pos(0) - problem.start).norm() < 1e-12 {
+        tree
+    } else {
+        Tree::new(problem.start)
+    };
     // Buckets of two steps: near queries (radius ≤ 5 steps, usually 1–3)
     // then touch a handful of buckets.
     let mut index = GridIndex::new(
@@ -149,11 +183,37 @@ where
         problem.bounds.hi.into(),
         2.0 * step,
     );
-    index.insert(0, &problem.start);
-
     let mut stats = PlanStats::default();
     let mut goal_nodes: Vec<u32> = Vec::new();
     let mut best: Option<(f64, u32)> = None;
+    for id in 0..tree.id_count() as u32 {
+        if !tree.node(id).alive {
+            continue;
+        }
+        let pos = tree.pos(id);
+        index.insert(id, &pos);
+        let to_goal = (problem.goal - pos).norm();
+        if to_goal <= config.goal_tolerance {
+            stats.collision_checks += 1;
+            if to_goal < 1e-12 || validator.is_motion_valid(&pos, &problem.goal) {
+                goal_nodes.push(id);
+                let cost = tree.cost(id) + to_goal;
+                if best.is_none_or(|(b, _)| cost < b) {
+                    best = Some((cost, id));
+                }
+            }
+        }
+    }
+    if let Some((cost, _)) = best {
+        // Solved by the reused tree before any new sample.
+        stats.time_to_first_solution_ms = Some(started.elapsed().as_secs_f64() * 1e3);
+        stats.iterations_to_first_solution = Some(0);
+        stats.nodes_at_first_solution = Some(tree.len());
+        stats.initial_cost = Some(cost);
+        stats
+            .cost_history
+            .push([stats.time_to_first_solution_ms.unwrap_or(0.0), cost]);
+    }
     let mut last_prune_cost = f64::INFINITY;
     let mut near: Vec<u32> = Vec::new();
     let mut candidates: Vec<(f64, u32, bool)> = Vec::new();

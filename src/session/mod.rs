@@ -4,75 +4,58 @@
 //! A [`Session`] holds the map as it was before inflation (so a patch can be
 //! applied cell by cell under the same value rules and re-inflated by the
 //! same robot radius), the inflated grid the planner uses, the robot's
-//! position, the goal and the latest plan. [`Session::apply`] takes a batch
-//! of [`Update`]s atomically — all are validated and applied on a copy, so
-//! a rejected batch changes nothing — and then decides whether to re-plan:
+//! position, the goal, the latest plan and the tree that produced it.
+//! [`Session::apply`] takes a batch of [`Update`]s atomically — all are
+//! validated and applied on a copy, so a rejected batch changes nothing —
+//! and then:
 //!
 //! - the goal changed → re-plan (`goal_changed`);
-//! - the robot moved → re-plan from its position (`robot_moved`);
 //! - the map changed and the current path is no longer free on it (checked
 //!   by the independent validator) → re-plan (`blocked`);
-//! - otherwise the plan is kept (`replanned: false`).
+//! - the robot moved and is still on its path → the path is trimmed to
+//!   start at the robot (checked again); this is not a re-plan;
+//! - the robot left its path → re-plan from its position (`robot_moved`);
+//! - otherwise the plan is kept.
 //!
-//! Re-plans run from scratch with the session's planner within
-//! `replan_time_ms`; reusing the previous tree is not implemented yet. When
-//! no path exists (or the robot or goal is inside an obstacle) the plan is
-//! `no_path` and later updates try again. Nothing here knows about HTTP.
+//! A re-plan repairs the previous tree rather than starting over: nodes and
+//! edges inside the changed regions are re-checked and dropped when
+//! blocked, the rest is kept, and the tree is re-rooted at the robot
+//! ([`crate::planning::repair`]). It then grows with the session's planner
+//! (the learned sampler re-encodes the changed map) until the first
+//! solution, within `replan_time_ms`, so a blocked robot gets a new path
+//! quickly. [`Session::improvement`] then continues from that tree for
+//! another `replan_time_ms`, off the session lock, and
+//! [`Session::finish_improvement`] installs a better path (`improved`) if
+//! nothing changed meanwhile. When no path exists (or the robot or goal is
+//! inside an obstacle) the plan is `no_path` and later updates try again.
+//! Nothing here knows about HTTP.
+
+mod obstacles;
+mod update;
+
+pub use obstacles::{NamedObstacle, ObstacleSet};
+pub use update::{Update, UpdateLimits};
 
 use serde::{Deserialize, Serialize};
+use update::{apply_one, Changes, World};
 
+use crate::api::map_spec::MapSpec;
 use crate::api::plan::{plan_on_grid, planner_for, ExecutionLimits};
 use crate::api::planners::PlannerKind;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::{PlanParams, PlanRequest};
 use crate::api::response::{PlanResponse, PlanStatus, ResponseStats};
 use crate::map::inflate::inflate;
-use crate::map::values::value_is_blocked;
 use crate::map::{AnyGrid, Grid, MapOptions};
+use crate::planning::{repair, Bounds, Changed, GridChecker, MotionValidator, Point, Tree};
 use crate::validate::validate_path;
 
-/// Default budget of one re-plan, ms.
+/// Default budget of one re-plan (and of one improvement), ms.
 pub const DEFAULT_REPLAN_TIME_MS: f64 = 50.0;
 
-/// One incremental change, as sent to `POST /v1/sessions/{id}/updates` or
-/// over the stream.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Update {
-    /// Cells replaced in a rectangle (box in 3D), with ROS
-    /// `map_msgs/OccupancyGridUpdate` semantics: `x`, `y` (`z`) is the
-    /// lower corner in cells, `data` the new ROS values (−1, 0–100),
-    /// row-major with x fastest; the map's value rules and robot-radius
-    /// inflation apply as for the initial map.
-    MapPatch {
-        /// First cell column.
-        x: usize,
-        /// First cell row.
-        y: usize,
-        /// First cell layer (3D maps only).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        z: Option<usize>,
-        /// Columns.
-        width: usize,
-        /// Rows.
-        height: usize,
-        /// Layers (3D maps only).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        depth: Option<usize>,
-        /// `width × height (× depth)` ROS values.
-        data: Vec<i8>,
-    },
-    /// The robot's current position (world coordinates): plan from there.
-    Robot {
-        /// Position, 2 or 3 numbers.
-        position: Vec<f64>,
-    },
-    /// A new goal (world coordinates).
-    Goal {
-        /// Position, 2 or 3 numbers.
-        position: Vec<f64>,
-    },
-}
+/// Changed regions remembered for the next tree repair; beyond this many
+/// the repair re-checks the whole tree.
+const MAX_STALE_REGIONS: usize = 64;
 
 /// Why a plan changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -80,10 +63,12 @@ pub enum Update {
 pub enum ReplanReason {
     /// The map changed under the current path.
     Blocked,
-    /// The robot reported a new position.
+    /// The robot reported a position off its path.
     RobotMoved,
     /// The goal changed.
     GoalChanged,
+    /// A cheaper path on the same map, found after a re-plan.
+    Improved,
 }
 
 /// What [`Session::apply`] did.
@@ -93,59 +78,50 @@ pub struct Applied {
     pub map_version: u64,
     /// `Some` when the plan was recomputed.
     pub reason: Option<ReplanReason>,
+    /// Whether the plan changed at all (a re-plan, or the path trimmed to
+    /// the robot's new position).
+    pub plan_changed: bool,
 }
 
-/// Limits on updates.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UpdateLimits {
-    /// Largest number of cells one `map_patch` may carry.
-    pub max_patch_cells: usize,
-    /// Largest number of updates in one batch.
-    pub max_batch: usize,
-}
-
-impl Default for UpdateLimits {
-    fn default() -> Self {
-        Self {
-            max_patch_cells: 1 << 20,
-            max_batch: 256,
-        }
-    }
+/// The per-dimension part of a session.
+#[derive(Debug, Clone)]
+struct Dim<const D: usize> {
+    world: World<D>,
+    /// The last run's tree (rooted where the robot was then). Valid on the
+    /// current map except inside `stale`.
+    tree: Option<Tree<D>>,
+    /// Where the map changed since `tree` was built.
+    stale: Changed<D>,
 }
 
 #[derive(Debug, Clone)]
-struct State<const D: usize> {
-    base: Grid<D>,
-    grid: Grid<D>,
-    robot: Vec<f64>,
-    goal: Vec<f64>,
+enum AnyDim {
+    D2(Dim<2>),
+    D3(Dim<3>),
 }
 
+/// Planner settings every run of a session shares.
 #[derive(Debug, Clone)]
-enum AnyState {
-    D2(State<2>),
-    D3(State<3>),
+struct Settings {
+    options: MapOptions,
+    planner: Option<String>,
+    params: PlanParams,
+    replan_time_ms: f64,
 }
 
 /// A planning session (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Session {
-    state: AnyState,
-    options: MapOptions,
-    planner: Option<String>,
-    params: PlanParams,
-    replan_time_ms: f64,
+    dim: AnyDim,
+    settings: Settings,
     map_version: u64,
+    /// Bumped by every change an improvement started earlier must not
+    /// overwrite: a map or goal change, a re-plan.
+    epoch: u64,
     plan: PlanResponse,
     updates_applied: u64,
     replans: u64,
-}
-
-fn invalid_update(index: usize, detail: impl std::fmt::Display) -> ApiError {
-    ApiError::new(
-        ErrorCode::InvalidUpdate,
-        format!("updates[{index}]: {detail}"),
-    )
+    improvements: u64,
 }
 
 /// A `no_path` response for a session whose robot or goal is blocked.
@@ -176,8 +152,256 @@ fn no_path(planner: PlannerKind, seed: u64) -> PlanResponse {
             inference_time_ms: None,
             encoder_time_ms: None,
             encoder_cache_hit: None,
+            reused_nodes: None,
         },
     }
+}
+
+fn point<const D: usize>(v: &[f64]) -> Point<D> {
+    let mut p = Point::<D>::zeros();
+    for (a, x) in v.iter().take(D).enumerate() {
+        p[a] = *x;
+    }
+    p
+}
+
+fn array<const D: usize>(v: &[f64]) -> [f64; D] {
+    point::<D>(v).into()
+}
+
+/// Runs the session's planner from `start` on `world`, growing `warm`.
+/// A blocked start or goal is a `no_path` plan (and no tree), not an error.
+fn run_planner<const D: usize>(
+    world: &World<D>,
+    start: &[f64],
+    settings: &Settings,
+    params: &PlanParams,
+    limits: &ExecutionLimits,
+    warm: Option<Tree<D>>,
+) -> Result<(PlanResponse, Option<Tree<D>>), ApiError> {
+    let kind = planner_for(settings.planner.as_deref(), params, D, limits)?;
+    match plan_on_grid(&world.grid, start, &world.goal, kind, params, limits, warm) {
+        Ok(run) => Ok((run.response, Some(run.tree))),
+        // The world moved onto the robot or the goal: no path for now.
+        Err(e) if matches!(e.code, ErrorCode::StartOccupied | ErrorCode::GoalOccupied) => {
+            Ok((no_path(kind, params.seed.unwrap_or(0)), None))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The resolved steering step of `settings` on `grid`.
+fn step_size<const D: usize>(grid: &Grid<D>, settings: &Settings) -> f64 {
+    settings
+        .params
+        .resolve(grid.resolution(), None)
+        .map(|r| r.step_size)
+        .unwrap_or(4.0 * grid.resolution())
+}
+
+/// A re-plan on `world` from the robot: repair `tree` (stale inside
+/// `stale`), then grow it until the first solution within
+/// `replan_time_ms`. Returns the plan and the new tree (`None` when the
+/// robot or goal is blocked).
+fn replan<const D: usize>(
+    world: &World<D>,
+    tree: Option<&Tree<D>>,
+    stale: &Changed<D>,
+    settings: &Settings,
+    limits: &ExecutionLimits,
+) -> Result<(PlanResponse, Option<Tree<D>>), ApiError> {
+    let params = PlanParams {
+        max_time_ms: Some(settings.replan_time_ms),
+        stop_on_first_solution: Some(true),
+        ..settings.params.clone()
+    };
+    let robot = point::<D>(&world.robot);
+    let checker = GridChecker::new(&world.grid);
+    let warm = match tree {
+        Some(old) if checker.is_state_valid(&robot) => {
+            let radius = 3.0 * step_size(&world.grid, settings);
+            Some(repair(old, robot, &checker, stale, radius).0)
+        }
+        _ => None,
+    };
+    run_planner(world, &world.robot, settings, &params, limits, warm)
+}
+
+/// The current plan cut to start at the robot, if the robot is within one
+/// step of the path and the cut path passes the independent validator.
+fn trim<const D: usize>(
+    world: &World<D>,
+    plan: &PlanResponse,
+    settings: &Settings,
+) -> Option<PlanResponse> {
+    if plan.status != PlanStatus::Solved || plan.path.is_empty() {
+        return None;
+    }
+    let path: Vec<Point<D>> = plan.path.iter().map(|p| point::<D>(p)).collect();
+    let r = point::<D>(&world.robot);
+    let (mut best, mut best_d) = (0usize, (path[0] - r).norm());
+    for (i, w) in path.windows(2).enumerate() {
+        let seg = w[1] - w[0];
+        let len2 = seg.norm_squared();
+        let t = if len2 > 0.0 {
+            ((r - w[0]).dot(&seg) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d = (w[0] + seg * t - r).norm();
+        if d < best_d - 1e-12 {
+            (best, best_d) = (i, d);
+        }
+    }
+    if best_d > step_size(&world.grid, settings) {
+        return None;
+    }
+    let mut out = vec![r];
+    for p in &path[(best + 1).min(path.len())..] {
+        if (p - out[out.len() - 1]).norm() > 1e-9 {
+            out.push(*p);
+        }
+    }
+    let arrays: Vec<[f64; D]> = out.iter().map(|p| (*p).into()).collect();
+    let cost = crate::planning::path_length(&out);
+    validate_path(
+        &world.grid,
+        r.into(),
+        array::<D>(&world.goal),
+        &arrays,
+        cost,
+    )
+    .ok()?;
+    Some(PlanResponse {
+        path: arrays.iter().map(|p| p.to_vec()).collect(),
+        cost: Some(cost),
+        ..plan.clone()
+    })
+}
+
+fn path_free<const D: usize>(grid: &Grid<D>, plan: &PlanResponse) -> bool {
+    let Some(cost) = plan.cost else {
+        return false;
+    };
+    let pts: Vec<[f64; D]> = plan.path.iter().map(|p| array::<D>(p)).collect();
+    if plan.path.iter().any(|p| p.len() != D) {
+        return false;
+    }
+    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
+        return false;
+    };
+    validate_path(grid, *first, *last, &pts, cost).is_ok()
+}
+
+/// Grows each changed box by the robot radius and a cell (cells are marked
+/// by their centres) and adds it to `stale`.
+fn mark_stale<const D: usize>(stale: &mut Changed<D>, regions: &[Bounds<D>], margin: f64) {
+    let grown = regions.iter().map(|b| {
+        let mut g = *b;
+        for a in 0..D {
+            g.lo[a] -= margin;
+            g.hi[a] += margin;
+        }
+        g
+    });
+    match stale {
+        Changed::Everywhere => {}
+        Changed::Nothing => *stale = Changed::Regions(grown.collect()),
+        Changed::Regions(r) => r.extend(grown),
+    }
+    if matches!(stale, Changed::Regions(r) if r.len() > MAX_STALE_REGIONS) {
+        *stale = Changed::Everywhere;
+    }
+}
+
+/// What a batch does to the plan.
+enum Decision {
+    Keep,
+    Trimmed(PlanResponse),
+    Replan(ReplanReason),
+}
+
+/// The base grid of dimension `D` out of `grid` (the obstacle set keeps the
+/// map's dimension, so the conversion always succeeds).
+fn into_dim<const D: usize>(grid: AnyGrid) -> Option<Grid<D>> {
+    let any: Box<dyn std::any::Any> = match grid {
+        AnyGrid::D2(g) => Box::new(g),
+        AnyGrid::D3(g) => Box::new(g),
+    };
+    any.downcast::<Grid<D>>().ok().map(|g| *g)
+}
+
+/// [`Session::apply`] for one dimension: stage the batch on a copy of the
+/// world, decide, re-plan if needed, and commit only when all succeeded.
+/// Returns whether the map changed, the re-plan reason and the new plan.
+fn apply_dim<const D: usize>(
+    dim: &mut Dim<D>,
+    plan: &PlanResponse,
+    settings: &Settings,
+    updates: &[Update],
+    update_limits: &UpdateLimits,
+    limits: &ExecutionLimits,
+) -> Result<(bool, Option<ReplanReason>, Option<PlanResponse>), ApiError> {
+    let mut world = dim.world.clone();
+    let mut stale = dim.stale.clone();
+    let mut changes = Changes::<D>::default();
+    for (i, u) in updates.iter().enumerate() {
+        apply_one(
+            &mut world,
+            i,
+            u,
+            &settings.options,
+            update_limits,
+            &mut changes,
+        )?;
+    }
+    if changes.obstacles {
+        if let Some(set) = &world.obstacles {
+            let flat = MapOptions {
+                robot_radius: 0.0,
+                ..settings.options
+            };
+            let grid = set
+                .rasterize(&flat, &limits.map)
+                .map_err(|e| ApiError::new(ErrorCode::InvalidUpdate, format!("obstacles: {e}")))?;
+            world.base = into_dim::<D>(grid).ok_or_else(|| {
+                ApiError::new(ErrorCode::Internal, "the obstacle map changed dimension")
+            })?;
+        }
+    }
+    if changes.map() {
+        world.grid = inflate(&world.base, settings.options.robot_radius);
+        let margin = settings.options.robot_radius + world.base.resolution();
+        mark_stale(&mut stale, &changes.regions, margin);
+    }
+    let decision = if changes.goal {
+        Decision::Replan(ReplanReason::GoalChanged)
+    } else if changes.map() && !path_free(&world.grid, plan) {
+        Decision::Replan(ReplanReason::Blocked)
+    } else if changes.robot {
+        match trim(&world, plan, settings) {
+            Some(p) => Decision::Trimmed(p),
+            None => Decision::Replan(ReplanReason::RobotMoved),
+        }
+    } else {
+        Decision::Keep
+    };
+    let (reason, new_plan, tree) = match decision {
+        Decision::Keep => (None, None, None),
+        Decision::Trimmed(p) => (None, Some(p), None),
+        Decision::Replan(r) => {
+            let (p, t) = replan(&world, dim.tree.as_ref(), &stale, settings, limits)?;
+            (Some(r), Some(p), t)
+        }
+    };
+    // Everything succeeded: commit.
+    dim.world = world;
+    dim.stale = stale;
+    if let Some(t) = tree {
+        dim.tree = Some(t);
+        dim.stale = Changed::Nothing;
+    }
+    Ok((changes.map(), reason, new_plan))
 }
 
 impl Session {
@@ -207,35 +431,73 @@ impl Session {
             robot_radius: 0.0,
             ..options
         };
-        let base = req.map.to_grid(&flat, &limits.map)?;
-        let state = match base {
-            AnyGrid::D2(g) => AnyState::D2(State {
-                grid: inflate(&g, options.robot_radius),
-                base: g,
-                robot: req.start.clone(),
-                goal: req.goal.clone(),
-            }),
-            AnyGrid::D3(g) => AnyState::D3(State {
-                grid: inflate(&g, options.robot_radius),
-                base: g,
-                robot: req.start.clone(),
-                goal: req.goal.clone(),
-            }),
+        let obstacles = match &req.map {
+            MapSpec::Obstacles(o) => Some(ObstacleSet::from_spec(o)),
+            _ => None,
         };
-        let mut session = Self {
-            state,
+        let base = req.map.to_grid(&flat, &limits.map)?;
+        let settings = Settings {
             options,
             planner: req.planner.clone(),
             params: req.params.clone(),
             replan_time_ms,
+        };
+        fn first<const D: usize>(
+            base: Grid<D>,
+            obstacles: Option<ObstacleSet>,
+            req: &PlanRequest,
+            settings: &Settings,
+            limits: &ExecutionLimits,
+        ) -> Result<(Dim<D>, PlanResponse), ApiError> {
+            let world = World {
+                grid: inflate(&base, settings.options.robot_radius),
+                base,
+                obstacles,
+                robot: req.start.clone(),
+                goal: req.goal.clone(),
+            };
+            let kind = planner_for(settings.planner.as_deref(), &req.params, D, limits)?;
+            let run = plan_on_grid(
+                &world.grid,
+                &req.start,
+                &req.goal,
+                kind,
+                &req.params,
+                limits,
+                None,
+            )?;
+            let (plan, tree) = (run.response, Some(run.tree));
+            Ok((
+                Dim {
+                    world,
+                    tree,
+                    stale: Changed::Nothing,
+                },
+                plan,
+            ))
+        }
+        // The first plan: errors (start occupied, ...) reject the session,
+        // as `POST /v1/plan` answers them.
+        let (dim, plan) = match base {
+            AnyGrid::D2(g) => {
+                let (d, p) = first(g, obstacles, req, &settings, limits)?;
+                (AnyDim::D2(d), p)
+            }
+            AnyGrid::D3(g) => {
+                let (d, p) = first(g, obstacles, req, &settings, limits)?;
+                (AnyDim::D3(d), p)
+            }
+        };
+        Ok(Self {
+            dim,
+            settings,
             map_version: 0,
-            plan: no_path(PlannerKind::RrtStar, 0),
+            epoch: 0,
+            plan,
             updates_applied: 0,
             replans: 0,
-        };
-        // The first plan: errors (start occupied, ...) reject the session.
-        session.plan = session.plan_now(req.params.max_time_ms, limits)?;
-        Ok(session)
+            improvements: 0,
+        })
     }
 
     /// The latest plan.
@@ -251,17 +513,17 @@ impl Session {
 
     /// The robot's last known position.
     pub fn robot(&self) -> &[f64] {
-        match &self.state {
-            AnyState::D2(s) => &s.robot,
-            AnyState::D3(s) => &s.robot,
+        match &self.dim {
+            AnyDim::D2(d) => &d.world.robot,
+            AnyDim::D3(d) => &d.world.robot,
         }
     }
 
     /// The current goal.
     pub fn goal(&self) -> &[f64] {
-        match &self.state {
-            AnyState::D2(s) => &s.goal,
-            AnyState::D3(s) => &s.goal,
+        match &self.dim {
+            AnyDim::D2(d) => &d.world.goal,
+            AnyDim::D3(d) => &d.world.goal,
         }
     }
 
@@ -270,41 +532,31 @@ impl Session {
         self.updates_applied
     }
 
-    /// Re-plans so far (the initial plan not counted).
+    /// Re-plans so far (the initial plan and improvements not counted).
     pub fn replans(&self) -> u64 {
         self.replans
     }
 
+    /// Improvements installed so far.
+    pub fn improvements(&self) -> u64 {
+        self.improvements
+    }
+
     /// The current (inflated) map, for checking a plan independently.
     pub fn grid(&self) -> AnyGrid {
-        match &self.state {
-            AnyState::D2(s) => AnyGrid::D2(s.grid.clone()),
-            AnyState::D3(s) => AnyGrid::D3(s.grid.clone()),
+        match &self.dim {
+            AnyDim::D2(d) => AnyGrid::D2(d.world.grid.clone()),
+            AnyDim::D3(d) => AnyGrid::D3(d.world.grid.clone()),
         }
     }
 
-    fn plan_now(
-        &self,
-        max_time_ms: Option<f64>,
-        limits: &ExecutionLimits,
-    ) -> Result<PlanResponse, ApiError> {
-        let params = PlanParams {
-            max_time_ms,
-            ..self.params.clone()
-        };
-        match &self.state {
-            AnyState::D2(s) => plan_state(s, self.planner.as_deref(), &params, limits),
-            AnyState::D3(s) => plan_state(s, self.planner.as_deref(), &params, limits),
-        }
-    }
-
-    /// Applies `updates` in order, atomically, then re-plans if needed (see
-    /// the module docs).
+    /// Applies `updates` in order, atomically, then keeps, trims or
+    /// re-plans (see the module docs).
     ///
     /// # Errors
     /// `INVALID_UPDATE` naming the index of the first bad update (nothing is
     /// applied); planner errors other than a blocked robot or goal (those
-    /// become a `no_path` plan).
+    /// become a `no_path` plan; nothing is applied either).
     pub fn apply(
         &mut self,
         updates: &[Update],
@@ -321,403 +573,191 @@ impl Session {
                 ),
             ));
         }
-        let mut next = self.state.clone();
-        let mut changes = Changes::default();
-        for (i, u) in updates.iter().enumerate() {
-            match &mut next {
-                AnyState::D2(s) => apply_one(s, i, u, &self.options, update_limits, &mut changes)?,
-                AnyState::D3(s) => apply_one(s, i, u, &self.options, update_limits, &mut changes)?,
-            }
-        }
-        if changes.map {
-            match &mut next {
-                AnyState::D2(s) => s.grid = inflate(&s.base, self.options.robot_radius),
-                AnyState::D3(s) => s.grid = inflate(&s.base, self.options.robot_radius),
-            }
-        }
-        let reason = if changes.goal {
-            Some(ReplanReason::GoalChanged)
-        } else if changes.robot {
-            Some(ReplanReason::RobotMoved)
-        } else if changes.map && !plan_still_free(&next, &self.plan) {
-            Some(ReplanReason::Blocked)
-        } else {
-            None
+        let (map_changed, reason, plan) = match &mut self.dim {
+            AnyDim::D2(d) => apply_dim(
+                d,
+                &self.plan,
+                &self.settings,
+                updates,
+                update_limits,
+                limits,
+            )?,
+            AnyDim::D3(d) => apply_dim(
+                d,
+                &self.plan,
+                &self.settings,
+                updates,
+                update_limits,
+                limits,
+            )?,
         };
-        let previous = std::mem::replace(&mut self.state, next);
-        if let Some(_r) = reason {
-            match self.plan_now(Some(self.replan_time_ms), limits) {
-                Ok(plan) => self.plan = plan,
-                Err(e) => {
-                    self.state = previous;
-                    return Err(e);
-                }
-            }
+        let plan_changed = plan.is_some();
+        if let Some(p) = plan {
+            self.plan = p;
+        }
+        if reason.is_some() {
             self.replans += 1;
         }
-        if changes.map {
+        if map_changed {
             self.map_version += 1;
+        }
+        if map_changed || reason.is_some() {
+            self.epoch += 1;
         }
         self.updates_applied += updates.len() as u64;
         Ok(Applied {
             map_version: self.map_version,
             reason,
+            plan_changed,
+        })
+    }
+
+    /// A job that tries to improve the current plan from its tree, or
+    /// `None` when there is nothing to improve (no path, no tree, or a tree
+    /// that a map change has made stale).
+    pub fn improvement(&self) -> Option<Improvement> {
+        if self.plan.status != PlanStatus::Solved {
+            return None;
+        }
+        let job = match &self.dim {
+            AnyDim::D2(d) => AnyJob::D2(Job::of(d)?),
+            AnyDim::D3(d) => AnyJob::D3(Job::of(d)?),
+        };
+        Some(Improvement {
+            epoch: self.epoch,
+            settings: self.settings.clone(),
+            job,
+        })
+    }
+
+    /// Installs an improvement's result if the session has not changed
+    /// since [`Session::improvement`] (robot moves along the path aside)
+    /// and the path, trimmed to the robot, is cheaper. Returns whether it
+    /// did (the plan's `reason` is then `improved`).
+    pub fn finish_improvement(&mut self, done: Improved) -> bool {
+        if done.epoch != self.epoch {
+            return false;
+        }
+        let current = self.plan.cost.unwrap_or(f64::INFINITY);
+        let installed = match (&mut self.dim, done.result) {
+            (AnyDim::D2(d), AnyResult::D2(plan, tree)) => {
+                install(d, &plan, tree, current, &self.settings)
+            }
+            (AnyDim::D3(d), AnyResult::D3(plan, tree)) => {
+                install(d, &plan, tree, current, &self.settings)
+            }
+            _ => None,
+        };
+        match installed {
+            Some(plan) => {
+                self.plan = plan;
+                self.improvements += 1;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+fn install<const D: usize>(
+    d: &mut Dim<D>,
+    plan: &PlanResponse,
+    tree: Tree<D>,
+    current: f64,
+    settings: &Settings,
+) -> Option<PlanResponse> {
+    let trimmed = trim(&d.world, plan, settings)?;
+    let cost = trimmed.cost?;
+    if cost < current - 1e-9 * current.max(1.0) {
+        d.tree = Some(tree);
+        Some(trimmed)
+    } else {
+        None
+    }
+}
+
+/// What an improvement works on: a copy of the map, the goal and the tree
+/// (rooted where the robot was at the last re-plan).
+#[derive(Debug, Clone)]
+struct Job<const D: usize> {
+    world: World<D>,
+    tree: Tree<D>,
+}
+
+impl<const D: usize> Job<D> {
+    fn of(d: &Dim<D>) -> Option<Self> {
+        if d.stale != Changed::Nothing {
+            return None;
+        }
+        let tree = d.tree.clone()?;
+        let mut world = d.world.clone();
+        world.robot = tree.pos(0).iter().copied().collect();
+        Some(Self { world, tree })
+    }
+
+    fn run(self, settings: &Settings, limits: &ExecutionLimits) -> Option<(PlanResponse, Tree<D>)> {
+        let params = PlanParams {
+            max_time_ms: Some(settings.replan_time_ms),
+            stop_on_first_solution: Some(false),
+            ..settings.params.clone()
+        };
+        let start = self.world.robot.clone();
+        let (plan, tree) = run_planner(
+            &self.world,
+            &start,
+            settings,
+            &params,
+            limits,
+            Some(self.tree),
+        )
+        .ok()?;
+        Some((plan, tree?))
+    }
+}
+
+#[derive(Debug, Clone)]
+enum AnyJob {
+    D2(Job<2>),
+    D3(Job<3>),
+}
+
+/// A pending improvement (see [`Session::improvement`]).
+#[derive(Debug, Clone)]
+pub struct Improvement {
+    epoch: u64,
+    settings: Settings,
+    job: AnyJob,
+}
+
+enum AnyResult {
+    D2(PlanResponse, Tree<2>),
+    D3(PlanResponse, Tree<3>),
+}
+
+/// A finished improvement, for [`Session::finish_improvement`].
+pub struct Improved {
+    epoch: u64,
+    result: AnyResult,
+}
+
+impl Improvement {
+    /// Grows the tree for `replan_time_ms` (anytime RRT*); `None` when the
+    /// run failed or found nothing.
+    pub fn run(self, limits: &ExecutionLimits) -> Option<Improved> {
+        let result = match self.job {
+            AnyJob::D2(j) => j
+                .run(&self.settings, limits)
+                .map(|(p, t)| AnyResult::D2(p, t))?,
+            AnyJob::D3(j) => j
+                .run(&self.settings, limits)
+                .map(|(p, t)| AnyResult::D3(p, t))?,
+        };
+        Some(Improved {
+            epoch: self.epoch,
+            result,
         })
     }
 }
 
-#[derive(Debug, Default)]
-struct Changes {
-    map: bool,
-    robot: bool,
-    goal: bool,
-}
-
-fn plan_state<const D: usize>(
-    s: &State<D>,
-    planner: Option<&str>,
-    params: &PlanParams,
-    limits: &ExecutionLimits,
-) -> Result<PlanResponse, ApiError> {
-    let kind = planner_for(planner, params, D, limits)?;
-    match plan_on_grid(&s.grid, &s.robot, &s.goal, kind, params, limits) {
-        Ok((plan, _)) => Ok(plan),
-        // The world moved onto the robot or the goal: no path for now.
-        Err(e) if matches!(e.code, ErrorCode::StartOccupied | ErrorCode::GoalOccupied) => {
-            Ok(no_path(kind, params.seed.unwrap_or(0)))
-        }
-        Err(e) => Err(e),
-    }
-}
-
-fn plan_still_free(state: &AnyState, plan: &PlanResponse) -> bool {
-    let Some(cost) = plan.cost else {
-        return false;
-    };
-    match state {
-        AnyState::D2(s) => path_free(&s.grid, &plan.path, cost),
-        AnyState::D3(s) => path_free(&s.grid, &plan.path, cost),
-    }
-}
-
-fn path_free<const D: usize>(grid: &Grid<D>, path: &[Vec<f64>], cost: f64) -> bool {
-    let pts: Option<Vec<[f64; D]>> = path
-        .iter()
-        .map(|p| <[f64; D]>::try_from(p.as_slice()).ok())
-        .collect();
-    let Some(pts) = pts else {
-        return false;
-    };
-    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
-        return false;
-    };
-    validate_path(grid, *first, *last, &pts, cost).is_ok()
-}
-
-fn position<const D: usize>(
-    grid: &Grid<D>,
-    index: usize,
-    what: &str,
-    p: &[f64],
-) -> Result<Vec<f64>, ApiError> {
-    if p.len() != D {
-        return Err(invalid_update(
-            index,
-            format!("{what} has {} coordinates but the map is {D}D", p.len()),
-        ));
-    }
-    if p.iter().any(|v| !v.is_finite()) {
-        return Err(invalid_update(index, format!("{what} must be finite")));
-    }
-    let mut a = [0.0; D];
-    a.copy_from_slice(p);
-    let c = grid.world_to_cell(a);
-    let size = grid.size();
-    if !(0..D).all(|i| c[i] > 0.0 && c[i] < size[i] as f64) {
-        return Err(invalid_update(
-            index,
-            format!("{what} {p:?} is not inside the map"),
-        ));
-    }
-    Ok(p.to_vec())
-}
-
-fn apply_one<const D: usize>(
-    s: &mut State<D>,
-    index: usize,
-    update: &Update,
-    options: &MapOptions,
-    limits: &UpdateLimits,
-    changes: &mut Changes,
-) -> Result<(), ApiError> {
-    match update {
-        Update::Robot { position: p } => {
-            s.robot = position(&s.base, index, "robot position", p)?;
-            changes.robot = true;
-        }
-        Update::Goal { position: p } => {
-            s.goal = position(&s.base, index, "goal position", p)?;
-            changes.goal = true;
-        }
-        Update::MapPatch {
-            x,
-            y,
-            z,
-            width,
-            height,
-            depth,
-            data,
-        } => {
-            let (origin, extent): (Vec<usize>, Vec<usize>) = match (D, z, depth) {
-                (2, None, None) => (vec![*x, *y], vec![*width, *height]),
-                (3, Some(z), Some(d)) => (vec![*x, *y, *z], vec![*width, *height, *d]),
-                (2, _, _) => {
-                    return Err(invalid_update(index, "z and depth are for 3D maps only"));
-                }
-                _ => return Err(invalid_update(index, "a 3D map_patch needs z and depth")),
-            };
-            let size = s.base.size();
-            for a in 0..D {
-                let end = origin[a].checked_add(extent[a]);
-                if extent[a] == 0 || end.is_none_or(|e| e > size[a]) {
-                    return Err(invalid_update(
-                        index,
-                        format!(
-                            "patch at {origin:?} of size {extent:?} does not fit inside the map of {size:?} cells"
-                        ),
-                    ));
-                }
-            }
-            let cells: usize = extent.iter().product();
-            if cells > limits.max_patch_cells {
-                return Err(invalid_update(
-                    index,
-                    format!(
-                        "patch has {cells} cells; the limit is {}",
-                        limits.max_patch_cells
-                    ),
-                ));
-            }
-            if data.len() != cells {
-                return Err(invalid_update(
-                    index,
-                    format!(
-                        "data has {} values but the patch size {extent:?} needs {cells}",
-                        data.len()
-                    ),
-                ));
-            }
-            if let Some((i, v)) = data
-                .iter()
-                .enumerate()
-                .find(|(_, v)| !(-1..=100).contains(*v))
-            {
-                return Err(invalid_update(
-                    index,
-                    format!("data[{i}] = {v} is outside -1..=100"),
-                ));
-            }
-            for (i, &v) in data.iter().enumerate() {
-                let mut cell = [0i64; D];
-                let mut rest = i;
-                for a in 0..D {
-                    cell[a] = (origin[a] + rest % extent[a]) as i64;
-                    rest /= extent[a];
-                }
-                s.base.set_blocked(cell, value_is_blocked(v, options));
-            }
-            changes.map = true;
-        }
-    }
-    Ok(())
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use serde_json::json;
-
-    fn request() -> PlanRequest {
-        // 20 × 10 free map, resolution 1.
-        serde_json::from_value(json!({
-            "map": {"format": "grid", "size": [20, 10], "resolution": 1.0, "cells": vec![0; 200]},
-            "start": [1.5, 5.5], "goal": [18.5, 5.5], "planner": "rrt_star",
-            "params": {"seed": 3, "max_time_ms": 50}
-        }))
-        .unwrap()
-    }
-
-    fn wall(x: usize) -> Update {
-        // A wall at column x over rows 0..9 (row 9 stays open).
-        Update::MapPatch {
-            x,
-            y: 0,
-            z: None,
-            width: 1,
-            height: 9,
-            depth: None,
-            data: vec![100; 9],
-        }
-    }
-
-    #[test]
-    fn a_blocking_patch_replans_around_it() {
-        let limits = ExecutionLimits::default();
-        let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
-        assert_eq!(s.plan().status, PlanStatus::Solved);
-        let a = s
-            .apply(&[wall(10)], &UpdateLimits::default(), &limits)
-            .unwrap();
-        assert_eq!(a.map_version, 1);
-        assert_eq!(a.reason, Some(ReplanReason::Blocked));
-        let AnyGrid::D2(g) = s.grid() else { panic!() };
-        assert!(g.is_blocked([10, 4]));
-        assert!(path_free(&g, &s.plan().path, s.plan().cost.unwrap()));
-        // A patch far from the new path keeps it.
-        let before = s.plan().clone();
-        let far = Update::MapPatch {
-            x: 0,
-            y: 0,
-            z: None,
-            width: 1,
-            height: 1,
-            depth: None,
-            data: vec![100],
-        };
-        let a = s.apply(&[far], &UpdateLimits::default(), &limits).unwrap();
-        assert_eq!((a.map_version, a.reason), (2, None));
-        assert_eq!(s.plan(), &before);
-    }
-
-    #[test]
-    fn a_bad_update_in_a_batch_changes_nothing() {
-        let limits = ExecutionLimits::default();
-        let mut s = Session::open(&request(), None, &limits).unwrap();
-        let before = s.plan().clone();
-        let bad = Update::MapPatch {
-            x: 19,
-            y: 0,
-            z: None,
-            width: 2,
-            height: 1,
-            depth: None,
-            data: vec![100, 100],
-        };
-        let e = s
-            .apply(&[wall(10), bad], &UpdateLimits::default(), &limits)
-            .unwrap_err();
-        assert_eq!(e.code, ErrorCode::InvalidUpdate);
-        assert!(e.detail.starts_with("updates[1]:"), "{}", e.detail);
-        assert_eq!(s.map_version(), 0);
-        assert_eq!(s.plan(), &before);
-        let AnyGrid::D2(g) = s.grid() else { panic!() };
-        assert!(
-            !g.is_blocked([10, 4]),
-            "the valid first update was not applied"
-        );
-        for bad in [
-            Update::MapPatch {
-                x: 0,
-                y: 0,
-                z: None,
-                width: 2,
-                height: 2,
-                depth: None,
-                data: vec![0; 3],
-            },
-            Update::MapPatch {
-                x: 0,
-                y: 0,
-                z: None,
-                width: 1,
-                height: 1,
-                depth: None,
-                data: vec![101],
-            },
-            Update::MapPatch {
-                x: 0,
-                y: 0,
-                z: Some(0),
-                width: 1,
-                height: 1,
-                depth: Some(1),
-                data: vec![0],
-            },
-            Update::Robot {
-                position: vec![25.0, 5.0],
-            },
-            Update::Goal {
-                position: vec![1.0],
-            },
-        ] {
-            let e = s
-                .apply(
-                    std::slice::from_ref(&bad),
-                    &UpdateLimits::default(),
-                    &limits,
-                )
-                .unwrap_err();
-            assert_eq!(e.code, ErrorCode::InvalidUpdate, "{bad:?}");
-        }
-    }
-
-    #[test]
-    fn robot_and_goal_updates_replan_from_the_new_positions() {
-        let limits = ExecutionLimits::default();
-        let mut s = Session::open(&request(), None, &limits).unwrap();
-        let a = s
-            .apply(
-                &[Update::Robot {
-                    position: vec![5.5, 2.5],
-                }],
-                &UpdateLimits::default(),
-                &limits,
-            )
-            .unwrap();
-        assert_eq!(a.reason, Some(ReplanReason::RobotMoved));
-        assert_eq!(a.map_version, 0);
-        assert_eq!(s.plan().path[0], vec![5.5, 2.5]);
-        let a = s
-            .apply(
-                &[Update::Goal {
-                    position: vec![15.5, 8.5],
-                }],
-                &UpdateLimits::default(),
-                &limits,
-            )
-            .unwrap();
-        assert_eq!(a.reason, Some(ReplanReason::GoalChanged));
-        assert_eq!(s.plan().path.last().unwrap(), &vec![15.5, 8.5]);
-        assert_eq!(s.replans(), 2);
-        // The world closes over the goal: no path, and the session lives on.
-        let cover = Update::MapPatch {
-            x: 14,
-            y: 7,
-            z: None,
-            width: 3,
-            height: 3,
-            depth: None,
-            data: vec![100; 9],
-        };
-        let a = s
-            .apply(&[cover], &UpdateLimits::default(), &limits)
-            .unwrap();
-        assert_eq!(a.reason, Some(ReplanReason::Blocked));
-        assert_eq!(s.plan().status, PlanStatus::NoPath);
-        let clear = Update::MapPatch {
-            x: 14,
-            y: 7,
-            z: None,
-            width: 3,
-            height: 3,
-            depth: None,
-            data: vec![0; 9],
-        };
-        let a = s
-            .apply(&[clear], &UpdateLimits::default(), &limits)
-            .unwrap();
-        // No path is never "still free": the next map change tries again.
-        assert_eq!(a.reason, Some(ReplanReason::Blocked));
-        assert_eq!(s.plan().status, PlanStatus::Solved);
-    }
-}
+mod tests;

@@ -1,0 +1,287 @@
+//! Session engine tests: atomic batches, keep / trim / re-plan decisions,
+//! tree reuse, improvements, and obstacle sessions.
+
+use super::*;
+use serde_json::json;
+
+fn request() -> PlanRequest {
+    // 20 × 10 free map, resolution 1.
+    serde_json::from_value(json!({
+        "map": {"format": "grid", "size": [20, 10], "resolution": 1.0, "cells": vec![0; 200]},
+        "start": [1.5, 5.5], "goal": [18.5, 5.5], "planner": "rrt_star",
+        "params": {"seed": 3, "max_time_ms": 50}
+    }))
+    .unwrap()
+}
+
+fn patch(x: usize, y: usize, width: usize, height: usize, value: i8) -> Update {
+    Update::MapPatch {
+        x,
+        y,
+        z: None,
+        width,
+        height,
+        depth: None,
+        data: vec![value; width * height],
+    }
+}
+
+/// A wall at column x over rows 0..9 (row 9 stays open).
+fn wall(x: usize) -> Update {
+    patch(x, 0, 1, 9, 100)
+}
+
+fn robot(x: f64, y: f64) -> Update {
+    Update::Robot {
+        position: vec![x, y],
+    }
+}
+
+fn apply(s: &mut Session, updates: &[Update]) -> Result<Applied, ApiError> {
+    s.apply(
+        updates,
+        &UpdateLimits::default(),
+        &ExecutionLimits::default(),
+    )
+}
+
+/// The plan checked by the independent validator on the session's map,
+/// from the robot to the goal.
+fn assert_plan_valid(s: &Session) {
+    let AnyGrid::D2(g) = s.grid() else {
+        panic!("2D")
+    };
+    let plan = s.plan();
+    assert_eq!(plan.status, PlanStatus::Solved);
+    assert!(path_free(&g, plan));
+    assert_eq!(plan.path[0], s.robot());
+    assert_eq!(plan.path.last().unwrap(), s.goal());
+}
+
+#[test]
+fn a_blocking_patch_replans_around_it_from_the_repaired_tree() {
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
+    assert_eq!(s.plan().status, PlanStatus::Solved);
+    let a = apply(&mut s, &[wall(10)]).unwrap();
+    assert_eq!((a.map_version, a.reason), (1, Some(ReplanReason::Blocked)));
+    let AnyGrid::D2(g) = s.grid() else { panic!() };
+    assert!(g.is_blocked([10, 4]));
+    assert_plan_valid(&s);
+    let stats = &s.plan().stats;
+    assert!(stats.reused_nodes.unwrap() > 10, "{stats:?}");
+    assert_eq!(stats.stop_reason, "first_solution");
+    // A patch far from the new path keeps it.
+    let before = s.plan().clone();
+    let a = apply(&mut s, &[patch(0, 0, 1, 1, 100)]).unwrap();
+    assert_eq!((a.map_version, a.reason, a.plan_changed), (2, None, false));
+    assert_eq!(s.plan(), &before);
+    // Rewriting cells with the values they have is no change at all.
+    let a = apply(&mut s, &[patch(0, 0, 1, 1, 100)]).unwrap();
+    assert_eq!(a.map_version, 2);
+}
+
+#[test]
+fn changes_that_did_not_block_the_path_are_still_repaired_later() {
+    // Patch 1 cuts through the tree but not through the path; patch 2
+    // blocks the path. The re-plan must re-check the region of patch 1
+    // too, or a stale tree edge would cross it (and the validator would
+    // turn the plan into an INTERNAL error).
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
+    let a = apply(&mut s, &[patch(4, 0, 12, 4, 100)]).unwrap();
+    if a.reason.is_some() {
+        return; // the first path happened to run through patch 1
+    }
+    let a = apply(&mut s, &[wall(10)]).unwrap();
+    assert_eq!(a.reason, Some(ReplanReason::Blocked));
+    assert_plan_valid(&s);
+}
+
+#[test]
+fn a_bad_update_in_a_batch_changes_nothing() {
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&request(), None, &limits).unwrap();
+    let before = s.plan().clone();
+    let bad = Update::MapPatch {
+        x: 19,
+        y: 0,
+        z: None,
+        width: 2,
+        height: 1,
+        depth: None,
+        data: vec![100, 100],
+    };
+    let e = apply(&mut s, &[wall(10), bad]).unwrap_err();
+    assert_eq!(e.code, ErrorCode::InvalidUpdate);
+    assert!(e.detail.starts_with("updates[1]:"), "{}", e.detail);
+    assert_eq!(s.map_version(), 0);
+    assert_eq!(s.plan(), &before);
+    let AnyGrid::D2(g) = s.grid() else { panic!() };
+    assert!(
+        !g.is_blocked([10, 4]),
+        "the valid first update was not applied"
+    );
+    for bad in [
+        Update::MapPatch {
+            x: 0,
+            y: 0,
+            z: None,
+            width: 2,
+            height: 2,
+            depth: None,
+            data: vec![0; 3],
+        },
+        patch(0, 0, 1, 1, 101),
+        Update::MapPatch {
+            x: 0,
+            y: 0,
+            z: Some(0),
+            width: 1,
+            height: 1,
+            depth: Some(1),
+            data: vec![0],
+        },
+        robot(25.0, 5.0),
+        Update::Goal {
+            position: vec![1.0],
+        },
+        Update::Obstacles {
+            remove: vec!["circles/0".into()],
+            add: Vec::new(),
+        },
+    ] {
+        let e = apply(&mut s, std::slice::from_ref(&bad)).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidUpdate, "{bad:?}");
+    }
+    assert_eq!(s.updates_applied(), 0);
+}
+
+#[test]
+fn a_robot_on_its_path_trims_it_and_a_robot_off_it_replans() {
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&request(), None, &limits).unwrap();
+    let before = s.plan().clone();
+    // A point of the current path, a little way along.
+    let p0 = &before.path[0];
+    let p1 = &before.path[1];
+    let (x, y) = (p0[0] + 0.5 * (p1[0] - p0[0]), p0[1] + 0.5 * (p1[1] - p0[1]));
+    let a = apply(&mut s, &[robot(x, y)]).unwrap();
+    assert_eq!((a.reason, a.plan_changed), (None, true));
+    assert_eq!(s.replans(), 0);
+    assert_plan_valid(&s);
+    assert_eq!(s.plan().path[1..], before.path[1..]);
+    assert!(s.plan().cost.unwrap() < before.cost.unwrap());
+    // Far from the path (more than a step): a re-plan from there.
+    let a = apply(&mut s, &[robot(5.5, 0.5)]).unwrap();
+    if a.reason.is_some() {
+        assert_eq!(a.reason, Some(ReplanReason::RobotMoved));
+        assert_eq!(a.map_version, 0);
+    }
+    assert_plan_valid(&s);
+}
+
+#[test]
+fn goal_changes_replan_and_a_covered_goal_waits_for_the_map_to_clear() {
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&request(), None, &limits).unwrap();
+    let a = apply(
+        &mut s,
+        &[Update::Goal {
+            position: vec![15.5, 8.5],
+        }],
+    )
+    .unwrap();
+    assert_eq!(a.reason, Some(ReplanReason::GoalChanged));
+    assert_plan_valid(&s);
+    // The world closes over the goal: no path, and the session lives on.
+    let a = apply(&mut s, &[patch(14, 7, 3, 3, 100)]).unwrap();
+    assert_eq!(a.reason, Some(ReplanReason::Blocked));
+    assert_eq!(s.plan().status, PlanStatus::NoPath);
+    let a = apply(&mut s, &[patch(14, 7, 3, 3, 0)]).unwrap();
+    // No path is never "still free": the next map change tries again.
+    assert_eq!(a.reason, Some(ReplanReason::Blocked));
+    assert_plan_valid(&s);
+    assert_eq!(s.replans(), 3);
+}
+
+#[test]
+fn an_improvement_lowers_the_cost_unless_the_session_moved_on() {
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&request(), Some(30.0), &limits).unwrap();
+    apply(&mut s, &[wall(10)]).unwrap();
+    let first = s.plan().cost.unwrap();
+    let job = s.improvement().expect("a solved plan with a tree");
+    let done = job.run(&limits).expect("the improvement ran");
+    if s.finish_improvement(done) {
+        assert!(s.plan().cost.unwrap() < first);
+        assert_eq!(s.improvements(), 1);
+    }
+    assert_plan_valid(&s);
+    // A job started before a map change is dropped.
+    let job = s.improvement().unwrap();
+    let done = job.run(&limits).unwrap();
+    apply(&mut s, &[patch(0, 0, 1, 1, 100)]).unwrap();
+    let before = s.plan().clone();
+    assert!(!s.finish_improvement(done));
+    assert_eq!(s.plan(), &before);
+}
+
+fn obstacles_request() -> PlanRequest {
+    serde_json::from_value(json!({
+        "map": {"format": "obstacles", "bounds": [[0, 0], [20, 10]], "resolution": 0.5,
+                "rectangles": [[9, 0, 2, 4]]},
+        "start": [1.5, 5.5], "goal": [18.5, 5.5], "planner": "rrt_star",
+        "params": {"seed": 5, "max_time_ms": 50}
+    }))
+    .unwrap()
+}
+
+#[test]
+fn obstacle_sessions_add_and_remove_shapes_by_id() {
+    let limits = ExecutionLimits::default();
+    let mut s = Session::open(&obstacles_request(), None, &limits).unwrap();
+    // A box across the whole corridor above the rectangle: no way through.
+    let add = Update::Obstacles {
+        remove: Vec::new(),
+        add: vec![NamedObstacle {
+            id: "door".into(),
+            circle: None,
+            rectangle: Some(vec![9.0, 4.0, 2.0, 6.0]),
+            sphere: None,
+            cuboid: None,
+        }],
+    };
+    let a = apply(&mut s, std::slice::from_ref(&add)).unwrap();
+    assert_eq!((a.map_version, a.reason), (1, Some(ReplanReason::Blocked)));
+    assert_eq!(s.plan().status, PlanStatus::NoPath);
+    // The same id twice, an unknown id, a patch: rejected, nothing changes.
+    for bad in [
+        add.clone(),
+        Update::Obstacles {
+            remove: vec!["nope".into()],
+            add: Vec::new(),
+        },
+        patch(0, 0, 1, 1, 100),
+    ] {
+        let e = apply(&mut s, &[bad]).unwrap_err();
+        assert_eq!(e.code, ErrorCode::InvalidUpdate);
+    }
+    assert_eq!(s.map_version(), 1);
+    // Removing the initial rectangle opens the bottom.
+    let a = apply(
+        &mut s,
+        &[Update::Obstacles {
+            remove: vec!["rectangles/0".into()],
+            add: Vec::new(),
+        }],
+    )
+    .unwrap();
+    assert_eq!(a.reason, Some(ReplanReason::Blocked));
+    assert_plan_valid(&s);
+    assert!(s
+        .plan()
+        .path
+        .iter()
+        .all(|p| p[1] < 4.0 || !(9.0..=11.0).contains(&p[0])));
+}

@@ -1,0 +1,305 @@
+//! Session updates: the wire types and how one update changes a session's
+//! world (its un-inflated map, obstacle set, robot and goal). Every check
+//! happens here, on a copy of the world, so that a rejected batch leaves the
+//! session as it was.
+
+use serde::{Deserialize, Serialize};
+
+use super::obstacles::{NamedObstacle, ObstacleSet};
+use crate::api::problem::{ApiError, ErrorCode};
+use crate::map::values::value_is_blocked;
+use crate::map::{Grid, MapOptions};
+use crate::planning::Bounds;
+
+/// One incremental change, as sent to `POST /v1/sessions/{id}/updates` or
+/// over the stream.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Update {
+    /// Cells replaced in a rectangle (box in 3D), with ROS
+    /// `map_msgs/OccupancyGridUpdate` semantics: `x`, `y` (`z`) is the
+    /// lower corner in cells, `data` the new ROS values (−1, 0–100),
+    /// row-major with x fastest; the map's value rules and robot-radius
+    /// inflation apply as for the initial map. Not for sessions created
+    /// from an `obstacles` map (use `obstacles`).
+    MapPatch {
+        /// First cell column.
+        x: usize,
+        /// First cell row.
+        y: usize,
+        /// First cell layer (3D maps only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        z: Option<usize>,
+        /// Columns.
+        width: usize,
+        /// Rows.
+        height: usize,
+        /// Layers (3D maps only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        depth: Option<usize>,
+        /// `width × height (× depth)` ROS values.
+        data: Vec<i8>,
+    },
+    /// Shapes removed and added, for sessions created from an `obstacles`
+    /// map. `remove` is applied first, so moving an obstacle is a remove
+    /// and an add of the same id. The create request's shapes have the ids
+    /// `circles/0`, `rectangles/1`, `spheres/0`, `boxes/2`, … .
+    Obstacles {
+        /// Ids to remove.
+        #[serde(default)]
+        remove: Vec<String>,
+        /// Shapes to add, each with a new id.
+        #[serde(default)]
+        add: Vec<NamedObstacle>,
+    },
+    /// The robot's current position (world coordinates): plan from there.
+    Robot {
+        /// Position, 2 or 3 numbers.
+        position: Vec<f64>,
+    },
+    /// A new goal (world coordinates).
+    Goal {
+        /// Position, 2 or 3 numbers.
+        position: Vec<f64>,
+    },
+}
+
+/// Limits on updates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateLimits {
+    /// Largest number of cells one `map_patch` may carry.
+    pub max_patch_cells: usize,
+    /// Largest number of updates in one batch.
+    pub max_batch: usize,
+    /// Largest number of shapes added or removed by one `obstacles` update.
+    pub max_obstacle_edits: usize,
+}
+
+impl Default for UpdateLimits {
+    fn default() -> Self {
+        Self {
+            max_patch_cells: 1 << 20,
+            max_batch: 256,
+            max_obstacle_edits: 1024,
+        }
+    }
+}
+
+/// A session's world: what updates change.
+#[derive(Debug, Clone)]
+pub(super) struct World<const D: usize> {
+    /// The map before inflation.
+    pub base: Grid<D>,
+    /// The inflated map the planner and the validator use.
+    pub grid: Grid<D>,
+    /// For sessions from an `obstacles` map: the shapes `base` is built
+    /// from.
+    pub obstacles: Option<ObstacleSet>,
+    pub robot: Vec<f64>,
+    pub goal: Vec<f64>,
+}
+
+/// What a batch changed.
+#[derive(Debug, Default)]
+pub(super) struct Changes<const D: usize> {
+    /// Cells of `base` changed by a patch.
+    pub cells: bool,
+    /// The obstacle set changed (`base` must be rebuilt).
+    pub obstacles: bool,
+    /// World boxes around every change, before growing by the robot radius.
+    pub regions: Vec<Bounds<D>>,
+    pub robot: bool,
+    pub goal: bool,
+}
+
+impl<const D: usize> Changes<D> {
+    pub fn map(&self) -> bool {
+        self.cells || self.obstacles
+    }
+}
+
+pub(super) fn invalid_update(index: usize, detail: impl std::fmt::Display) -> ApiError {
+    ApiError::new(
+        ErrorCode::InvalidUpdate,
+        format!("updates[{index}]: {detail}"),
+    )
+}
+
+fn position<const D: usize>(
+    grid: &Grid<D>,
+    index: usize,
+    what: &str,
+    p: &[f64],
+) -> Result<Vec<f64>, ApiError> {
+    if p.len() != D {
+        return Err(invalid_update(
+            index,
+            format!("{what} has {} coordinates but the map is {D}D", p.len()),
+        ));
+    }
+    if p.iter().any(|v| !v.is_finite()) {
+        return Err(invalid_update(index, format!("{what} must be finite")));
+    }
+    let mut a = [0.0; D];
+    a.copy_from_slice(p);
+    let c = grid.world_to_cell(a);
+    let size = grid.size();
+    if !(0..D).all(|i| c[i] > 0.0 && c[i] < size[i] as f64) {
+        return Err(invalid_update(
+            index,
+            format!("{what} {p:?} is not inside the map"),
+        ));
+    }
+    Ok(p.to_vec())
+}
+
+fn world_box<const D: usize>(lo: &[f64], hi: &[f64]) -> Bounds<D> {
+    let mut b = Bounds::new([0.0; D], [0.0; D]);
+    for a in 0..D {
+        b.lo[a] = lo[a];
+        b.hi[a] = hi[a];
+    }
+    b
+}
+
+/// Applies update `index` of a batch to `w` (see [`Update`]).
+pub(super) fn apply_one<const D: usize>(
+    w: &mut World<D>,
+    index: usize,
+    update: &Update,
+    options: &MapOptions,
+    limits: &UpdateLimits,
+    changes: &mut Changes<D>,
+) -> Result<(), ApiError> {
+    match update {
+        Update::Robot { position: p } => {
+            w.robot = position(&w.base, index, "robot position", p)?;
+            changes.robot = true;
+        }
+        Update::Goal { position: p } => {
+            w.goal = position(&w.base, index, "goal position", p)?;
+            changes.goal = true;
+        }
+        Update::Obstacles { remove, add } => {
+            let Some(set) = w.obstacles.as_mut() else {
+                return Err(invalid_update(
+                    index,
+                    "obstacles updates are for sessions created from an `obstacles` map; \
+                     use map_patch",
+                ));
+            };
+            if remove.len() + add.len() > limits.max_obstacle_edits {
+                return Err(invalid_update(
+                    index,
+                    format!(
+                        "an obstacles update may add and remove at most {} shapes, got {}",
+                        limits.max_obstacle_edits,
+                        remove.len() + add.len()
+                    ),
+                ));
+            }
+            for id in remove {
+                let (lo, hi) = set.remove(id).map_err(|e| invalid_update(index, e))?;
+                changes.regions.push(world_box(&lo, &hi));
+            }
+            for o in add {
+                let (lo, hi) = set.add(o, D).map_err(|e| invalid_update(index, e))?;
+                changes.regions.push(world_box(&lo, &hi));
+            }
+            changes.obstacles = true;
+        }
+        Update::MapPatch {
+            x,
+            y,
+            z,
+            width,
+            height,
+            depth,
+            data,
+        } => {
+            if w.obstacles.is_some() {
+                return Err(invalid_update(
+                    index,
+                    "this session's map is geometric (an `obstacles` map); send obstacles \
+                     updates instead of map_patch",
+                ));
+            }
+            let (origin, extent): (Vec<usize>, Vec<usize>) = match (D, z, depth) {
+                (2, None, None) => (vec![*x, *y], vec![*width, *height]),
+                (3, Some(z), Some(d)) => (vec![*x, *y, *z], vec![*width, *height, *d]),
+                (2, _, _) => {
+                    return Err(invalid_update(index, "z and depth are for 3D maps only"));
+                }
+                _ => return Err(invalid_update(index, "a 3D map_patch needs z and depth")),
+            };
+            let size = w.base.size();
+            for a in 0..D {
+                let end = origin[a].checked_add(extent[a]);
+                if extent[a] == 0 || end.is_none_or(|e| e > size[a]) {
+                    return Err(invalid_update(
+                        index,
+                        format!(
+                            "patch at {origin:?} of size {extent:?} does not fit inside the map of {size:?} cells"
+                        ),
+                    ));
+                }
+            }
+            let cells: usize = extent.iter().product();
+            if cells > limits.max_patch_cells {
+                return Err(invalid_update(
+                    index,
+                    format!(
+                        "patch has {cells} cells; the limit is {}",
+                        limits.max_patch_cells
+                    ),
+                ));
+            }
+            if data.len() != cells {
+                return Err(invalid_update(
+                    index,
+                    format!(
+                        "data has {} values but the patch size {extent:?} needs {cells}",
+                        data.len()
+                    ),
+                ));
+            }
+            if let Some((i, v)) = data
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(-1..=100).contains(*v))
+            {
+                return Err(invalid_update(
+                    index,
+                    format!("data[{i}] = {v} is outside -1..=100"),
+                ));
+            }
+            let mut changed = false;
+            for (i, &v) in data.iter().enumerate() {
+                let mut cell = [0i64; D];
+                let mut rest = i;
+                for a in 0..D {
+                    cell[a] = (origin[a] + rest % extent[a]) as i64;
+                    rest /= extent[a];
+                }
+                let blocked = value_is_blocked(v, options);
+                if w.base.is_blocked(cell) != blocked {
+                    w.base.set_blocked(cell, blocked);
+                    changed = true;
+                }
+            }
+            // A patch that rewrites cells with their current values changes
+            // nothing: no new map version, no region to re-check.
+            if changed {
+                let res = w.base.resolution();
+                let o = w.base.origin();
+                let lo: Vec<f64> = (0..D).map(|a| o[a] + origin[a] as f64 * res).collect();
+                let hi: Vec<f64> = (0..D)
+                    .map(|a| o[a] + (origin[a] + extent[a]) as f64 * res)
+                    .collect();
+                changes.regions.push(world_box(&lo, &hi));
+                changes.cells = true;
+            }
+        }
+    }
+    Ok(())
+}
