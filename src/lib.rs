@@ -12,6 +12,9 @@
 //! - [`api`]: the JSON request/response contract (shared by the CLI and the
 //!   HTTP service) and the problem (error) objects with stable codes.
 //! - [`bench`]: the benchmark runner and its reports.
+//! - [`sim`]: `rrtformer sim`, a client that drives a planning session over
+//!   its WebSocket with moving obstacles and a moving robot (test, benchmark,
+//!   load generator).
 //! - [`learned`]: the learned (RRT*former) sampler — ONNX Runtime loading,
 //!   the exported encoder/sampler graphs, and a [`planning::Sampler`] on top.
 //!
@@ -53,4 +56,5 @@ pub mod planning;
 pub mod render;
 pub mod scenes;
 pub mod session;
+pub mod sim;
 pub mod validate;

@@ -139,6 +139,10 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Drive planning sessions over their stream with a moving robot and
+    /// moving obstacles (the paper's dynamic demo): collisions, re-plans,
+    /// latencies; `--load` for many sessions paced in real time.
+    Sim(rrtformer::sim::SimArgs),
     /// Print the HTTP service's OpenAPI 3.1 document (pretty JSON), as
     /// committed in openapi/openapi.json and served at /openapi.json.
     Openapi,
@@ -230,6 +234,7 @@ fn main() -> ExitCode {
             threads,
             progress: true,
         }),
+        Command::Sim(args) => rrtformer::sim::main(args),
         Command::Openapi => print_openapi(),
     }
 }
