@@ -33,6 +33,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 s.goal,
                 &params,
                 &ExecutionLimits::default(),
+                None,
             )
             .expect("rrt_star needs no model");
             times.push(

@@ -692,6 +692,7 @@ async fn every_error_code_has_a_test_here() {
         // Tested with the sessions they belong to, in tests/sessions.rs.
         ErrorCode::InvalidUpdate,
         ErrorCode::TooManySessions,
+        ErrorCode::RateLimited,
         ErrorCode::Internal,
     ];
     assert_eq!(covered.len(), ErrorCode::ALL.len());

@@ -74,6 +74,7 @@ fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64, itera
         scene.goal,
         &params(scene.seed, step, uniform_ratio, iterations),
         &limits(),
+        None,
     )
     .unwrap_or_else(|e| panic!("seed {}: {e}", scene.seed));
     let out = sol.outcome;

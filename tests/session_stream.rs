@@ -4,7 +4,8 @@
 //! on the updated map); an invalid update gets an `error` and changes
 //! nothing; a dropped connection leaves the session alive and a new
 //! connection starts from the latest plan; the HTTP `updates` route pushes
-//! to the stream too.
+//! to the stream too; several clients watch one session; an `obstacles`
+//! session moves a box over the stream.
 
 use std::net::SocketAddr;
 use std::time::Duration;
@@ -73,6 +74,22 @@ async fn next(ws: &mut Ws) -> Value {
     }
 }
 
+/// Reads until the stream is quiet for 400 ms (an `improved` plan may
+/// follow a re-plan) and returns the newest plan message seen, or `latest`.
+async fn settle(ws: &mut Ws, mut latest: Value) -> Value {
+    while let Ok(Some(Ok(msg))) = tokio::time::timeout(Duration::from_millis(400), ws.next()).await
+    {
+        if let Message::Text(t) = msg {
+            let v: Value = serde_json::from_str(t.as_str()).unwrap();
+            if v["type"] == "plan" {
+                assert_eq!(v["reason"], "improved", "only improvements arrive unasked");
+                latest = v;
+            }
+        }
+    }
+    latest
+}
+
 async fn send(ws: &mut Ws, v: Value) {
     ws.send(Message::Text(v.to_string().into())).await.unwrap();
 }
@@ -121,6 +138,15 @@ async fn a_blocking_patch_is_acked_and_a_new_plan_is_pushed() {
     )
     .unwrap();
 
+    // An improvement may follow; it is valid on the same map, and cheaper.
+    let latest = settle(&mut ws, plan.clone()).await;
+    assert_eq!(latest["map_version"], 1);
+    let latest_path: Vec<[f64; 2]> =
+        serde_json::from_value(latest["plan"]["path"].clone()).unwrap();
+    let latest_cost = latest["plan"]["cost"].as_f64().unwrap();
+    validate_path(&grid, [2.5, 10.5], [27.5, 10.5], &latest_path, latest_cost).unwrap();
+    assert!(latest_cost <= plan["plan"]["cost"].as_f64().unwrap());
+
     // An invalid update: an error with the seq, and nothing changes.
     send(&mut ws, json!({"seq": 2, "update": {"type": "map_patch", "x": 29, "y": 0, "width": 5, "height": 1, "data": [0, 0, 0, 0, 0]}})).await;
     let err = next(&mut ws).await;
@@ -135,7 +161,7 @@ async fn a_blocking_patch_is_acked_and_a_new_plan_is_pushed() {
         .await
         .unwrap();
     assert_eq!(info["map_version"], 1);
-    assert_eq!(info["plan"], plan["plan"]);
+    assert_eq!(info["plan"], latest["plan"]);
 
     // Drop the connection; the session lives on, and a new stream starts
     // from the latest plan.
@@ -144,10 +170,11 @@ async fn a_blocking_patch_is_acked_and_a_new_plan_is_pushed() {
     let mut ws = connect(addr, &id).await;
     let again = next(&mut ws).await;
     assert_eq!(again["map_version"], 1);
-    assert_eq!(again["plan"], plan["plan"]);
+    assert_eq!(again["plan"], latest["plan"]);
 
-    // The HTTP route pushes to the stream as well.
-    let robot = json!({"type": "robot", "position": [5.5, 19.0]});
+    // The HTTP route pushes to the stream as well: a robot far off its
+    // path gets a re-plan from where it is.
+    let robot = json!({"type": "robot", "position": [5.5, 2.5]});
     let r: Value = reqwest::Client::new()
         .post(format!("http://{addr}/v1/sessions/{id}/updates"))
         .json(&robot)
@@ -164,6 +191,7 @@ async fn a_blocking_patch_is_acked_and_a_new_plan_is_pushed() {
         (json!("plan"), json!("robot_moved"))
     );
     assert_eq!(pushed["plan"], r["plan"]);
+    assert_eq!(pushed["plan"]["path"][0], json!([5.5, 2.5]));
 
     // Deleting the session ends the stream.
     let status = reqwest::Client::new()
@@ -207,4 +235,105 @@ async fn unknown_sessions_do_not_upgrade_and_bad_messages_are_errors() {
         (e["seq"].clone(), e["code"].clone()),
         (json!(9), json!("INVALID_REQUEST"))
     );
+}
+
+#[tokio::test]
+async fn several_clients_watch_one_session() {
+    let addr = start().await;
+    let id = create(addr).await;
+    let mut a = connect(addr, &id).await;
+    let mut b = connect(addr, &id).await;
+    assert_eq!(next(&mut a).await["type"], "plan");
+    assert_eq!(next(&mut b).await["type"], "plan");
+    // A sends; both see the re-plan, only A gets the ack.
+    send(&mut a, json!({"seq": 7, "updates": [wall()]})).await;
+    let (x, y) = (next(&mut a).await, next(&mut a).await);
+    let ack = if x["type"] == "ack" { x } else { y };
+    assert_eq!(ack["seq"], 7);
+    let seen_by_b = next(&mut b).await;
+    assert_eq!(
+        (seen_by_b["type"].clone(), seen_by_b["reason"].clone()),
+        (json!("plan"), json!("blocked"))
+    );
+    // B's stream carries no acks for A's messages; an improvement is the
+    // only other thing that may arrive.
+    let latest_b = settle(&mut b, seen_by_b).await;
+    let latest_a = settle(&mut a, Value::Null).await;
+    if !latest_a.is_null() {
+        assert_eq!(latest_a["plan"], latest_b["plan"]);
+    }
+}
+
+#[tokio::test]
+async fn an_obstacle_session_moves_a_box_over_the_stream() {
+    let addr = start().await;
+    let body = json!({
+        "map": {"format": "obstacles", "bounds": [[0, 0], [30, 20]], "resolution": 0.5,
+                "rectangles": [[14, 0, 2, 8]]},
+        "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
+        "params": {"seed": 5, "max_time_ms": 50}
+    });
+    let v: Value = reqwest::Client::new()
+        .post(format!("http://{addr}/v1/sessions"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = v["id"].as_str().unwrap().to_string();
+    let mut ws = connect(addr, &id).await;
+    next(&mut ws).await;
+    // A box right on the straight line; then moved away (remove + add).
+    let put = |x: f64| {
+        json!({"type": "obstacles", "remove": if x > 10.0 { json!(["mover"]) } else { json!([]) },
+               "add": [{"id": "mover", "rectangle": [x, 8.0, 2.0, 12.0]}]})
+    };
+    for (seq, x) in [(1, 10.0), (2, 20.0)] {
+        send(&mut ws, json!({"seq": seq, "update": put(x)})).await;
+        let mut acked = false;
+        let mut plan = None;
+        while !(acked && plan.is_some()) {
+            let m = next(&mut ws).await;
+            match m["type"].as_str() {
+                Some("ack") => {
+                    assert_eq!(m["seq"], seq);
+                    acked = true;
+                    if m["replanned"] == false {
+                        break;
+                    }
+                }
+                Some("plan") if m["map_version"] == seq => plan = Some(m),
+                Some("plan") => {}
+                other => panic!("unexpected {other:?}: {m}"),
+            }
+        }
+        let info: Value = reqwest::get(format!("http://{addr}/v1/sessions/{id}"))
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        assert_eq!(info["map_version"], seq);
+        // Independent check on the map as the client knows it.
+        let mut grid = Grid::<2>::empty([60, 40], 0.5, [0.0, 0.0]).unwrap();
+        for cx in 0..60 {
+            for cy in 0..40 {
+                let (wx, wy) = (0.5 * cx as f64 + 0.25, 0.5 * cy as f64 + 0.25);
+                let in_wall = (14.0..=16.0).contains(&wx) && wy <= 8.0;
+                let in_box = (x..=x + 2.0).contains(&wx) && (8.0..=20.0).contains(&wy);
+                grid.set_blocked([cx, cy], in_wall || in_box);
+            }
+        }
+        let path: Vec<[f64; 2]> = serde_json::from_value(info["plan"]["path"].clone()).unwrap();
+        validate_path(
+            &grid,
+            [2.5, 10.5],
+            [27.5, 10.5],
+            &path,
+            info["plan"]["cost"].as_f64().unwrap(),
+        )
+        .unwrap();
+    }
 }

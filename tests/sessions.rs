@@ -284,3 +284,37 @@ async fn a_session_is_visible_only_to_the_key_that_created_it() {
         StatusCode::NO_CONTENT
     );
 }
+
+#[tokio::test]
+async fn updates_beyond_the_rate_limit_are_refused_and_change_nothing() {
+    let app = router(Config {
+        max_update_rate: 3.0,
+        ..config()
+    });
+    let (id, _) = create(&app, None).await;
+    let far = json!({"type": "map_patch", "x": 0, "y": 0, "width": 1, "height": 1, "data": [100]});
+    let uri = format!("/v1/sessions/{id}/updates");
+    // A burst of one second's worth is admitted...
+    for _ in 0..3 {
+        let (status, _) = send(&app, request(Method::POST, &uri, Some(&far), None)).await;
+        assert_eq!(status, StatusCode::OK);
+    }
+    // ...the next one is not, and is not applied.
+    let wall = wall();
+    let (status, v) = send(&app, request(Method::POST, &uri, Some(&wall), None)).await;
+    assert_eq!(
+        (status, v["code"].clone()),
+        (StatusCode::TOO_MANY_REQUESTS, json!("RATE_LIMITED"))
+    );
+    let (_, info) = send(
+        &app,
+        request(Method::GET, &format!("/v1/sessions/{id}"), None, None),
+    )
+    .await;
+    assert_eq!(info["map_version"], 1, "only the first patch changed cells");
+    assert_eq!(info["updates_applied"], 3);
+    // Tokens come back at the configured rate.
+    tokio::time::sleep(std::time::Duration::from_millis(400)).await;
+    let (status, _) = send(&app, request(Method::POST, &uri, Some(&wall), None)).await;
+    assert_eq!(status, StatusCode::OK);
+}

@@ -49,13 +49,15 @@ pub enum ErrorCode {
     InvalidUpdate,
     /// The service holds its maximum number of planning sessions.
     TooManySessions,
+    /// A session received updates faster than `max_update_rate`.
+    RateLimited,
     /// A bug: details are in the log, not in the response.
     Internal,
 }
 
 impl ErrorCode {
     /// Every code, for documentation and tests.
-    pub const ALL: [ErrorCode; 19] = [
+    pub const ALL: [ErrorCode; 20] = [
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
@@ -74,6 +76,7 @@ impl ErrorCode {
         ErrorCode::ModelUnavailable,
         ErrorCode::InvalidUpdate,
         ErrorCode::TooManySessions,
+        ErrorCode::RateLimited,
         ErrorCode::Internal,
     ];
 
@@ -98,6 +101,7 @@ impl ErrorCode {
             ErrorCode::ModelUnavailable => "MODEL_UNAVAILABLE",
             ErrorCode::InvalidUpdate => "INVALID_UPDATE",
             ErrorCode::TooManySessions => "TOO_MANY_SESSIONS",
+            ErrorCode::RateLimited => "RATE_LIMITED",
             ErrorCode::Internal => "INTERNAL",
         }
     }
@@ -111,6 +115,7 @@ impl ErrorCode {
             ErrorCode::MethodNotAllowed => 405,
             ErrorCode::MapTooLarge | ErrorCode::PayloadTooLarge => 413,
             ErrorCode::UnsupportedMediaType => 415,
+            ErrorCode::RateLimited => 429,
             ErrorCode::Overloaded | ErrorCode::ModelUnavailable | ErrorCode::TooManySessions => 503,
             ErrorCode::InvalidMap
             | ErrorCode::StartOutsideMap
@@ -145,6 +150,7 @@ impl ErrorCode {
             ErrorCode::ModelUnavailable => "The learned model is unavailable",
             ErrorCode::InvalidUpdate => "A session update is invalid",
             ErrorCode::TooManySessions => "Too many planning sessions",
+            ErrorCode::RateLimited => "Too many session updates",
             ErrorCode::Internal => "Internal error",
         }
     }

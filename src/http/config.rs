@@ -62,6 +62,10 @@ pub struct Config {
     pub session_ttl_s: f64,
     /// Largest `map_patch` of a session update, cells.
     pub max_patch_cells: usize,
+    /// Update messages (one update or a batch) a session accepts per
+    /// second, with bursts of up to one second's worth; more get 429
+    /// `RATE_LIMITED`.
+    pub max_update_rate: f64,
 }
 
 impl Default for Config {
@@ -91,6 +95,7 @@ impl Default for Config {
             max_sessions: 1000,
             session_ttl_s: 600.0,
             max_patch_cells: 1 << 20,
+            max_update_rate: 50.0,
         }
     }
 }
@@ -101,7 +106,7 @@ impl Default for Config {
 pub struct ConfigError(pub String);
 
 /// The environment variables the service reads, with the field each sets.
-pub const ENV_VARS: [(&str, &str); 18] = [
+pub const ENV_VARS: [(&str, &str); 19] = [
     ("RRTFORMER_ADDR", "addr"),
     ("RRTFORMER_WORKERS", "workers"),
     ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
@@ -120,6 +125,7 @@ pub const ENV_VARS: [(&str, &str); 18] = [
     ("RRTFORMER_MAX_SESSIONS", "max_sessions"),
     ("RRTFORMER_SESSION_TTL_S", "session_ttl_s"),
     ("RRTFORMER_MAX_PATCH_CELLS", "max_patch_cells"),
+    ("RRTFORMER_MAX_UPDATE_RATE", "max_update_rate"),
 ];
 
 /// Overrides given on the command line (`None` = not given).
@@ -211,6 +217,7 @@ impl Config {
                 "RRTFORMER_MAX_SESSIONS" => c.max_sessions = parse_env(&name, &value)?,
                 "RRTFORMER_SESSION_TTL_S" => c.session_ttl_s = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_PATCH_CELLS" => c.max_patch_cells = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_UPDATE_RATE" => c.max_update_rate = parse_env(&name, &value)?,
                 _ => {
                     let known: Vec<&str> = ENV_VARS.iter().map(|v| v.0).collect();
                     return Err(ConfigError(format!(
@@ -279,6 +286,12 @@ impl Config {
             return Err(ConfigError(format!(
                 "session_ttl_s must be positive, got {}",
                 self.session_ttl_s
+            )));
+        }
+        if !(self.max_update_rate.is_finite() && self.max_update_rate > 0.0) {
+            return Err(ConfigError(format!(
+                "max_update_rate must be positive, got {}",
+                self.max_update_rate
             )));
         }
         if self.auth_exempt.iter().any(|p| p.starts_with("/v1")) {

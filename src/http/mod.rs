@@ -80,6 +80,7 @@ impl AppState {
         let sessions = sessions::SessionStore::new(
             config.max_sessions,
             std::time::Duration::from_secs_f64(config.session_ttl_s),
+            config.max_update_rate,
         );
         Self {
             map_limits: MapLimits {

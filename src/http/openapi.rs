@@ -95,6 +95,7 @@ sent a valid one).";
             PayloadTooLarge,
             UnsupportedMediaType,
             Unprocessable,
+            TooManyRequests,
             Internal,
             Overloaded,
         )
@@ -217,6 +218,7 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::InvalidUpdate => {
             "updates[1]: patch at [95, 0] of size [10, 1] does not fit inside the map of [100, 100] cells"
         }
+        ErrorCode::RateLimited => "this session accepts at most 50 update messages per second; slow down",
         ErrorCode::TooManySessions => "the service holds its maximum of 1000 sessions; delete one or retry later",
         ErrorCode::ModelUnavailable => {
             "no learned model for 3D maps is loaded (from models/manifest.json); name another planner"
@@ -308,6 +310,7 @@ problem_responses! {
     PayloadTooLarge = 413, "The map has more cells than the configured limit, or the body (also after gzip decompression) is larger than `max_body_bytes`";
     UnsupportedMediaType = 415, "The body is not `application/json`, or its `Content-Encoding` is neither `gzip` nor `identity`";
     Unprocessable = 422, "The request is well-formed but cannot be planned (bad map, start or goal, parameter or planner name)";
+    TooManyRequests = 429, "A session received update messages faster than `max_update_rate` (per second); nothing of the rejected message was applied";
     Internal = 500, "A bug; the details are in the service log, not in the response";
     Overloaded = 503, "The service cannot take the request now: every planning worker is busy and the queue is full (retry after `Retry-After` seconds), the learned model is unavailable, or the session limit is reached";
 }
@@ -506,6 +509,7 @@ mod tests {
             ("PayloadTooLarge", 413),
             ("UnsupportedMediaType", 415),
             ("Unprocessable", 422),
+            ("TooManyRequests", 429),
             ("Internal", 500),
             ("Overloaded", 503),
         ];

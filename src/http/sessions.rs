@@ -8,7 +8,8 @@
 //! other keys get 404, as for an unknown id.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, RwLock};
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
@@ -23,14 +24,14 @@ use uuid::Uuid;
 
 use super::extract::JsonBody;
 use super::openapi::{
-    BadRequest, Internal, NotFound, Overloaded, PayloadTooLarge, Unauthorized, Unprocessable,
-    UnsupportedMediaType,
+    BadRequest, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests, Unauthorized,
+    Unprocessable, UnsupportedMediaType,
 };
 use super::AppState;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::response::PlanResponse;
-use crate::session::{ReplanReason, Session, Update, UpdateLimits};
+use crate::session::{Applied, ReplanReason, Session, Update, UpdateLimits};
 
 /// A hash of the API key that created a session (`None` with auth off).
 type Owner = Option<[u8; 32]>;
@@ -44,12 +45,99 @@ struct Entry {
 /// A session and the channel its plans are published on.
 #[derive(Clone)]
 pub struct SessionHandle {
-    /// The session (locked by the worker that applies an update).
+    /// The session (locked only by planning workers, never on the async
+    /// runtime: a re-plan may hold it for `replan_time_ms`).
     pub session: Arc<Mutex<Session>>,
     /// The latest plan event; every stream watches it. A watch channel keeps
     /// only the newest value, so a slow reader skips intermediate plans
     /// (latest wins) instead of buffering them.
     pub events: Arc<watch::Sender<Arc<PlanEvent>>>,
+    /// What `GET /v1/sessions/{id}` answers, replaced after every change
+    /// (the lock is held only to swap the pointer).
+    view: Arc<RwLock<Arc<SessionInfo>>>,
+    /// Admission of update messages (`max_update_rate`).
+    rate: Arc<Mutex<TokenBucket>>,
+    /// An improvement is queued or running.
+    improving: Arc<AtomicBool>,
+    /// Raised to stop a running improvement that a change made moot.
+    improve_cancel: Arc<AtomicBool>,
+}
+
+impl SessionHandle {
+    fn info(&self) -> Arc<SessionInfo> {
+        self.view.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Publishes `s` after a change: a re-plan (or improvement) is pushed
+    /// to every stream; a trimmed or kept plan on a new map version
+    /// replaces the latest event silently, so that a stream opened later
+    /// starts from it.
+    fn publish(&self, s: &Session, reason: Option<ReplanReason>, silent_change: bool) {
+        let id = self.info().id.clone();
+        *self.view.write().unwrap_or_else(|e| e.into_inner()) = Arc::new(info_of(id, s));
+        let event = |reason| {
+            Arc::new(PlanEvent {
+                map_version: s.map_version(),
+                reason,
+                plan: s.plan().clone(),
+            })
+        };
+        if reason.is_some() {
+            self.events.send_replace(event(reason));
+        } else if silent_change {
+            self.events.send_if_modified(|e| {
+                *e = event(e.reason);
+                false
+            });
+        }
+    }
+}
+
+/// A token bucket: `rate` tokens per second, holding at most `burst`.
+#[derive(Debug)]
+struct TokenBucket {
+    tokens: f64,
+    burst: f64,
+    rate: f64,
+    last: Instant,
+}
+
+impl TokenBucket {
+    fn new(rate: f64) -> Self {
+        let burst = rate.max(1.0);
+        Self {
+            tokens: burst,
+            burst,
+            rate,
+            last: Instant::now(),
+        }
+    }
+
+    fn try_take(&mut self) -> bool {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last).as_secs_f64();
+        self.last = now;
+        self.tokens = (self.tokens + dt * self.rate).min(self.burst);
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+fn info_of(id: String, s: &Session) -> SessionInfo {
+    SessionInfo {
+        id,
+        map_version: s.map_version(),
+        robot: s.robot().to_vec(),
+        goal: s.goal().to_vec(),
+        plan: s.plan().clone(),
+        updates_applied: s.updates_applied(),
+        replans: s.replans(),
+        improvements: s.improvements(),
+    }
 }
 
 /// A `plan` message: the plan for `map_version`, and why it changed.
@@ -69,6 +157,7 @@ pub struct SessionStore {
     entries: Mutex<HashMap<Uuid, Entry>>,
     max_sessions: usize,
     ttl: Duration,
+    max_update_rate: f64,
 }
 
 fn not_found(id: &str) -> ApiError {
@@ -80,12 +169,14 @@ fn not_found(id: &str) -> ApiError {
 
 impl SessionStore {
     /// A store holding at most `max_sessions`, each removed after `ttl`
-    /// without a request.
-    pub fn new(max_sessions: usize, ttl: Duration) -> Self {
+    /// without a request, each taking at most `max_update_rate` update
+    /// messages per second.
+    pub fn new(max_sessions: usize, ttl: Duration, max_update_rate: f64) -> Self {
         Self {
             entries: Mutex::new(HashMap::new()),
             max_sessions,
             ttl,
+            max_update_rate,
         }
     }
 
@@ -121,6 +212,7 @@ impl SessionStore {
             plan: session.plan().clone(),
         };
         let (events, _) = watch::channel(Arc::new(first));
+        let view = info_of(id.to_string(), &session);
         entries.insert(
             id,
             Entry {
@@ -129,6 +221,10 @@ impl SessionStore {
                 handle: SessionHandle {
                     session: Arc::new(Mutex::new(session)),
                     events: Arc::new(events),
+                    view: Arc::new(RwLock::new(Arc::new(view))),
+                    rate: Arc::new(Mutex::new(TokenBucket::new(self.max_update_rate))),
+                    improving: Arc::new(AtomicBool::new(false)),
+                    improve_cancel: Arc::new(AtomicBool::new(false)),
                 },
             },
         );
@@ -203,7 +299,7 @@ pub struct SessionCreated {
 }
 
 /// `GET /v1/sessions/{id}` response.
-#[derive(Debug, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SessionInfo {
     /// The session id.
     pub id: String,
@@ -217,8 +313,10 @@ pub struct SessionInfo {
     pub plan: PlanResponse,
     /// Updates applied so far.
     pub updates_applied: u64,
-    /// Re-plans so far (the first plan not counted).
+    /// Re-plans so far (the first plan and improvements not counted).
     pub replans: u64,
+    /// Improved plans installed after re-plans.
+    pub improvements: u64,
 }
 
 /// One update or a batch, applied in order and atomically.
@@ -309,16 +407,7 @@ pub async fn get(
     Path(id): Path<String>,
 ) -> Result<Json<SessionInfo>, ApiError> {
     let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
-    let s = handle.session.lock().unwrap_or_else(|e| e.into_inner());
-    Ok(Json(SessionInfo {
-        id,
-        map_version: s.map_version(),
-        robot: s.robot().to_vec(),
-        goal: s.goal().to_vec(),
-        plan: s.plan().clone(),
-        updates_applied: s.updates_applied(),
-        replans: s.replans(),
-    }))
+    Ok(Json((*handle.info()).clone()))
 }
 
 /// `DELETE /v1/sessions/{id}`.
@@ -354,9 +443,13 @@ pub async fn delete(
     summary = "Apply map, robot or goal updates",
     description = "One update or an array, applied in order and atomically: if any is \
                    invalid, none is applied and the answer is `INVALID_UPDATE` naming its \
-                   index. Then the plan is kept if it is still free on the new map, or \
-                   re-planned from the robot's position within `replan_time_ms` (`reason`: \
-                   `blocked`, `robot_moved`, `goal_changed`).",
+                   index. Then the plan is kept if it is still free on the new map (a \
+                   robot position on the path trims it to start there), or re-planned from \
+                   the robot's position by repairing the previous tree, to the first \
+                   solution within `replan_time_ms` (`reason`: `blocked`, `robot_moved`, \
+                   `goal_changed`); a better path found afterwards is pushed to the stream \
+                   with `reason: improved`. At most `max_update_rate` messages per second \
+                   per session (429 `RATE_LIMITED`).",
     params(("id" = String, Path, description = "The session id")),
     request_body(content = UpdateBatch, content_type = "application/json"),
     responses(
@@ -367,6 +460,7 @@ pub async fn delete(
         (status = 413, response = PayloadTooLarge),
         (status = 415, response = UnsupportedMediaType),
         (status = 422, response = Unprocessable),
+        (status = 429, response = TooManyRequests),
         (status = 500, response = Internal),
         (status = 503, response = Overloaded),
     ),
@@ -388,28 +482,47 @@ pub async fn update(
 
 /// Applies `updates` to a session on a planning worker and publishes a new
 /// plan to its streams when it changed (shared by the HTTP route and the
-/// stream).
+/// stream); after a re-plan, schedules an improvement.
 async fn apply_updates(
     state: &AppState,
     handle: SessionHandle,
     updates: Vec<Update>,
 ) -> Result<UpdateResult, ApiError> {
+    let admitted = handle
+        .rate
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .try_take();
+    if !admitted {
+        return Err(ApiError::new(
+            ErrorCode::RateLimited,
+            format!(
+                "this session accepts at most {} update messages per second; slow down \
+                 (batch several updates into one message)",
+                state.config.max_update_rate
+            ),
+        ));
+    }
     let limits = state.execution_limits(None);
     let update_limits = UpdateLimits {
         max_patch_cells: state.config.max_patch_cells,
         ..UpdateLimits::default()
     };
-    state
+    let h = handle.clone();
+    let result = state
         .on_worker(move || {
-            let mut s = handle.session.lock().unwrap_or_else(|e| e.into_inner());
-            let applied = s.apply(&updates, &update_limits, &limits)?;
-            if applied.reason.is_some() {
-                handle.events.send_replace(Arc::new(PlanEvent {
-                    map_version: applied.map_version,
-                    reason: applied.reason,
-                    plan: s.plan().clone(),
-                }));
+            let mut s = h.session.lock().unwrap_or_else(|e| e.into_inner());
+            let before = s.map_version();
+            let applied: Applied = s.apply(&updates, &update_limits, &limits)?;
+            if applied.reason.is_some() || applied.map_version != before {
+                // A running improvement works on an outdated map or plan.
+                h.improve_cancel.store(true, Ordering::SeqCst);
             }
+            h.publish(
+                &s,
+                applied.reason,
+                applied.plan_changed || applied.map_version != before,
+            );
             Ok(UpdateResult {
                 map_version: applied.map_version,
                 replanned: applied.reason.is_some(),
@@ -417,7 +530,50 @@ async fn apply_updates(
                 plan: s.plan().clone(),
             })
         })
-        .await
+        .await?;
+    if result.replanned {
+        spawn_improvement(state, handle);
+    }
+    Ok(result)
+}
+
+/// Starts an improvement of a session's new plan (anytime RRT* from its
+/// tree for another `replan_time_ms`) when a worker can be spared: at most
+/// one per session, and only while another worker stays free for updates,
+/// so improvements never queue in front of them. A better path is pushed
+/// with `reason: improved`.
+fn spawn_improvement(state: &AppState, handle: SessionHandle) {
+    let spare = state.pool.size().saturating_sub(1).max(1);
+    if state.pool.gauges().admitted.load(Ordering::SeqCst) >= spare
+        || handle.improving.swap(true, Ordering::SeqCst)
+    {
+        return;
+    }
+    let state = state.clone();
+    tokio::spawn(async move {
+        let mut limits = state.execution_limits(Some(handle.improve_cancel.clone()));
+        limits.cache_features = true;
+        let h = handle.clone();
+        let _ = state
+            .on_worker(move || {
+                h.improve_cancel.store(false, Ordering::SeqCst);
+                let job = h
+                    .session
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .improvement();
+                // The session is not locked while the job runs.
+                if let Some(done) = job.and_then(|j| j.run(&limits)) {
+                    let mut s = h.session.lock().unwrap_or_else(|e| e.into_inner());
+                    if s.finish_improvement(done) {
+                        h.publish(&s, Some(ReplanReason::Improved), false);
+                    }
+                }
+                Ok(())
+            })
+            .await;
+        handle.improving.store(false, Ordering::SeqCst);
+    });
 }
 
 /// A message from a stream client: one update or a batch, with an optional
@@ -497,7 +653,12 @@ pub async fn stream(
 ) -> Result<Response, ApiError> {
     let owner = owner_of(&state, &headers);
     let handle = state.sessions.get(&id, &owner)?;
-    Ok(ws.on_upgrade(move |socket| run_stream(socket, state, id, owner, handle)))
+    // One message is one update batch: the same size limit as a body.
+    let max = state.config.max_body_bytes;
+    Ok(ws
+        .max_message_size(max)
+        .max_frame_size(max)
+        .on_upgrade(move |socket| run_stream(socket, state, id, owner, handle)))
 }
 
 async fn send(socket: &mut WebSocket, msg: &StreamMessage) -> bool {
@@ -600,5 +761,70 @@ async fn handle_message(state: &AppState, id: &str, owner: &Owner, text: &str) -
             code: e.code,
             detail: e.detail,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::plan::ExecutionLimits;
+    use serde_json::json;
+
+    fn session() -> Session {
+        let req: PlanRequest = serde_json::from_value(json!({
+            "map": {"format": "grid", "size": [20, 10], "resolution": 1.0, "cells": vec![0; 200]},
+            "start": [1.5, 5.5], "goal": [18.5, 5.5], "planner": "rrt_star",
+            "params": {"seed": 3, "max_time_ms": 20}
+        }))
+        .unwrap();
+        Session::open(&req, None, &ExecutionLimits::default()).unwrap()
+    }
+
+    fn patch(x: usize, v: i8) -> Update {
+        serde_json::from_value(
+            json!({"type": "map_patch", "x": x, "y": 0, "width": 1, "height": 9, "data": vec![v; 9]}),
+        )
+        .unwrap()
+    }
+
+    #[tokio::test]
+    async fn a_slow_watcher_gets_the_latest_plan_not_every_one() {
+        let store = SessionStore::new(10, Duration::from_secs(60), 100.0);
+        let id = store.insert(None, session()).unwrap();
+        let handle = store.get(&id.to_string(), &None).unwrap();
+        let mut watcher = handle.events.subscribe();
+        watcher.borrow_and_update();
+        // Three re-plans while the watcher does not read.
+        let limits = ExecutionLimits::default();
+        for (x, v) in [(10, 100), (10, 0), (12, 100)] {
+            let mut s = handle.session.lock().unwrap();
+            let a = s.apply(&[patch(x, v)], &UpdateLimits::default(), &limits).unwrap();
+            handle.publish(&s, a.reason.or(Some(ReplanReason::Blocked)), false);
+        }
+        watcher.changed().await.unwrap();
+        let seen = watcher.borrow_and_update().clone();
+        assert_eq!(seen.map_version, 3, "the newest plan, not the first");
+        assert!(!watcher.has_changed().unwrap(), "nothing else is queued");
+        // A silent change (a trimmed or kept plan) is not pushed, but a
+        // stream opened later starts from it; GET reflects it at once.
+        let far = patch(0, 100);
+        {
+            let mut s = handle.session.lock().unwrap();
+            s.apply(&[far], &UpdateLimits::default(), &limits).unwrap();
+            handle.publish(&s, None, true);
+        }
+        assert!(!watcher.has_changed().unwrap());
+        assert_eq!(handle.events.subscribe().borrow().map_version, 4);
+        assert_eq!(handle.info().map_version, 4);
+    }
+
+    #[test]
+    fn the_token_bucket_admits_a_burst_then_the_rate() {
+        let mut b = TokenBucket::new(2.0);
+        assert!(b.try_take() && b.try_take());
+        assert!(!b.try_take());
+        b.last -= Duration::from_millis(600);
+        assert!(b.try_take(), "1.2 tokens came back");
+        assert!(!b.try_take());
     }
 }

@@ -317,7 +317,7 @@ fn mark_stale<const D: usize>(stale: &mut Changed<D>, regions: &[Bounds<D>], mar
 /// What a batch does to the plan.
 enum Decision {
     Keep,
-    Trimmed(PlanResponse),
+    Trimmed(Box<PlanResponse>),
     Replan(ReplanReason),
 }
 
@@ -380,7 +380,7 @@ fn apply_dim<const D: usize>(
         Decision::Replan(ReplanReason::Blocked)
     } else if changes.robot {
         match trim(&world, plan, settings) {
-            Some(p) => Decision::Trimmed(p),
+            Some(p) => Decision::Trimmed(Box::new(p)),
             None => Decision::Replan(ReplanReason::RobotMoved),
         }
     } else {
@@ -388,7 +388,7 @@ fn apply_dim<const D: usize>(
     };
     let (reason, new_plan, tree) = match decision {
         Decision::Keep => (None, None, None),
-        Decision::Trimmed(p) => (None, Some(p), None),
+        Decision::Trimmed(p) => (None, Some(*p), None),
         Decision::Replan(r) => {
             let (p, t) = replan(&world, dim.tree.as_ref(), &stale, settings, limits)?;
             (Some(r), Some(p), t)
