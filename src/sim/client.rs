@@ -129,7 +129,9 @@ impl Endpoint {
                 .map_err(|e| SimError::Client(format!("api key: {e}")))?;
             req.headers_mut().insert("authorization", value);
         }
-        let (ws, _) = tokio_tungstenite::connect_async(req)
+        // Nagle off: a tick's message must not wait for the server's
+        // delayed ACK of the previous one.
+        let (ws, _) = tokio_tungstenite::connect_async_with_config(req, None, true)
             .await
             .map_err(|e| SimError::Client(format!("{url}: {e}")))?;
         Ok(Stream { ws })

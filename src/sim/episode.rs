@@ -28,8 +28,13 @@ pub struct SessionOptions {
     pub initial_time_ms: f64,
     /// How long to wait for the answer to one tick before giving up.
     pub reply_timeout: Duration,
-    /// Retries of a message answered `OVERLOADED` before giving up.
+    /// Retries of a message answered `OVERLOADED` or `RATE_LIMITED` before
+    /// giving up.
     pub overload_retries: u32,
+    /// At most this many messages per second of real time (`None`: as fast
+    /// as the answers come). The service limits each session's update
+    /// messages (`max_update_rate`, default 50 per second).
+    pub max_tick_rate: Option<f64>,
 }
 
 impl Default for SessionOptions {
@@ -40,6 +45,7 @@ impl Default for SessionOptions {
             initial_time_ms: 500.0,
             reply_timeout: Duration::from_secs(30),
             overload_retries: 20,
+            max_tick_rate: Some(40.0),
         }
     }
 }
@@ -136,6 +142,8 @@ pub struct Driver {
     opts: SessionOptions,
     /// Updates to add to the next tick's message (e.g. a new goal).
     pending: Vec<Value>,
+    /// When the last message was sent (for `max_tick_rate`).
+    last_sent: Option<Instant>,
     /// The counters so far.
     pub counters: Counters,
 }
@@ -237,6 +245,7 @@ impl Driver {
                 seq: 0,
                 opts: opts.clone(),
                 pending: Vec::new(),
+                last_sent: None,
                 counters,
             },
             id,
@@ -279,9 +288,11 @@ impl Driver {
         // (2)–(3) Send, and wait for the ack and the plan it promises.
         let mut retries = 0;
         let (sent_at, replanned, latency_ms) = loop {
+            self.pace().await;
             self.seq += 1;
             let seq = self.seq;
             let sent_at = Instant::now();
+            self.last_sent = Some(sent_at);
             self.stream
                 .send(&json!({"seq": seq, "updates": updates}))
                 .await?;
@@ -290,13 +301,13 @@ impl Driver {
                     replanned,
                     latency_ms,
                 } => break (sent_at, replanned, latency_ms),
-                Answer::Overloaded if retries < self.opts.overload_retries => {
+                Answer::Retry if retries < self.opts.overload_retries => {
                     retries += 1;
                     tokio::time::sleep(Duration::from_millis(20 * retries as u64)).await;
                 }
-                Answer::Overloaded => {
+                Answer::Retry => {
                     return Err(SimError::Protocol(format!(
-                        "seq {seq}: still OVERLOADED after {retries} retries"
+                        "seq {seq}: still OVERLOADED or RATE_LIMITED after {retries} retries"
                     )))
                 }
             }
@@ -338,6 +349,16 @@ impl Driver {
             collided,
             reached: self.at_goal(),
         })
+    }
+
+    /// Waits until `max_tick_rate` allows the next message.
+    async fn pace(&self) {
+        if let (Some(rate), Some(last)) = (self.opts.max_tick_rate, self.last_sent) {
+            if rate > 0.0 {
+                let next = last + Duration::from_secs_f64(1.0 / rate);
+                tokio::time::sleep_until(next.into()).await;
+            }
+        }
     }
 
     async fn await_answer(&mut self, seq: u64, sent_at: Instant) -> Result<Answer, SimError> {
@@ -403,8 +424,9 @@ impl Driver {
                     detail,
                 } => {
                     self.counters.errors.push(format!("{code}: {detail}"));
-                    if s == Some(seq) && code == "OVERLOADED" {
-                        return Ok(Answer::Overloaded);
+                    // Both leave the session unchanged: send the same again.
+                    if s == Some(seq) && (code == "OVERLOADED" || code == "RATE_LIMITED") {
+                        return Ok(Answer::Retry);
                     }
                     if s == Some(seq) || s.is_none() {
                         return Err(SimError::Protocol(format!(
@@ -429,7 +451,7 @@ impl Driver {
 
 enum Answer {
     Done { replanned: bool, latency_ms: f64 },
-    Overloaded,
+    Retry,
 }
 
 fn ms(d: Duration) -> f64 {

@@ -25,7 +25,10 @@
 //! The episode ends at the goal (the robot at the plan's last point) or
 //! fails after the scenario's tick limit. Simulated time advances by `dt`
 //! per tick however long the server takes, so runs are repeatable up to the
-//! planner's time-limited search.
+//! planner's time-limited search; ticks are sent at most `--tick-rate` per
+//! second of real time (default 40, under the service's per-session limit
+//! of 50 update messages per second), and a message answered `OVERLOADED`
+//! or `RATE_LIMITED` (the session unchanged) is sent again after a pause.
 //!
 //! Layout: [`world`] (moving obstacles, true map, patch diff),
 //! [`scenarios`] (turtlebot, paper2d, nav2), [`client`] (HTTP session
@@ -119,6 +122,10 @@ pub struct SimArgs {
     /// Folder holding the nav2 maps (tb3_sandbox is used).
     #[arg(long, default_value = "../shared/maps/nav2")]
     pub maps_dir: PathBuf,
+    /// At most this many ticks per second of real time per session (the
+    /// service's `max_update_rate` is 50 by default; 0 = unpaced).
+    #[arg(long, default_value_t = 40.0)]
+    pub tick_rate: f64,
     /// Episodes run at once (latencies are only comparable at 1).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
@@ -359,6 +366,8 @@ pub fn main(args: SimArgs) -> ExitCode {
             planner: args.planner.clone(),
             replan_time_ms: args.replan_time_ms,
             initial_time_ms: args.initial_time_ms,
+            // Load mode paces its sessions itself.
+            max_tick_rate: (!args.load && args.tick_rate > 0.0).then_some(args.tick_rate),
             ..SessionOptions::default()
         };
         let header = Header {
