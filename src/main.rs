@@ -1,6 +1,7 @@
 //! The `rrtformer` command line: `serve` (the HTTP service), `plan` (one
 //! request), `bench` (benchmarks), `datagen` (training
-//! data for the learned sampler), `openapi` (the service's OpenAPI document).
+//! data for the learned sampler), `openapi` (the service's OpenAPI document),
+//! `asyncapi` (the AsyncAPI document of its session stream).
 //! It only parses arguments and calls the library.
 
 use std::path::PathBuf;
@@ -14,7 +15,7 @@ use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
 use rrtformer::http::config::{CliOverrides, Config, LogFormat};
-use rrtformer::http::{load_models, openapi, server, AppState};
+use rrtformer::http::{asyncapi, load_models, openapi, server, AppState};
 use rrtformer::learned::ModelRegistry;
 use rrtformer::render;
 use rrtformer::scenes::Family;
@@ -146,6 +147,13 @@ enum Command {
     /// Print the HTTP service's OpenAPI 3.1 document (pretty JSON), as
     /// committed in openapi/openapi.json and served at /openapi.json.
     Openapi,
+    /// Print the AsyncAPI 3.0 document of the session stream (YAML), as
+    /// committed in openapi/asyncapi.yaml.
+    Asyncapi {
+        /// Print JSON instead of YAML (for JSON Schema validators).
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -236,6 +244,7 @@ fn main() -> ExitCode {
         }),
         Command::Sim(args) => rrtformer::sim::main(args),
         Command::Openapi => print_openapi(),
+        Command::Asyncapi { json } => print_asyncapi(json),
     }
 }
 
@@ -268,6 +277,23 @@ fn print_openapi() -> ExitCode {
         .write_all(openapi::document_json().as_bytes())
         .and_then(|_| out.flush())
     {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: cannot write the document: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn print_asyncapi(json: bool) -> ExitCode {
+    use std::io::Write;
+    let text = if json {
+        asyncapi::document_json()
+    } else {
+        asyncapi::document_yaml()
+    };
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: cannot write the document: {e}");

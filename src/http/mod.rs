@@ -12,10 +12,12 @@
 //! - [`sessions`]: planning sessions (`/v1/sessions`): the in-memory store
 //!   and its handlers.
 //! - [`openapi`]: the OpenAPI 3.1 document (`/openapi.json`).
+//! - [`asyncapi`]: the AsyncAPI 3.0 document of the session stream.
 //! - [`docs`]: the offline Swagger UI page (`/docs`).
 //!
 //! The engine (`api`, `planning`, `map`) knows nothing of this module.
 
+pub mod asyncapi;
 pub mod config;
 pub mod docs;
 pub mod error;
