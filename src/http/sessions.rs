@@ -798,7 +798,9 @@ mod tests {
         let limits = ExecutionLimits::default();
         for (x, v) in [(10, 100), (10, 0), (12, 100)] {
             let mut s = handle.session.lock().unwrap();
-            let a = s.apply(&[patch(x, v)], &UpdateLimits::default(), &limits).unwrap();
+            let a = s
+                .apply(&[patch(x, v)], &UpdateLimits::default(), &limits)
+                .unwrap();
             handle.publish(&s, a.reason.or(Some(ReplanReason::Blocked)), false);
         }
         watcher.changed().await.unwrap();
