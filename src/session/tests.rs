@@ -285,3 +285,33 @@ fn obstacle_sessions_add_and_remove_shapes_by_id() {
         .iter()
         .all(|p| p[1] < 4.0 || !(9.0..=11.0).contains(&p[0])));
 }
+
+#[test]
+fn a_3d_session_replans_around_a_blocking_box_patch() {
+    let limits = ExecutionLimits::default();
+    let req: PlanRequest = serde_json::from_value(json!({
+        "map": {"format": "grid", "size": [16, 8, 8], "resolution": 1.0, "cells": vec![0; 16 * 64]},
+        "start": [1.5, 4.5, 4.5], "goal": [14.5, 4.5, 4.5], "planner": "rrt_star",
+        "params": {"seed": 9, "max_time_ms": 50}
+    }))
+    .unwrap();
+    let mut s = Session::open(&req, None, &limits).unwrap();
+    // A slab across x = 8 leaving only the top layer open.
+    let slab = Update::MapPatch {
+        x: 8,
+        y: 0,
+        z: Some(0),
+        width: 1,
+        height: 8,
+        depth: Some(7),
+        data: vec![100; 56],
+    };
+    let a = apply(&mut s, &[slab]).unwrap();
+    assert_eq!((a.map_version, a.reason), (1, Some(ReplanReason::Blocked)));
+    let AnyGrid::D3(g) = s.grid() else {
+        panic!("3D")
+    };
+    assert!(g.is_blocked([8, 3, 3]));
+    assert!(path_free(&g, s.plan()));
+    assert!(s.plan().path.iter().any(|p| p[2] >= 7.0), "over the slab");
+}
