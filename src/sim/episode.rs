@@ -109,6 +109,8 @@ pub struct Counters {
     /// Plan messages that did not start at the robot's reported position
     /// (for an earlier position, e.g. a late `improved` plan): not followed.
     pub stale_plans: u64,
+    /// The stale plans by reason.
+    pub stale_by_reason: BTreeMap<String, u64>,
     /// Ticks the robot waited because the plan was `no_path`.
     pub no_path_ticks: u64,
     /// Ticks where the robot was off its plan (moved onto it first).
@@ -398,11 +400,12 @@ impl Driver {
                     reason,
                     plan,
                 } => {
+                    let reason = reason.unwrap_or_else(|| "none".into());
                     if !self.plan_is_for_robot(&plan) {
                         self.counters.stale_plans += 1;
+                        *self.counters.stale_by_reason.entry(reason).or_default() += 1;
                         continue;
                     }
-                    let reason = reason.unwrap_or_else(|| "none".into());
                     *self.counters.replans.entry(reason).or_default() += 1;
                     let planning = plan.stats.as_ref().and_then(|s| s.planning_time_ms);
                     fresh.push((map_version, now, planning));

@@ -112,6 +112,8 @@ pub struct Aggregate {
     pub replans: BTreeMap<String, u64>,
     /// Stale plan messages ignored, all episodes.
     pub stale_plans: u64,
+    /// Stale plan messages by reason.
+    pub stale_by_reason: BTreeMap<String, u64>,
     /// Pooled re-plan latency.
     pub replan_latency: Summary,
     /// Pooled ack latency.
@@ -155,6 +157,15 @@ pub fn aggregate(scenario: ScenarioKind, episodes: &[EpisodeReport]) -> Aggregat
         collisions: episodes.iter().map(|e| e.counters.collisions).sum(),
         replans,
         stale_plans: episodes.iter().map(|e| e.counters.stale_plans).sum(),
+        stale_by_reason: {
+            let mut m = BTreeMap::new();
+            for e in episodes {
+                for (k, v) in &e.counters.stale_by_reason {
+                    *m.entry(k.clone()).or_default() += v;
+                }
+            }
+            m
+        },
         replan_latency: pooled(|c| &c.replan_latency_ms),
         ack_latency: pooled(|c| &c.ack_latency_ms),
         server_planning: pooled(|c| &c.server_planning_ms),
@@ -205,7 +216,7 @@ pub fn markdown(header: &Header, episodes: &[EpisodeReport], aggregates: &[Aggre
     let _ = writeln!(
         s,
         "| scenario | seeds | goal reached | mean ticks | collisions | re-plans by reason | \
-         stale plans | re-plan latency p50 / p99 / max | server planning_time p50 / max | \
+         stale plans by reason | re-plan latency p50 / p99 / max | server planning_time p50 / max | \
          ack latency p50 / p99 | travelled / optimal mean (max) | errors | failed runs |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -220,7 +231,7 @@ pub fn markdown(header: &Header, episodes: &[EpisodeReport], aggregates: &[Aggre
             opt(a.mean_ticks, 0),
             a.collisions,
             reasons(&a.replans),
-            a.stale_plans,
+            reasons(&a.stale_by_reason),
             lat3(&a.replan_latency),
             opt(a.server_planning.p50, 1),
             opt(a.server_planning.max, 1),
@@ -235,7 +246,7 @@ pub fn markdown(header: &Header, episodes: &[EpisodeReport], aggregates: &[Aggre
         let _ = writeln!(s, "\n## {}\n", a.scenario);
         let _ = writeln!(
             s,
-            "| seed | goal | ticks | collisions | re-plans by reason | stale | no-path ticks | \
+            "| seed | goal | ticks | collisions | re-plans by reason | stale plans | no-path ticks | \
              re-plan latency p50 / p99 / max | ack latency p50 / p99 | travelled | optimal | \
              ratio | errors |"
         );
@@ -254,7 +265,7 @@ pub fn markdown(header: &Header, episodes: &[EpisodeReport], aggregates: &[Aggre
                 e.counters.ticks,
                 e.counters.collisions,
                 reasons(&e.counters.replans),
-                e.counters.stale_plans,
+                reasons(&e.counters.stale_by_reason),
                 e.counters.no_path_ticks,
                 lat3(&e.replan_latency),
                 lat2(&e.ack_latency),
