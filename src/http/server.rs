@@ -6,6 +6,7 @@ use std::future::Future;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
+use axum::serve::ListenerExt;
 use tokio::net::TcpListener;
 
 use super::{app, AppState};
@@ -28,6 +29,14 @@ pub async fn run(
         tracing::info!("shutdown requested: finishing in-flight requests");
         let _ = started_tx.send(());
     };
+    // No Nagle delay: a stream's `ack` and the `plan` right after it are two
+    // small writes, and Nagle would hold the second until the client's
+    // delayed ACK of the first (tens of ms of re-plan latency).
+    let listener = listener.tap_io(|tcp| {
+        if let Err(e) = tcp.set_nodelay(true) {
+            tracing::debug!(error = %e, "could not set TCP_NODELAY");
+        }
+    });
     let server = axum::serve(listener, app(state.clone())).with_graceful_shutdown(signal);
     let deadline = async move {
         if started_rx.await.is_ok() {
