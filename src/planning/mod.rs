@@ -63,7 +63,7 @@ pub mod tree;
 use rand::Rng;
 
 pub use checker::{GridChecker, MotionValidator};
-pub use repair::{repair, Changed, RepairStats};
+pub use repair::{repair, thin, Changed, RepairStats};
 pub use rrt_star::{path_length, plan, plan_from, Outcome, PlanStats, Problem, RrtStarConfig};
 pub use sampler::{GoalBiased, InformedSampler, SampleContext, Sampler, UniformSampler};
 pub use termination::{StopReason, Termination};

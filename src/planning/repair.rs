@@ -91,6 +91,9 @@ impl PartialOrd for Entry {
 /// it at `root` (see the module docs). `connect_radius` bounds the edges
 /// from the new root; when no surviving node within it is visible, the
 /// nearest visible ones are tried. `root` must be a valid state.
+///
+/// Linear in the tree's size apart from the Dijkstra heap; only nodes and
+/// edges inside `changed` are collision-checked.
 pub fn repair<const D: usize, V: MotionValidator<D> + ?Sized>(
     old: &Tree<D>,
     root: Point<D>,
@@ -100,97 +103,104 @@ pub fn repair<const D: usize, V: MotionValidator<D> + ?Sized>(
 ) -> (Tree<D>, RepairStats) {
     let n = old.id_count();
     let mut stats = RepairStats::default();
+    // Surviving nodes, and whether the edge from each node's parent does.
     let mut valid = vec![false; n];
     for (id, ok) in valid.iter_mut().enumerate() {
         let node = old.node(id as u32);
-        if !node.alive {
-            continue;
-        }
-        *ok = if changed.touches_point(&node.pos) {
-            stats.collision_checks += 1;
-            validator.is_state_valid(&node.pos)
-        } else {
-            true
-        };
+        *ok = node.alive
+            && (!changed.touches_point(&node.pos) || {
+                stats.collision_checks += 1;
+                validator.is_state_valid(&node.pos)
+            });
     }
-    // Undirected adjacency over the surviving edges. Old ids; `n` is the
-    // new root.
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n + 1];
-    for (id, &ok) in valid.iter().enumerate() {
+    let mut edge_ok = vec![false; n];
+    for id in 0..n {
         let node = old.node(id as u32);
-        if !ok || node.parent == NO_PARENT || !valid[node.parent as usize] {
+        if !valid[id] || node.parent == NO_PARENT || !valid[node.parent as usize] {
             continue;
         }
-        let p = node.parent as usize;
-        let free = if changed.touches_segment(&old.pos(p as u32), &node.pos) {
+        let from = old.pos(node.parent);
+        edge_ok[id] = !changed.touches_segment(&from, &node.pos) || {
             stats.collision_checks += 1;
-            validator.is_motion_valid(&old.pos(p as u32), &node.pos)
-        } else {
-            true
+            validator.is_motion_valid(&from, &node.pos)
         };
-        if free {
-            adj[id].push(p);
-            adj[p].push(id);
-        }
     }
     // Edges from the new root: the closest surviving nodes first.
-    let mut by_distance: Vec<(f64, usize)> = (0..n)
-        .filter(|&i| valid[i])
-        .map(|i| ((old.pos(i as u32) - root).norm(), i))
+    let mut near: Vec<(f64, u32)> = (0..n as u32)
+        .filter(|&i| valid[i as usize])
+        .map(|i| ((old.pos(i) - root).norm(), i))
+        .filter(|&(d, _)| d <= connect_radius)
         .collect();
-    by_distance.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-    let mut merged = Vec::new();
+    if near.is_empty() {
+        // Nothing within the radius: the nearest few anywhere.
+        near = (0..n as u32)
+            .filter(|&i| valid[i as usize])
+            .map(|i| ((old.pos(i) - root).norm(), i))
+            .collect();
+        if near.len() > MAX_ROOT_EDGES {
+            near.select_nth_unstable_by(MAX_ROOT_EDGES, |a, b| a.0.total_cmp(&b.0));
+            near.truncate(MAX_ROOT_EDGES);
+        }
+    }
+    near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+
+    // Dijkstra from the new root over the surviving edges, taken both
+    // ways; nodes join the new tree in the order they are settled, so a
+    // parent always exists before its child. `came_from[i]` is the new id
+    // of i's parent in the new tree.
+    let mut cost = vec![f64::INFINITY; n];
+    let mut came_from = vec![u32::MAX; n];
+    let mut new_id = vec![u32::MAX; n];
+    let mut heap = BinaryHeap::new();
     let mut root_edges = 0;
-    for &(d, i) in &by_distance {
+    for &(d, i) in &near {
         if d < 1e-9 {
-            // The robot stands on a node: that node becomes the root.
-            merged.push(i);
+            // The robot stands on this node: it becomes the root.
+            cost[i as usize] = 0.0;
+            came_from[i as usize] = 0;
+            heap.push(Entry(0.0, i as usize));
             continue;
         }
-        if root_edges >= MAX_ROOT_EDGES || (d > connect_radius && root_edges > 0) {
+        if root_edges >= MAX_ROOT_EDGES {
             break;
         }
         stats.collision_checks += 1;
-        if validator.is_motion_valid(&root, &old.pos(i as u32)) {
-            adj[n].push(i);
-            adj[i].push(n);
+        if validator.is_motion_valid(&root, &old.pos(i)) {
             root_edges += 1;
-        }
-    }
-    for &m in &merged {
-        for k in std::mem::take(&mut adj[m]) {
-            adj[k].retain(|&x| x != m);
-            if k != n && !adj[n].contains(&k) {
-                adj[n].push(k);
-                adj[k].push(n);
+            if d < cost[i as usize] {
+                cost[i as usize] = d;
+                came_from[i as usize] = 0;
+                heap.push(Entry(d, i as usize));
             }
         }
     }
-
-    // Dijkstra from the new root; nodes are added to the new tree in the
-    // order they are settled, so a parent always exists before its child.
-    let pos = |i: usize| if i == n { root } else { old.pos(i as u32) };
-    let mut cost = vec![f64::INFINITY; n + 1];
-    let mut parent = vec![usize::MAX; n + 1];
-    let mut new_id = vec![u32::MAX; n + 1];
     let mut tree = Tree::new(root);
-    cost[n] = 0.0;
-    let mut heap = BinaryHeap::new();
-    heap.push(Entry(0.0, n));
     while let Some(Entry(c, i)) = heap.pop() {
         if new_id[i] != u32::MAX || c > cost[i] {
             continue;
         }
-        new_id[i] = if i == n {
-            0
+        let pos = old.pos(i as u32);
+        new_id[i] = if (pos - root).norm() < 1e-9 {
+            0 // merged with the root
         } else {
-            tree.add(pos(i), new_id[parent[i]])
+            tree.add(pos, came_from[i])
         };
-        for &k in &adj[i] {
-            let via = c + (pos(k) - pos(i)).norm();
-            if via < cost[k] && new_id[k] == u32::MAX {
+        let node = old.node(i as u32);
+        let parent = (edge_ok[i] && node.parent != NO_PARENT).then_some(node.parent);
+        let children = node
+            .children
+            .iter()
+            .copied()
+            .filter(|&k| edge_ok[k as usize]);
+        for k in parent.into_iter().chain(children) {
+            let k = k as usize;
+            if new_id[k] != u32::MAX {
+                continue;
+            }
+            let via = c + (old.pos(k as u32) - pos).norm();
+            if via < cost[k] {
                 cost[k] = via;
-                parent[k] = i;
+                came_from[k] = new_id[i];
                 heap.push(Entry(via, k));
             }
         }
@@ -199,6 +209,27 @@ pub fn repair<const D: usize, V: MotionValidator<D> + ?Sized>(
     stats.kept = tree.len() - 1;
     stats.dropped = alive_before - stats.kept;
     (tree, stats)
+}
+
+/// `tree` cut down to at most about `max_nodes` nodes: those with the
+/// smallest `cost-to-come + distance to goal` (the informed core around the
+/// best paths; the value never decreases along a branch, so the kept set is
+/// closed under ancestors), compacted. A tree within the limit is returned
+/// as it is. Sessions keep trees this size so that repairing one stays
+/// cheap.
+pub fn thin<const D: usize>(tree: Tree<D>, goal: Point<D>, max_nodes: usize) -> Tree<D> {
+    if tree.len() <= max_nodes.max(1) {
+        return tree;
+    }
+    let mut f: Vec<f64> = (0..tree.id_count() as u32)
+        .filter(|&i| tree.node(i).alive)
+        .map(|i| tree.cost(i) + (goal - tree.pos(i)).norm())
+        .collect();
+    let k = max_nodes.max(1) - 1;
+    let (_, &mut threshold, _) = f.select_nth_unstable_by(k, f64::total_cmp);
+    let mut tree = tree;
+    tree.prune(|n| n.cost + (goal - n.pos).norm() > threshold);
+    tree.compact()
 }
 
 #[cfg(test)]
@@ -273,6 +304,22 @@ mod tests {
         assert_eq!(s.kept, 5);
         assert!(t.edges().all(|(a, b)| (a - b).norm() > 1e-9));
         assert_consistent(&t, &checker);
+    }
+
+    #[test]
+    fn thinning_keeps_the_informed_core_and_its_ancestors() {
+        let goal = p(10.0, 5.0);
+        let t = chain();
+        // f: root 9, (4,5) 9, (7,5) 9, (10,5) 9, (4,8) 9.24, (7,8) 10.6.
+        let thin4 = thin(t.clone(), goal, 4);
+        assert_eq!(thin4.len(), 4);
+        assert!(
+            thin4.edges().all(|(_, b)| b.y == 5.0),
+            "the branch to the goal"
+        );
+        let empty = Grid::<2>::empty([12, 10], 1.0, [0.0, 0.0]).unwrap();
+        assert_consistent(&thin4, &GridChecker::new(&empty));
+        assert_eq!(thin(t.clone(), goal, 100).len(), t.len());
     }
 
     #[test]

@@ -140,6 +140,20 @@ impl<const D: usize> Tree<D> {
             .map(|n| (self.nodes[n.parent as usize].pos, n.pos))
     }
 
+    /// A copy holding only the alive nodes, with fresh ids in breadth-first
+    /// order (parents before children); costs are kept.
+    pub fn compact(&self) -> Tree<D> {
+        let mut out = Tree::new(self.nodes[0].pos);
+        let mut queue = std::collections::VecDeque::from([(0u32, 0u32)]);
+        while let Some((old, new)) = queue.pop_front() {
+            for &c in &self.nodes[old as usize].children {
+                let id = out.add(self.nodes[c as usize].pos, new);
+                queue.push_back((c, id));
+            }
+        }
+        out
+    }
+
     /// Removes every node for which `prunable` holds *and* whose whole
     /// subtree is prunable (a node with a kept descendant is kept). Returns
     /// the removed ids. The root is never removed.

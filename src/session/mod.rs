@@ -47,7 +47,7 @@ use crate::api::request::{PlanParams, PlanRequest};
 use crate::api::response::{PlanResponse, PlanStatus, ResponseStats};
 use crate::map::inflate::inflate;
 use crate::map::{AnyGrid, Grid, MapOptions};
-use crate::planning::{repair, Bounds, Changed, GridChecker, MotionValidator, Point, Tree};
+use crate::planning::{repair, thin, Bounds, Changed, GridChecker, MotionValidator, Point, Tree};
 use crate::validate::validate_path;
 
 /// Default budget of one re-plan (and of one improvement), ms.
@@ -56,6 +56,13 @@ pub const DEFAULT_REPLAN_TIME_MS: f64 = 50.0;
 /// Changed regions remembered for the next tree repair; beyond this many
 /// the repair re-checks the whole tree.
 const MAX_STALE_REGIONS: usize = 64;
+
+/// Nodes a session keeps of a run's tree ([`thin`]: the informed core
+/// around the best paths). An anytime run grows trees of tens of thousands
+/// of nodes on a 100 × 100 map, and repairing all of them would cost more
+/// than planning again; a few thousand keep the alternatives around the
+/// path at a repair cost well under a millisecond.
+pub const MAX_SESSION_TREE_NODES: usize = 1024;
 
 /// Why a plan changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -181,7 +188,10 @@ fn run_planner<const D: usize>(
 ) -> Result<(PlanResponse, Option<Tree<D>>), ApiError> {
     let kind = planner_for(settings.planner.as_deref(), params, D, limits)?;
     match plan_on_grid(&world.grid, start, &world.goal, kind, params, limits, warm) {
-        Ok(run) => Ok((run.response, Some(run.tree))),
+        Ok(run) => {
+            let tree = thin(run.tree, point::<D>(&world.goal), MAX_SESSION_TREE_NODES);
+            Ok((run.response, Some(tree)))
+        }
         // The world moved onto the robot or the goal: no path for now.
         Err(e) if matches!(e.code, ErrorCode::StartOccupied | ErrorCode::GoalOccupied) => {
             Ok((no_path(kind, params.seed.unwrap_or(0)), None))
@@ -466,7 +476,8 @@ impl Session {
                 limits,
                 None,
             )?;
-            let (plan, tree) = (run.response, Some(run.tree));
+            let tree = thin(run.tree, point::<D>(&req.goal), MAX_SESSION_TREE_NODES);
+            let (plan, tree) = (run.response, Some(tree));
             Ok((
                 Dim {
                     world,
