@@ -172,13 +172,17 @@ pub(super) fn apply_one<const D: usize>(
     changes: &mut Changes<D>,
 ) -> Result<(), ApiError> {
     match update {
+        // A position that did not change is no change (a waiting robot
+        // reports the same position every tick).
         Update::Robot { position: p } => {
-            w.robot = position(&w.base, index, "robot position", p)?;
-            changes.robot = true;
+            let p = position(&w.base, index, "robot position", p)?;
+            changes.robot |= p != w.robot;
+            w.robot = p;
         }
         Update::Goal { position: p } => {
-            w.goal = position(&w.base, index, "goal position", p)?;
-            changes.goal = true;
+            let p = position(&w.base, index, "goal position", p)?;
+            changes.goal |= p != w.goal;
+            w.goal = p;
         }
         Update::Obstacles { remove, add } => {
             let Some(set) = w.obstacles.as_mut() else {
