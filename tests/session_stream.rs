@@ -22,12 +22,17 @@ const W: usize = 30;
 const H: usize = 20;
 
 async fn start() -> SocketAddr {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let state = AppState::new(Config {
+    start_with(Config {
         workers: 2,
         ..Config::default()
-    });
+    })
+    .await
+}
+
+async fn start_with(config: Config) -> SocketAddr {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let state = AppState::new(config);
     tokio::spawn(server::run(listener, state, std::future::pending()));
     addr
 }
@@ -336,4 +341,54 @@ async fn an_obstacle_session_moves_a_box_over_the_stream() {
         )
         .unwrap();
     }
+}
+
+#[tokio::test]
+async fn a_stream_opens_only_for_the_key_that_created_the_session() {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    const KEY_A: &str = "key-a-0123456789abcdef";
+    const KEY_B: &str = "key-b-0123456789abcdef";
+    let addr = start_with(Config {
+        workers: 2,
+        api_keys: vec![KEY_A.into(), KEY_B.into()],
+        ..Config::default()
+    })
+    .await;
+    let body = json!({
+        "map": {"format": "grid", "size": [W, H], "resolution": 1.0, "cells": vec![0; W * H]},
+        "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
+        "params": {"seed": 5, "max_time_ms": 20}
+    });
+    let v: Value = reqwest::Client::new()
+        .post(format!("http://{addr}/v1/sessions"))
+        .bearer_auth(KEY_A)
+        .json(&body)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = v["id"].as_str().unwrap().to_string();
+    let open = |key: Option<&'static str>| {
+        let url = format!("ws://{addr}/v1/sessions/{id}/stream");
+        async move {
+            let mut req = url.into_client_request().unwrap();
+            if let Some(k) = key {
+                req.headers_mut()
+                    .insert("authorization", format!("Bearer {k}").parse().unwrap());
+            }
+            tokio_tungstenite::connect_async(req).await
+        }
+    };
+    for (key, status) in [(Some(KEY_B), 404), (None, 401)] {
+        match open(key).await {
+            Err(tokio_tungstenite::tungstenite::Error::Http(resp)) => {
+                assert_eq!(resp.status(), status, "{key:?}")
+            }
+            other => panic!("expected {status} for {key:?}, got {other:?}"),
+        }
+    }
+    let (mut ws, _) = open(Some(KEY_A)).await.expect("the owner's key opens it");
+    assert_eq!(next(&mut ws).await["type"], "plan");
 }

@@ -531,7 +531,7 @@ async fn apply_updates(
             })
         })
         .await?;
-    if result.replanned {
+    if result.replanned && result.reason != Some(ReplanReason::Improved) {
         spawn_improvement(state, handle);
     }
     Ok(result)

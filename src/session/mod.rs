@@ -74,7 +74,8 @@ pub enum ReplanReason {
     RobotMoved,
     /// The goal changed.
     GoalChanged,
-    /// A cheaper path on the same map, found after a re-plan.
+    /// A cheaper path on the same map, found after a re-plan (pushed when
+    /// found, and again, trimmed to the robot, with the next robot update).
     Improved,
 }
 
@@ -83,7 +84,9 @@ pub enum ReplanReason {
 pub struct Applied {
     /// The map version after the batch.
     pub map_version: u64,
-    /// `Some` when the plan was recomputed.
+    /// `Some` when the plan was recomputed (or, `improved`, an improvement
+    /// found since the last update now starts at the robot): the new plan
+    /// must be pushed to clients.
     pub reason: Option<ReplanReason>,
     /// Whether the plan changed at all (a re-plan, or the path trimmed to
     /// the robot's new position).
@@ -129,6 +132,10 @@ pub struct Session {
     updates_applied: u64,
     replans: u64,
     improvements: u64,
+    /// An improvement was installed and pushed while a client may already
+    /// have sent a newer robot position: the next trim is pushed too, so
+    /// that the plan clients follow is the one this session checks.
+    rebase_pending: bool,
 }
 
 /// A `no_path` response for a session whose robot or goal is blocked.
@@ -508,6 +515,7 @@ impl Session {
             updates_applied: 0,
             replans: 0,
             improvements: 0,
+            rebase_pending: false,
         })
     }
 
@@ -606,15 +614,26 @@ impl Session {
         if let Some(p) = plan {
             self.plan = p;
         }
-        if reason.is_some() {
-            self.replans += 1;
-        }
         if map_changed {
             self.map_version += 1;
         }
         if map_changed || reason.is_some() {
             self.epoch += 1;
         }
+        let reason = match reason {
+            Some(r) => {
+                self.replans += 1;
+                self.rebase_pending = false;
+                Some(r)
+            }
+            // The improved plan, now starting where the robot reported
+            // itself: pushed like a re-plan (see `rebase_pending`).
+            None if plan_changed && self.rebase_pending => {
+                self.rebase_pending = false;
+                Some(ReplanReason::Improved)
+            }
+            None => None,
+        };
         self.updates_applied += updates.len() as u64;
         Ok(Applied {
             map_version: self.map_version,
@@ -663,6 +682,7 @@ impl Session {
             Some(plan) => {
                 self.plan = plan;
                 self.improvements += 1;
+                self.rebase_pending = true;
                 true
             }
             None => false,

@@ -216,6 +216,15 @@ fn an_improvement_lowers_the_cost_unless_the_session_moved_on() {
     if s.finish_improvement(done) {
         assert!(s.plan().cost.unwrap() < first);
         assert_eq!(s.improvements(), 1);
+        // The next robot update on the path pushes the improved plan again,
+        // starting at the robot: clients that had moved on follow it too.
+        let (p0, p1) = (s.plan().path[0].clone(), s.plan().path[1].clone());
+        let on_path = robot(0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1]));
+        let a = apply(&mut s, std::slice::from_ref(&on_path)).unwrap();
+        assert_eq!(a.reason, Some(ReplanReason::Improved));
+        assert_eq!(s.replans(), 1, "not a re-plan");
+        let a = apply(&mut s, &[robot(p1[0], p1[1])]).unwrap();
+        assert_eq!(a.reason, None, "pushed once");
     }
     assert_plan_valid(&s);
     // A job started before a map change is dropped.

@@ -263,30 +263,45 @@ fn nav2(seed: u64, rng: &mut ChaCha8Rng, maps_dir: &Path) -> Result<Scenario, Si
         .ok_or_else(|| SimError::Scenario(format!("nav2 {seed}: no start/goal pair")))?;
     let (path, cost) = theta_star(&grid, scene.start, scene.goal)
         .ok_or_else(|| SimError::Scenario(format!("nav2 {seed}: no static path")))?;
-    // The point half-way along the static path and the path's direction there.
-    let mut walked = 0.0;
-    let (mut mid, mut dir) = (scene.start, [1.0, 0.0]);
-    for w in path.windows(2) {
-        let l = dist(w[0], w[1]);
-        if walked + l >= cost / 2.0 && l > 0.0 {
-            let t = (cost / 2.0 - walked) / l;
-            mid = [
-                w[0][0] + t * (w[1][0] - w[0][0]),
-                w[0][1] + t * (w[1][1] - w[0][1]),
-            ];
-            dir = [(w[1][0] - w[0][0]) / l, (w[1][1] - w[0][1]) / l];
-            break;
+    // A point along the static path (half-way first) and the path's
+    // direction there.
+    let along = |fraction: f64| {
+        let mut walked = 0.0;
+        for w in path.windows(2) {
+            let l = dist(w[0], w[1]);
+            if walked + l >= cost * fraction && l > 0.0 {
+                let t = (cost * fraction - walked) / l;
+                let mid = [
+                    w[0][0] + t * (w[1][0] - w[0][0]),
+                    w[0][1] + t * (w[1][1] - w[0][1]),
+                ];
+                return (mid, [(w[1][0] - w[0][0]) / l, (w[1][1] - w[0][1]) / l]);
+            }
+            walked += l;
         }
-        walked += l;
-    }
+        (scene.start, [1.0, 0.0])
+    };
     let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
-    let normal = [-dir[1] * side, dir[0] * side];
     let world = World::new(grid.clone(), Vec::new(), 0.0);
     let shape = Shape::Circle { radius: 0.2 };
-    let centre = [1.0, 0.8, 0.6, 0.4, 0.3]
+    // The obstacle starts beside the path and crosses it; where the map is
+    // too tight half-way, the other side and other points along the path
+    // are tried (in a fixed order, so the scenario stays a function of the
+    // seed).
+    let (centre, normal) = [0.5, 0.4, 0.6, 0.3, 0.7]
         .into_iter()
-        .map(|d| [mid[0] - d * normal[0], mid[1] - d * normal[1]])
-        .find(|&c| world.fits(shape, c) && dist(c, scene.start) > 0.6 && dist(c, scene.goal) > 0.6)
+        .flat_map(|f| [(f, side), (f, -side)])
+        .find_map(|(f, sd)| {
+            let (mid, dir) = along(f);
+            let normal = [-dir[1] * sd, dir[0] * sd];
+            [1.0, 0.8, 0.6, 0.4, 0.3]
+                .into_iter()
+                .map(|d| [mid[0] - d * normal[0], mid[1] - d * normal[1]])
+                .find(|&c| {
+                    world.fits(shape, c) && dist(c, scene.start) > 0.6 && dist(c, scene.goal) > 0.6
+                })
+                .map(|c| (c, normal))
+        })
         .ok_or_else(|| SimError::Scenario(format!("nav2 {seed}: no place for the obstacle")))?;
     let mover = Mover::new(shape, centre, [0.2 * normal[0], 0.2 * normal[1]]);
     Ok(Scenario {
@@ -324,5 +339,17 @@ mod tests {
         assert_eq!(a.world.movers(), b.world.movers());
         assert_eq!((a.start, a.goal), (b.start, b.goal));
         assert!((2..=3).contains(&a.world.movers().len()));
+    }
+
+    #[test]
+    fn every_nav2_seed_of_the_benchmark_builds() {
+        let maps = Path::new("../shared/maps/nav2");
+        if !maps.is_dir() {
+            return; // the shared maps are beside the repository only
+        }
+        for seed in 0..50 {
+            Scenario::build(ScenarioKind::Nav2, seed, maps)
+                .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        }
     }
 }
