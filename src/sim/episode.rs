@@ -203,6 +203,44 @@ pub fn advance(path: &[[f64; 2]], from: [f64; 2], length: f64) -> (Vec<[f64; 2]>
     (swept, off > SAME_POINT)
 }
 
+/// What is left of `path` after walking it to `swept`'s end: the end, then
+/// the waypoints not yet reached (what the server's trim keeps too). The
+/// robot then always starts the next tick at the first point of its plan,
+/// so a path that passes near itself never sends it back.
+fn rest_of(path: &[[f64; 2]], from: [f64; 2], swept: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let end = *swept.last().unwrap_or(&from);
+    // Waypoints reached this tick are in `swept` (after `from`, before the
+    // end); the first waypoint after the last reached one comes next.
+    let reached = swept.len().saturating_sub(2);
+    let (mut best, mut best_d) = (0usize, f64::INFINITY);
+    for (i, w) in path.windows(2).enumerate() {
+        let (a, b) = (w[0], w[1]);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let l2 = d[0] * d[0] + d[1] * d[1];
+        let t = if l2 > 0.0 {
+            (((from[0] - a[0]) * d[0] + (from[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let q = [a[0] + t * d[0], a[1] + t * d[1]];
+        let dq = dist(q, from);
+        if dq < best_d {
+            (best, best_d) = (i, dq);
+        }
+    }
+    // Off the path, `advance` walked onto it first: that point is in
+    // `swept` but is no waypoint of `path`.
+    let reached = reached.saturating_sub(usize::from(best_d > SAME_POINT));
+    let next = (best + 1 + reached).min(path.len());
+    let mut out = vec![end];
+    for &p in &path[next..] {
+        if dist(p, end) > SAME_POINT {
+            out.push(p);
+        }
+    }
+    out
+}
+
 impl Driver {
     /// Creates the session for `scenario` and opens its stream.
     ///
@@ -323,6 +361,7 @@ impl Driver {
                 if off {
                     self.counters.off_plan_ticks += 1;
                 }
+                let rest = rest_of(&path, self.robot, &swept);
                 for w in swept.windows(2) {
                     self.counters.travelled += dist(w[0], w[1]);
                     if !segment_is_free(self.world.truth(), w[0], w[1]) {
@@ -331,6 +370,9 @@ impl Driver {
                 }
                 if let Some(&last) = swept.last() {
                     self.robot = last;
+                }
+                if let Some((_, plan)) = self.plan.as_mut() {
+                    plan.path = rest.iter().map(|p| p.to_vec()).collect();
                 }
             }
             _ => self.counters.no_path_ticks += 1,
@@ -478,5 +520,26 @@ mod tests {
         assert!(off);
         assert_eq!(s[1], [0.5, 0.0]);
         assert!((s[2][0] - 0.6).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_rest_of_a_path_starts_where_the_robot_stopped() {
+        let path = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let (s, _) = advance(&path, [0.0, 0.0], 1.5);
+        assert_eq!(
+            rest_of(&path, [0.0, 0.0], &s),
+            vec![[1.0, 0.5], [1.0, 1.0], [0.0, 1.0]]
+        );
+        let (s, _) = advance(&path, [0.5, 0.0], 0.2);
+        assert_eq!(
+            rest_of(&path, [0.5, 0.0], &s),
+            vec![[0.7, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+        );
+        // Walking onto a waypoint exactly.
+        let (s, _) = advance(&path, [0.0, 0.0], 1.0);
+        assert_eq!(
+            rest_of(&path, [0.0, 0.0], &s),
+            vec![[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+        );
     }
 }
