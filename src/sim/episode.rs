@@ -158,10 +158,9 @@ fn point(p: &[f64]) -> Option<[f64; 2]> {
     <[f64; 2]>::try_from(p).ok()
 }
 
-/// Walks `length` along `path` from the point of it nearest `from`;
-/// returns the swept polyline (starting at `from`) and whether `from` was
-/// off the path.
-pub fn advance(path: &[[f64; 2]], from: [f64; 2], length: f64) -> (Vec<[f64; 2]>, bool) {
+/// The point of `path` nearest `from`: (distance, segment index, point);
+/// the first segment wins a tie.
+fn nearest_on(path: &[[f64; 2]], from: [f64; 2]) -> (f64, usize, [f64; 2]) {
     let mut best = (f64::INFINITY, 0usize, from);
     for (i, w) in path.windows(2).enumerate() {
         let (a, b) = (w[0], w[1]);
@@ -178,7 +177,14 @@ pub fn advance(path: &[[f64; 2]], from: [f64; 2], length: f64) -> (Vec<[f64; 2]>
             best = (dq, i, q);
         }
     }
-    let (off, seg, q) = best;
+    best
+}
+
+/// Walks `length` along `path` from the point of it nearest `from`;
+/// returns the swept polyline (starting at `from`) and whether `from` was
+/// off the path.
+pub fn advance(path: &[[f64; 2]], from: [f64; 2], length: f64) -> (Vec<[f64; 2]>, bool) {
+    let (off, seg, q) = nearest_on(path, from);
     let mut swept = vec![from];
     let mut left = length;
     let mut cur = from;
@@ -212,22 +218,7 @@ fn rest_of(path: &[[f64; 2]], from: [f64; 2], swept: &[[f64; 2]]) -> Vec<[f64; 2
     // Waypoints reached this tick are in `swept` (after `from`, before the
     // end); the first waypoint after the last reached one comes next.
     let reached = swept.len().saturating_sub(2);
-    let (mut best, mut best_d) = (0usize, f64::INFINITY);
-    for (i, w) in path.windows(2).enumerate() {
-        let (a, b) = (w[0], w[1]);
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let l2 = d[0] * d[0] + d[1] * d[1];
-        let t = if l2 > 0.0 {
-            (((from[0] - a[0]) * d[0] + (from[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let q = [a[0] + t * d[0], a[1] + t * d[1]];
-        let dq = dist(q, from);
-        if dq < best_d {
-            (best, best_d) = (i, dq);
-        }
-    }
+    let (best_d, best, _) = nearest_on(path, from);
     // Off the path, `advance` walked onto it first: that point is in
     // `swept` but is no waypoint of `path`.
     let reached = reached.saturating_sub(usize::from(best_d > SAME_POINT));
