@@ -1,9 +1,11 @@
 //! Planning sessions over HTTP: the in-memory store (ids, owners, idle
-//! expiry, the session limit) and the thin handlers of `/v1/sessions`.
+//! expiry, the session and update-rate limits), the thin handlers of
+//! `/v1/sessions`, the stream, and the background improvements.
 //!
 //! Sessions live in this process's memory only: behind several replicas a
-//! client must reach the replica that created its session (route by the
-//! session id), and after a restart its id answers 404 (create a new one).
+//! client must reach the replica that created its session (the ingress
+//! hashes on the client's `X-Session-Key`, see `docker/README.md`), and
+//! after a restart its id answers 404 (create a new one).
 //! With auth on, a session is visible only to the API key that created it;
 //! other keys get 404, as for an unknown id.
 
