@@ -64,6 +64,21 @@ pub async fn run(
     Ok(())
 }
 
+/// The multi-threaded async runtime of the `serve` and `sim` commands; on
+/// failure the error is printed and the command's exit code (2) returned.
+///
+/// # Errors
+/// The exit code to return.
+pub fn runtime() -> Result<tokio::runtime::Runtime, std::process::ExitCode> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| {
+            eprintln!("error: cannot start the async runtime: {e}");
+            std::process::ExitCode::from(2)
+        })
+}
+
 /// Resolves on SIGINT (Ctrl-C) or SIGTERM.
 pub async fn shutdown_signal() {
     let ctrl_c = async {
