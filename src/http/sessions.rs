@@ -553,8 +553,7 @@ fn spawn_improvement(state: &AppState, handle: SessionHandle) {
     }
     let state = state.clone();
     tokio::spawn(async move {
-        let mut limits = state.execution_limits(Some(handle.improve_cancel.clone()));
-        limits.cache_features = true;
+        let limits = state.execution_limits(Some(handle.improve_cancel.clone()));
         let h = handle.clone();
         let _ = state
             .on_worker(move || {

@@ -129,18 +129,13 @@ pub fn repair<const D: usize, V: MotionValidator<D> + ?Sized>(
     let mut near: Vec<(f64, u32)> = (0..n as u32)
         .filter(|&i| valid[i as usize])
         .map(|i| ((old.pos(i) - root).norm(), i))
-        .filter(|&(d, _)| d <= connect_radius)
         .collect();
-    if near.is_empty() {
+    if near.iter().any(|&(d, _)| d <= connect_radius) {
+        near.retain(|&(d, _)| d <= connect_radius);
+    } else if near.len() > MAX_ROOT_EDGES {
         // Nothing within the radius: the nearest few anywhere.
-        near = (0..n as u32)
-            .filter(|&i| valid[i as usize])
-            .map(|i| ((old.pos(i) - root).norm(), i))
-            .collect();
-        if near.len() > MAX_ROOT_EDGES {
-            near.select_nth_unstable_by(MAX_ROOT_EDGES, |a, b| a.0.total_cmp(&b.0));
-            near.truncate(MAX_ROOT_EDGES);
-        }
+        near.select_nth_unstable_by(MAX_ROOT_EDGES, |a, b| a.0.total_cmp(&b.0));
+        near.truncate(MAX_ROOT_EDGES);
     }
     near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
 

@@ -118,6 +118,23 @@ pub fn path_length<const D: usize>(path: &[Point<D>]) -> f64 {
     path.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
+/// Whether a node at `p` solves the problem: within the goal tolerance and
+/// with a free final edge into the goal (counted as a check).
+fn connects_to_goal<const D: usize, V: MotionValidator<D>>(
+    p: &Point<D>,
+    problem: &Problem<D>,
+    validator: &V,
+    config: &RrtStarConfig,
+    stats: &mut PlanStats,
+) -> bool {
+    let to_goal = (problem.goal - p).norm();
+    if to_goal > config.goal_tolerance {
+        return false;
+    }
+    stats.collision_checks += 1;
+    to_goal < 1e-12 || validator.is_motion_valid(p, &problem.goal)
+}
+
 /// Runs RRT* (or Informed RRT* with `config.prune` and an informed sampler)
 /// until `termination` says stop.
 pub fn plan<const D: usize, V, S>(
@@ -192,15 +209,11 @@ where
         }
         let pos = tree.pos(id);
         index.insert(id, &pos);
-        let to_goal = (problem.goal - pos).norm();
-        if to_goal <= config.goal_tolerance {
-            stats.collision_checks += 1;
-            if to_goal < 1e-12 || validator.is_motion_valid(&pos, &problem.goal) {
-                goal_nodes.push(id);
-                let cost = tree.cost(id) + to_goal;
-                if best.is_none_or(|(b, _)| cost < b) {
-                    best = Some((cost, id));
-                }
+        if connects_to_goal(&pos, problem, validator, config, &mut stats) {
+            goal_nodes.push(id);
+            let cost = tree.cost(id) + (problem.goal - pos).norm();
+            if best.is_none_or(|(b, _)| cost < b) {
+                best = Some((cost, id));
             }
         }
     }
@@ -321,14 +334,9 @@ where
         }
 
         // Goal connection: within tolerance and a free final edge.
-        let to_goal = (problem.goal - x_new).norm();
-        let mut new_goal_node = false;
-        if to_goal <= config.goal_tolerance {
-            stats.collision_checks += 1;
-            if to_goal < 1e-12 || validator.is_motion_valid(&x_new, &problem.goal) {
-                goal_nodes.push(new_id);
-                new_goal_node = true;
-            }
+        let new_goal_node = connects_to_goal(&x_new, problem, validator, config, &mut stats);
+        if new_goal_node {
+            goal_nodes.push(new_id);
         }
         if !(new_goal_node || (rewired && !goal_nodes.is_empty())) {
             continue;

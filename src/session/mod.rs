@@ -117,6 +117,10 @@ struct Settings {
     planner: Option<String>,
     params: PlanParams,
     replan_time_ms: f64,
+    /// The resolved steering step (the map's resolution never changes):
+    /// how far off its path a robot may be for a trim, and the radius of
+    /// the new root's edges in a repair (3 steps).
+    step_size: f64,
 }
 
 /// A planning session (see the module docs).
@@ -183,6 +187,21 @@ fn array<const D: usize>(v: &[f64]) -> [f64; D] {
     point::<D>(v).into()
 }
 
+/// Plans from `start` to the goal on `world` with planner `kind`, growing
+/// `warm`, and keeps the informed core of the resulting tree.
+fn plan_and_keep<const D: usize>(
+    world: &World<D>,
+    start: &[f64],
+    kind: PlannerKind,
+    params: &PlanParams,
+    limits: &ExecutionLimits,
+    warm: Option<Tree<D>>,
+) -> Result<(PlanResponse, Tree<D>), ApiError> {
+    let run = plan_on_grid(&world.grid, start, &world.goal, kind, params, limits, warm)?;
+    let tree = thin(run.tree, point::<D>(&world.goal), MAX_SESSION_TREE_NODES);
+    Ok((run.response, tree))
+}
+
 /// Runs the session's planner from `start` on `world`, growing `warm`.
 /// A blocked start or goal is a `no_path` plan (and no tree), not an error.
 fn run_planner<const D: usize>(
@@ -194,26 +213,14 @@ fn run_planner<const D: usize>(
     warm: Option<Tree<D>>,
 ) -> Result<(PlanResponse, Option<Tree<D>>), ApiError> {
     let kind = planner_for(settings.planner.as_deref(), params, D, limits)?;
-    match plan_on_grid(&world.grid, start, &world.goal, kind, params, limits, warm) {
-        Ok(run) => {
-            let tree = thin(run.tree, point::<D>(&world.goal), MAX_SESSION_TREE_NODES);
-            Ok((run.response, Some(tree)))
-        }
+    match plan_and_keep(world, start, kind, params, limits, warm) {
+        Ok((plan, tree)) => Ok((plan, Some(tree))),
         // The world moved onto the robot or the goal: no path for now.
         Err(e) if matches!(e.code, ErrorCode::StartOccupied | ErrorCode::GoalOccupied) => {
             Ok((no_path(kind, params.seed.unwrap_or(0)), None))
         }
         Err(e) => Err(e),
     }
-}
-
-/// The resolved steering step of `settings` on `grid`.
-fn step_size<const D: usize>(grid: &Grid<D>, settings: &Settings) -> f64 {
-    settings
-        .params
-        .resolve(grid.resolution(), None)
-        .map(|r| r.step_size)
-        .unwrap_or(4.0 * grid.resolution())
 }
 
 /// A re-plan on `world` from the robot: repair `tree` (stale inside
@@ -236,7 +243,7 @@ fn replan<const D: usize>(
     let checker = GridChecker::new(&world.grid);
     let warm = match tree {
         Some(old) if checker.is_state_valid(&robot) => {
-            let radius = 3.0 * step_size(&world.grid, settings);
+            let radius = 3.0 * settings.step_size;
             Some(repair(old, robot, &checker, stale, radius).0)
         }
         _ => None,
@@ -270,7 +277,7 @@ fn trim<const D: usize>(
             (best, best_d) = (i, d);
         }
     }
-    if best_d > step_size(&world.grid, settings) {
+    if best_d > settings.step_size {
         return None;
     }
     let mut out = vec![r];
@@ -453,11 +460,20 @@ impl Session {
             _ => None,
         };
         let base = req.map.to_grid(&flat, &limits.map)?;
+        let resolution = match &base {
+            AnyGrid::D2(g) => g.resolution(),
+            AnyGrid::D3(g) => g.resolution(),
+        };
         let settings = Settings {
             options,
             planner: req.planner.clone(),
             params: req.params.clone(),
             replan_time_ms,
+            // A bad step is refused by the first plan below.
+            step_size: req
+                .params
+                .resolve(resolution, None)
+                .map_or(4.0 * resolution, |r| r.step_size),
         };
         fn first<const D: usize>(
             base: Grid<D>,
@@ -474,17 +490,8 @@ impl Session {
                 goal: req.goal.clone(),
             };
             let kind = planner_for(settings.planner.as_deref(), &req.params, D, limits)?;
-            let run = plan_on_grid(
-                &world.grid,
-                &req.start,
-                &req.goal,
-                kind,
-                &req.params,
-                limits,
-                None,
-            )?;
-            let tree = thin(run.tree, point::<D>(&req.goal), MAX_SESSION_TREE_NODES);
-            let (plan, tree) = (run.response, Some(tree));
+            let (plan, tree) = plan_and_keep(&world, &req.start, kind, &req.params, limits, None)?;
+            let tree = Some(tree);
             Ok((
                 Dim {
                     world,
