@@ -37,22 +37,29 @@ async fn start_with(config: Config) -> SocketAddr {
     addr
 }
 
-async fn create(addr: SocketAddr) -> String {
-    let body = json!({
+/// A free W × H grid session from (2.5, 10.5) to (27.5, 10.5).
+fn grid_body() -> Value {
+    json!({
         "map": {"format": "grid", "size": [W, H], "resolution": 1.0, "cells": vec![0; W * H]},
         "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
         "params": {"seed": 5, "max_time_ms": 50, "replan_time_ms": 50}
-    });
-    let v: Value = reqwest::Client::new()
+    })
+}
+
+/// Creates a session from `body` (with the bearer `key`) and returns its id.
+async fn create_with(addr: SocketAddr, body: &Value, key: Option<&str>) -> String {
+    let mut req = reqwest::Client::new()
         .post(format!("http://{addr}/v1/sessions"))
-        .json(&body)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+        .json(body);
+    if let Some(k) = key {
+        req = req.bearer_auth(k);
+    }
+    let v: Value = req.send().await.unwrap().json().await.unwrap();
     v["id"].as_str().unwrap().to_string()
+}
+
+async fn create(addr: SocketAddr) -> String {
+    create_with(addr, &grid_body(), None).await
 }
 
 type Ws =
@@ -278,16 +285,7 @@ async fn an_obstacle_session_moves_a_box_over_the_stream() {
         "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
         "params": {"seed": 5, "max_time_ms": 50}
     });
-    let v: Value = reqwest::Client::new()
-        .post(format!("http://{addr}/v1/sessions"))
-        .json(&body)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    let id = v["id"].as_str().unwrap().to_string();
+    let id = create_with(addr, &body, None).await;
     let mut ws = connect(addr, &id).await;
     next(&mut ws).await;
     // A box right on the straight line; then moved away (remove + add).
@@ -354,22 +352,7 @@ async fn a_stream_opens_only_for_the_key_that_created_the_session() {
         ..Config::default()
     })
     .await;
-    let body = json!({
-        "map": {"format": "grid", "size": [W, H], "resolution": 1.0, "cells": vec![0; W * H]},
-        "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
-        "params": {"seed": 5, "max_time_ms": 20}
-    });
-    let v: Value = reqwest::Client::new()
-        .post(format!("http://{addr}/v1/sessions"))
-        .bearer_auth(KEY_A)
-        .json(&body)
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
-    let id = v["id"].as_str().unwrap().to_string();
+    let id = create_with(addr, &grid_body(), Some(KEY_A)).await;
     let open = |key: Option<&'static str>| {
         let url = format!("ws://{addr}/v1/sessions/{id}/stream");
         async move {
