@@ -25,7 +25,7 @@ from collections import deque
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLES = os.path.join(ROOT, "examples")
-NAV2 = os.path.join(ROOT, "..", "shared", "maps", "nav2")
+NAV2 = os.path.join(ROOT, "assets", "maps", "nav2")
 PARAMS = {"max_time_ms": 200, "seed": 7}
 
 

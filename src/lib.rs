@@ -15,6 +15,8 @@
 //! - [`sim`]: `rrtformer sim`, a client that drives a planning session over
 //!   its WebSocket with moving obstacles and a moving robot (test, benchmark,
 //!   load generator).
+//! - [`bundle`]: finds the files shipped beside the binary (models, Nav2
+//!   maps, ONNX Runtime) from any working directory.
 //! - [`learned`]: the learned (RRT*former) sampler — ONNX Runtime loading,
 //!   the exported encoder/sampler graphs, and a [`planning::Sampler`] on top.
 //!
@@ -48,6 +50,7 @@
 
 pub mod api;
 pub mod bench;
+pub mod bundle;
 pub mod datagen;
 pub mod http;
 pub mod learned;

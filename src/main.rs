@@ -14,6 +14,7 @@ use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
+use rrtformer::bundle::Bundled;
 use rrtformer::http::config::{CliOverrides, Config, LogFormat};
 use rrtformer::http::{asyncapi, load_models, openapi, server, AppState};
 use rrtformer::learned::ModelRegistry;
@@ -103,7 +104,7 @@ enum Command {
         #[arg(long, default_value = "bench-out")]
         out: PathBuf,
         /// Folder holding the nav2 maps (depot, tb3_sandbox, warehouse).
-        #[arg(long, default_value = "../shared/maps/nav2")]
+        #[arg(long, default_value = "assets/maps/nav2")]
         maps_dir: PathBuf,
         /// The OMPL peer runner (used for ompl_* planners).
         #[arg(long, default_value = "bench/peers/run.sh")]
@@ -473,8 +474,9 @@ fn load_registry(
     if manifest.trim().is_empty() {
         return Ok(None);
     }
+    let manifest = Bundled::Models.resolve(std::path::Path::new(manifest.trim()))?;
     rrtformer::learned::init_runtime_or_fetch()?;
-    let registry = ModelRegistry::load(std::path::Path::new(manifest.trim()), sessions, 0)?;
+    let registry = ModelRegistry::load(&manifest, sessions, 0)?;
     Ok(Some(std::sync::Arc::new(registry)))
 }
 

@@ -118,9 +118,7 @@ fn paths_pass_the_validator_on_3d_seeds() {
 fn paths_pass_the_validator_on_nav2_maps() {
     // 384 × 384 (tb3_sandbox), and the other bundled nav2 maps, resampled
     // to the model's 100 × 100.
-    let maps = load_nav2_maps(&root().join("../shared/maps/nav2"))
-        .or_else(|_| load_nav2_maps(&root().join("tests/fixtures/maps")))
-        .expect("nav2 maps");
+    let maps = load_nav2_maps(&root().join("assets/maps/nav2")).expect("nav2 maps");
     for seed in 0..6 {
         let scene = generate::nav2_real(&maps, seed).expect("scene");
         plan_and_validate(&scene, 0.5, 30_000);

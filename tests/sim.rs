@@ -83,7 +83,7 @@ async fn turtlebot_episodes_reach_the_goal_without_collisions() {
         &server.endpoint,
         &[ScenarioKind::Turtlebot],
         0..2,
-        &root.join("../shared/maps/nav2"),
+        &root.join("assets/maps/nav2"),
         &opts,
         2,
     )

@@ -1,5 +1,6 @@
 //! Runs scenes × planners and collects [`ResultRow`]s.
 
+use crate::bundle::Bundled;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -123,11 +124,15 @@ enum AnyScene {
     D3(Scene<3>),
 }
 
-/// Loads the nav2 maps as `map_server` reads them.
+/// Loads the nav2 maps as `map_server` reads them; the default folder
+/// (`assets/maps/nav2`) is found from any working directory.
 ///
 /// # Errors
 /// [`BenchError::Scene`] when a map cannot be read.
 pub fn load_nav2_maps(dir: &Path) -> Result<Vec<Grid<2>>, BenchError> {
+    let dir = Bundled::Nav2Maps
+        .resolve(dir)
+        .map_err(|e| BenchError::Scene(e.to_string()))?;
     NAV2_MAPS
         .iter()
         .map(|name| {

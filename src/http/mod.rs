@@ -151,8 +151,9 @@ impl AppState {
 
 /// Loads the models `config.models` names (with `config.onnxruntime`, or
 /// the default library search, fetching the library when it is missing and
-/// the working directory is the repository), one ONNX Runtime session per
-/// worker;
+/// the repository can be located), one ONNX Runtime session per worker; the
+/// default `models/manifest.json` is found from any working directory
+/// ([`crate::bundle`]);
 /// `Ok(None)` when `config.models` is empty.
 ///
 /// # Errors
@@ -163,16 +164,14 @@ pub fn load_models(config: &Config) -> Result<Option<Arc<ModelRegistry>>, Learne
     if config.models.trim().is_empty() {
         return Ok(None);
     }
+    let manifest =
+        crate::bundle::Bundled::Models.resolve(std::path::Path::new(config.models.trim()))?;
     if config.onnxruntime.trim().is_empty() {
         crate::learned::init_runtime_or_fetch()?;
     } else {
         crate::learned::init_runtime(Some(std::path::Path::new(config.onnxruntime.trim())))?;
     }
-    let registry = ModelRegistry::load(
-        std::path::Path::new(config.models.trim()),
-        config.worker_count(),
-        config.feature_cache,
-    )?;
+    let registry = ModelRegistry::load(&manifest, config.worker_count(), config.feature_cache)?;
     Ok(Some(Arc::new(registry)))
 }
 

@@ -58,6 +58,9 @@ pub enum LearnedError {
         /// ONNX Runtime's / the loader's message.
         message: String,
     },
+    /// A bundled default (the models' manifest) is nowhere to be found.
+    #[error(transparent)]
+    NotBundled(#[from] crate::bundle::NotBundled),
     /// A model file is missing, unreadable or not a valid ONNX graph.
     #[error("cannot load model file {}: {message}", .path.display())]
     ModelFile {

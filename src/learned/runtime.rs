@@ -10,8 +10,10 @@
 //! 1. the explicit path (a configured path that does not exist is an error;
 //!    there is no fallback past it),
 //! 2. `$ORT_DYLIB_PATH`,
-//! 3. `vendor/onnxruntime/libonnxruntime.so.1.31.1` relative to the current
-//!    directory (where `bash scripts/fetch_onnxruntime.sh` puts it),
+//! 3. `vendor/onnxruntime/libonnxruntime.so.1.31.1` (where
+//!    `bash scripts/fetch_onnxruntime.sh` puts it) under each of
+//!    [`crate::bundle::roots`]: the current directory, the repository around
+//!    the executable, the source tree it was built from,
 //! 4. `libonnxruntime.so.1.31.1`, then `libonnxruntime.so`, next to the
 //!    executable.
 
@@ -19,6 +21,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 use super::LearnedError;
+use crate::bundle::Bundled;
 
 /// The library's file name (ONNX Runtime 1.31.1, `ort` API 31).
 pub const ORT_LIBRARY_FILE: &str = "libonnxruntime.so.1.31.1";
@@ -42,9 +45,7 @@ pub fn candidates(explicit: Option<&Path>) -> Vec<PathBuf> {
     if let Some(p) = std::env::var_os("ORT_DYLIB_PATH").filter(|p| !p.is_empty()) {
         out.push(PathBuf::from(p));
     }
-    if let Ok(cwd) = std::env::current_dir() {
-        out.push(cwd.join("vendor/onnxruntime").join(ORT_LIBRARY_FILE));
-    }
+    out.extend(Bundled::OnnxRuntime.candidates());
     if let Some(dir) = std::env::current_exe()
         .ok()
         .and_then(|e| e.parent().map(Path::to_path_buf))
@@ -102,27 +103,26 @@ pub fn init_runtime(explicit: Option<&Path>) -> Result<PathBuf, LearnedError> {
 }
 
 /// [`init_runtime`] with the default search; when no library is found and
-/// the working directory is the repository (it has
-/// `scripts/fetch_onnxruntime.sh`), runs that script once (it takes the
-/// library from PyPI's `onnxruntime==1.31.1` wheel into `vendor/`) and
-/// tries again. This is what lets `cargo run --release -- serve` work on a
-/// fresh clone.
+/// the repository's `scripts/fetch_onnxruntime.sh` can be located
+/// ([`Bundled::FetchOnnxRuntime`]), runs that script once (it takes the
+/// library from PyPI's `onnxruntime==1.31.1` wheel into the repository's
+/// `vendor/`) and tries again. This is what lets `cargo run --release --
+/// serve` work on a fresh clone, from any directory.
 ///
 /// # Errors
 /// As [`init_runtime`]; a failed fetch leaves the `RuntimeNotFound` error.
 pub fn init_runtime_or_fetch() -> Result<PathBuf, LearnedError> {
     match init_runtime(None) {
         Err(LearnedError::RuntimeNotFound { searched }) => {
-            let script = Path::new("scripts/fetch_onnxruntime.sh");
-            if !script.is_file() {
+            let Ok(script) = Bundled::FetchOnnxRuntime.locate() else {
                 return Err(LearnedError::RuntimeNotFound { searched });
-            }
+            };
             tracing::info!("ONNX Runtime not found; running bash scripts/fetch_onnxruntime.sh");
             eprintln!(
                 "ONNX Runtime not found; running `bash {}` …",
                 script.display()
             );
-            let status = std::process::Command::new("bash").arg(script).status();
+            let status = std::process::Command::new("bash").arg(&script).status();
             if !status.as_ref().is_ok_and(|s| s.success()) {
                 tracing::warn!(?status, "fetching ONNX Runtime failed");
             }

@@ -594,7 +594,8 @@ pub fn load_map_server_yaml(
 pub(crate) mod tests {
     use super::*;
 
-    const NAV2: &str = "../shared/maps/nav2";
+    /// The repository's copy of the Nav2 maps (`assets/maps/nav2`).
+    const NAV2: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/maps/nav2");
 
     pub(crate) fn meta(mode: MapMode, negate: bool) -> MapServerMeta {
         MapServerMeta {

@@ -120,7 +120,7 @@ pub struct SimArgs {
     #[arg(long, default_value = "models/manifest.json")]
     pub models: String,
     /// Folder holding the nav2 maps (tb3_sandbox is used).
-    #[arg(long, default_value = "../shared/maps/nav2")]
+    #[arg(long, default_value = "assets/maps/nav2")]
     pub maps_dir: PathBuf,
     /// At most this many ticks per second of real time per session (the
     /// service's `max_update_rate` is 50 by default; 0 = unpaced).

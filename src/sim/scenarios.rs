@@ -22,6 +22,7 @@
 //!
 //! RNG: `ChaCha8Rng::seed_from_u64(seed ^ SALT_SIM)` per scenario.
 
+use crate::bundle::Bundled;
 use std::path::Path;
 use std::str::FromStr;
 
@@ -213,6 +214,9 @@ pub const NAV2_MAP: &str = "tb3_sandbox";
 /// # Errors
 /// [`SimError::Scenario`] when it cannot be loaded or has no free cell.
 pub fn nav2_map(dir: &Path) -> Result<Grid<2>, SimError> {
+    let dir = Bundled::Nav2Maps
+        .resolve(dir)
+        .map_err(|e| SimError::Scenario(e.to_string()))?;
     let path = dir.join(format!("{NAV2_MAP}.yaml"));
     let full = crate::map::image::load_map_server_yaml(
         &path,
@@ -343,10 +347,7 @@ mod tests {
 
     #[test]
     fn every_nav2_seed_of_the_benchmark_builds() {
-        let maps = Path::new("../shared/maps/nav2");
-        if !maps.is_dir() {
-            return; // the shared maps are beside the repository only
-        }
+        let maps = Path::new(Bundled::Nav2Maps.rel());
         for seed in 0..50 {
             Scenario::build(ScenarioKind::Nav2, seed, maps)
                 .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
