@@ -2,10 +2,9 @@
 //! for profiling (`perf record cargo run --release --example first_solution`).
 //! Usage: first_solution [paper2d|paper3d] [scenes] [repeats]
 
-use rrtformer::api::plan::{solve, ExecutionLimits};
 use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::request::ResolvedParams;
-use rrtformer::planning::GridChecker;
+use rrtformer::engine::{solve, PlanContext, PlanJob};
 use rrtformer::scenes::{generate, Scene};
 
 fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
@@ -24,18 +23,16 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 seed: s.seed,
                 uniform_ratio: 1.0,
             };
-            let checker = GridChecker::new(&s.grid);
-            let out = solve(
+            let job = PlanJob::new(
                 &s.grid,
-                &checker,
-                PlannerKind::RrtStar,
                 s.start,
                 s.goal,
-                &params,
-                &ExecutionLimits::default(),
-                None,
+                PlannerKind::RrtStar,
+                params,
+                false,
             )
-            .expect("rrt_star needs no model");
+            .expect("benchmark scenes have free ends");
+            let out = solve(&job, &PlanContext::default(), None).expect("rrt_star needs no model");
             times.push(
                 out.outcome
                     .stats

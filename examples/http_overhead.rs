@@ -13,8 +13,8 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use base64::Engine;
-use rrtformer::api::plan::{execute, ExecutionLimits};
 use rrtformer::api::request::PlanRequest;
+use rrtformer::engine::{execute, PlanContext};
 use rrtformer::map::{MapLimits, MapOptions};
 use rrtformer::scenes::generate::paper2d;
 use serde_json::json;
@@ -68,7 +68,7 @@ fn main() {
         request(json!({"format": "grid", "size": [100, 100], "cells_base64": b64(&bytes)}));
 
     let req: PlanRequest = serde_json::from_slice(&array_body).unwrap();
-    let response = execute(&req, &ExecutionLimits::default())
+    let response = execute(&req, &PlanContext::default())
         .expect("paper2d(0) plans")
         .response;
     let response_len = serde_json::to_vec(&response).unwrap().len();

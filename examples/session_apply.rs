@@ -15,9 +15,9 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
-use rrtformer::api::plan::{plan_on_grid, ExecutionLimits};
 use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::request::{PlanParams, PlanRequest};
+use rrtformer::engine::{plan, PlanContext, PlanJob};
 use rrtformer::learned::{init_runtime_or_fetch, ModelRegistry};
 use rrtformer::map::AnyGrid;
 use rrtformer::session::{Session, Update, UpdateLimits};
@@ -70,10 +70,10 @@ fn main() {
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(50);
     init_runtime_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
     let registry = ModelRegistry::load(Path::new("models/manifest.json"), 1, 64).unwrap();
-    let limits = ExecutionLimits {
+    let limits = PlanContext {
         models: Some(Arc::new(registry)),
         cache_features: true,
-        ..ExecutionLimits::default()
+        ..PlanContext::default()
     };
     let ul = UpdateLimits::default();
     let (mut far, mut trim, mut warm, mut cold) = (vec![], vec![], vec![], vec![]);
@@ -125,8 +125,10 @@ fn main() {
         };
         let kind = PlannerKind::from_name(planner).unwrap();
         let t = Instant::now();
-        let fresh = plan_on_grid(&g, &[0.3, 0.3], &[4.7, 4.7], kind, &params, &limits, None);
-        if fresh.is_ok_and(|r| r.response.cost.is_some()) {
+        let fresh =
+            PlanJob::from_request_parts(&g, &[0.3, 0.3], &[4.7, 4.7], kind, &params, &limits)
+                .and_then(|job| plan(&job, &limits, None));
+        if fresh.is_ok_and(|r| r.solved()) {
             cold.push(t.elapsed().as_secs_f64() * 1e3);
         }
     }

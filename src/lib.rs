@@ -29,7 +29,7 @@
 //! A request, exactly as `rrtformer plan` or `POST /v1/plan` takes it:
 //!
 //! ```
-//! use rrtformer::api::plan::{execute, ExecutionLimits};
+//! use rrtformer::engine::{execute, PlanContext};
 //! use rrtformer::api::request::PlanRequest;
 //! use rrtformer::api::response::PlanStatus;
 //!
@@ -39,7 +39,7 @@
 //!     "start": [2, 2], "goal": [18, 18],
 //!     "params": {"max_iterations": 2000, "seed": 1}
 //! }"#).unwrap();
-//! let run = execute(&req, &ExecutionLimits::default()).unwrap();
+//! let run = execute(&req, &PlanContext::default()).unwrap();
 //! assert_eq!(run.response.status, PlanStatus::Solved);
 //! assert_eq!(run.response.path.last().unwrap(), &vec![18.0, 18.0]);
 //! ```
@@ -52,6 +52,7 @@ pub mod api;
 pub mod bench;
 pub mod bundle;
 pub mod datagen;
+pub mod engine;
 pub mod http;
 pub mod learned;
 pub mod map;

@@ -9,12 +9,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use rrtformer::api::plan::{execute, ExecutionLimits};
 use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::bench::{self, report::Provenance, runner::BenchConfig};
 use rrtformer::bundle::Bundled;
+use rrtformer::engine::{execute, PlanContext};
 use rrtformer::http::config::{CliOverrides, Config, LogFormat};
 use rrtformer::http::{asyncapi, load_models, openapi, server, AppState};
 use rrtformer::learned::ModelRegistry;
@@ -527,10 +527,10 @@ fn plan(request: PathBuf, svg: Option<PathBuf>, pretty: bool, models: &str) -> E
     } else {
         None
     };
-    let limits = ExecutionLimits {
+    let limits = PlanContext {
         keep_tree: svg.is_some(),
         models,
-        ..ExecutionLimits::default()
+        ..PlanContext::default()
     };
     let run = match execute(&req, &limits) {
         Ok(r) => r,

@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use rand::SeedableRng;
-use rrtformer::api::plan::free_volume;
+use rrtformer::engine::free_volume;
 use rrtformer::learned::{
     init_runtime, init_runtime_or_fetch, resample_occupancy, LearnedError, LearnedModel,
     LearnedSampler, LearnedSamplerConfig,

@@ -7,14 +7,13 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
-use rrtformer::api::plan::{execute, solve, ExecutionLimits};
 use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::problem::ErrorCode;
 use rrtformer::api::request::{PlanRequest, ResolvedParams};
 use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
+use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
 use rrtformer::learned::{init_runtime_or_fetch, LearnedError, ModelRegistry};
-use rrtformer::planning::GridChecker;
 use rrtformer::scenes::{generate, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
@@ -39,10 +38,10 @@ fn registry() -> Arc<ModelRegistry> {
     .clone()
 }
 
-fn limits() -> ExecutionLimits {
-    ExecutionLimits {
+fn limits() -> PlanContext {
+    PlanContext {
         models: Some(registry()),
-        ..ExecutionLimits::default()
+        ..PlanContext::default()
     }
 }
 
@@ -66,17 +65,16 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
 fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64, iterations: u64) -> u64 {
     let grid = &scene.grid;
     let step = 4.0 * grid.resolution();
-    let sol = solve(
+    let job = PlanJob::new(
         grid,
-        &GridChecker::new(grid),
-        PlannerKind::RrtStarFormer,
         scene.start,
         scene.goal,
-        &params(scene.seed, step, uniform_ratio, iterations),
-        &limits(),
-        None,
+        PlannerKind::RrtStarFormer,
+        params(scene.seed, step, uniform_ratio, iterations),
+        false,
     )
-    .unwrap_or_else(|e| panic!("seed {}: {e}", scene.seed));
+    .expect("benchmark scenes have free ends");
+    let sol = solve(&job, &limits(), None).unwrap_or_else(|e| panic!("seed {}: {e}", scene.seed));
     let out = sol.outcome;
     let learned = sol.learned.expect("learned report");
     assert!(
@@ -192,14 +190,14 @@ fn the_default_planner_follows_the_loaded_models() {
     let req = non_square_request(None, json!({"seed": 1, "max_time_ms": 30}));
     let with = execute(&req, &limits()).unwrap().response;
     assert_eq!(with.planner, "rrt_star_former");
-    let without = execute(&req, &ExecutionLimits::default()).unwrap().response;
+    let without = execute(&req, &PlanContext::default()).unwrap().response;
     assert_eq!(without.planner, "rrt_star");
     assert!(without.model.is_none() && without.stats.inference_calls.is_none());
 }
 
 #[test]
 fn features_are_cached_by_map_content() {
-    let limits = ExecutionLimits {
+    let limits = PlanContext {
         cache_features: true,
         ..limits()
     };
@@ -217,7 +215,7 @@ fn features_are_cached_by_map_content() {
 fn learned_planner_errors_are_documented_codes() {
     // Named without models: MODEL_UNAVAILABLE, never a silent fall-back.
     let req = non_square_request(Some("rrt_star_former"), json!({"seed": 1}));
-    let e = execute(&req, &ExecutionLimits::default()).unwrap_err();
+    let e = execute(&req, &PlanContext::default()).unwrap_err();
     assert_eq!(e.code, ErrorCode::ModelUnavailable);
     assert!(e.detail.contains("name another planner"), "{}", e.detail);
     // uniform_ratio on a planner that has no learned sampler.

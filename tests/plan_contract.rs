@@ -5,10 +5,10 @@
 
 use std::process::Command;
 
-use rrtformer::api::plan::{execute, ExecutionLimits};
 use rrtformer::api::problem::ErrorCode;
 use rrtformer::api::request::{PlanRequest, MAX_RANDOM_SEED};
 use rrtformer::api::response::PlanStatus;
+use rrtformer::engine::{execute, PlanContext};
 use serde_json::{json, Value};
 
 fn request(v: Value) -> PlanRequest {
@@ -30,7 +30,7 @@ fn plan_value(start: Value, goal: Value, params: Value) -> Value {
 }
 
 fn code_of(v: Value) -> ErrorCode {
-    match execute(&request(v), &ExecutionLimits::default()) {
+    match execute(&request(v), &PlanContext::default()) {
         Ok(run) => panic!("expected an error, got {:?}", run.response.status),
         Err(e) => e.code,
     }
@@ -47,7 +47,7 @@ fn every_example_solves_with_a_consistent_response() {
         seen += 1;
         let req: PlanRequest =
             serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        let run = execute(&req, &ExecutionLimits::default())
+        let run = execute(&req, &PlanContext::default())
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let r = &run.response;
         assert_eq!(r.status, PlanStatus::Solved, "{}", path.display());
@@ -83,10 +83,10 @@ fn defaults_seed_echo_and_determinism() {
         json!([7.0, 2.0]),
         json!({"max_iterations": 3000, "max_time_ms": 10000, "seed": 11}),
     );
-    let a = execute(&request(base.clone()), &ExecutionLimits::default())
+    let a = execute(&request(base.clone()), &PlanContext::default())
         .unwrap()
         .response;
-    let b = execute(&request(base), &ExecutionLimits::default())
+    let b = execute(&request(base), &PlanContext::default())
         .unwrap()
         .response;
     assert_eq!(a.planner, "rrt_star");
@@ -102,7 +102,7 @@ fn defaults_seed_echo_and_determinism() {
         json!([7.0, 2.0]),
         json!({"stop_on_first_solution": true}),
     );
-    let r = execute(&request(random), &ExecutionLimits::default())
+    let r = execute(&request(random), &PlanContext::default())
         .unwrap()
         .response;
     assert!(r.seed < MAX_RANDOM_SEED);
@@ -117,7 +117,7 @@ fn smoothing_reports_raw_and_smoothed_costs() {
         json!([7.0, 2.0]),
         json!({"smooth": true, "seed": 3, "max_time_ms": 50}),
     );
-    let r = execute(&request(v), &ExecutionLimits::default())
+    let r = execute(&request(v), &PlanContext::default())
         .unwrap()
         .response;
     let smoothed = r.stats.smoothed_cost.unwrap();
@@ -128,9 +128,9 @@ fn smoothing_reports_raw_and_smoothed_costs() {
 #[test]
 fn informed_planner_and_time_cap() {
     let v = json!({"map": walled_map(), "start": [-1.0, 2.0], "goal": [7.0, 2.0], "planner": "informed_rrt_star", "params": {"max_time_ms": 60000, "seed": 1}});
-    let limits = ExecutionLimits {
+    let limits = PlanContext {
         max_time_ms_cap: Some(30.0),
-        ..ExecutionLimits::default()
+        ..PlanContext::default()
     };
     let r = execute(&request(v), &limits).unwrap().response;
     assert_eq!(r.planner, "informed_rrt_star");
@@ -148,7 +148,7 @@ fn walled_off_goal_is_no_path_with_stats() {
         .map(|i| if i % 20 == 10 { 100 } else { 0 })
         .collect();
     let v = json!({"map": {"format": "grid", "size": [20, 20], "cells": cells}, "start": [2.5, 2.5], "goal": [17.5, 17.5], "params": {"max_iterations": 2000}});
-    let r = execute(&request(v), &ExecutionLimits::default())
+    let r = execute(&request(v), &PlanContext::default())
         .unwrap()
         .response;
     assert_eq!(r.status, PlanStatus::NoPath);

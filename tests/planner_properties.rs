@@ -6,7 +6,7 @@
 
 use proptest::prelude::*;
 use rand::SeedableRng;
-use rrtformer::api::plan::free_volume;
+use rrtformer::engine::free_volume;
 use rrtformer::map::Grid;
 use rrtformer::planning::{
     self, Bounds, GoalBiased, GridChecker, InformedSampler, MotionValidator, PlannerRng, Point,

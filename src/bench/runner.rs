@@ -11,12 +11,11 @@ use serde::Deserialize;
 use std::sync::Arc;
 
 use super::{cost_at, LearnedRow, ResultRow};
-use crate::api::plan::{solve, ExecutionLimits};
 use crate::api::planners::PlannerKind;
 use crate::api::request::{ResolvedParams, DEFAULT_UNIFORM_RATIO};
+use crate::engine::{solve, PlanContext, PlanJob};
 use crate::learned::ModelRegistry;
 use crate::map::{Grid, MapLimits, MapOptions};
-use crate::planning::GridChecker;
 use crate::scenes::{generate, reference, Family, Scene};
 use crate::validate::validate_path;
 
@@ -203,9 +202,9 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
             )));
         }
     }
-    let limits = ExecutionLimits {
+    let limits = PlanContext {
         models: config.models.clone(),
-        ..ExecutionLimits::default()
+        ..PlanContext::default()
     };
     let started = Instant::now();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -261,7 +260,7 @@ fn scene_rows<const D: usize>(
     ours: &[PlannerSpec],
     grid_planners: &[String],
     config: &BenchConfig,
-    limits: &ExecutionLimits,
+    limits: &PlanContext,
 ) -> Result<Vec<ResultRow>, BenchError> {
     let budget_ms = config.budget_ms;
     let grid = &scene.grid;
@@ -294,7 +293,6 @@ fn scene_rows<const D: usize>(
         learned: None,
     };
     let step = STEP_CELLS * grid.resolution();
-    let checker = GridChecker::new(grid);
     for spec in ours {
         let params = ResolvedParams {
             step_size: step,
@@ -307,17 +305,10 @@ fn scene_rows<const D: usize>(
             seed: scene.seed,
             uniform_ratio: spec.uniform_ratio,
         };
-        let solution = solve(
-            grid,
-            &checker,
-            spec.kind,
-            scene.start,
-            scene.goal,
-            &params,
-            limits,
-            None,
-        )
-        .map_err(|e| BenchError::Model(format!("seed {}: {e}", scene.seed)))?;
+        let job = PlanJob::new(grid, scene.start, scene.goal, spec.kind, params, false)
+            .map_err(|e| BenchError::Scene(format!("seed {}: {e}", scene.seed)))?;
+        let solution = solve(&job, limits, None)
+            .map_err(|e| BenchError::Model(format!("seed {}: {e}", scene.seed)))?;
         let out = solution.outcome;
         let mut row = base(&spec.label);
         row.learned = solution.learned.map(|l| LearnedRow {

@@ -36,9 +36,9 @@ use std::sync::Arc;
 use axum::routing::{get, post};
 use axum::Router;
 
-use crate::api::plan::{execute, ExecutionLimits, PlanRun};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
+use crate::engine::{execute, PlanContext, PlanRun};
 use crate::learned::{LearnedError, ModelRegistry};
 use crate::map::MapLimits;
 use config::Config;
@@ -47,7 +47,7 @@ use pool::WorkerPool;
 
 /// What runs a plan request on a worker; tests inject failing ones.
 pub type Executor =
-    Arc<dyn Fn(&PlanRequest, &ExecutionLimits) -> Result<PlanRun, ApiError> + Send + Sync>;
+    Arc<dyn Fn(&PlanRequest, &PlanContext) -> Result<PlanRun, ApiError> + Send + Sync>;
 
 /// Shared state of the service.
 #[derive(Clone)]
@@ -101,8 +101,8 @@ impl AppState {
 
     /// What every request handed to the engine is bound by; `cancel` is
     /// raised when the client goes away.
-    pub fn execution_limits(&self, cancel: Option<Arc<AtomicBool>>) -> ExecutionLimits {
-        ExecutionLimits {
+    pub fn execution_limits(&self, cancel: Option<Arc<AtomicBool>>) -> PlanContext {
+        PlanContext {
             map: self.map_limits,
             max_time_ms_cap: Some(self.config.max_time_ms),
             cancel,

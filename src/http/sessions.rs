@@ -768,7 +768,7 @@ async fn handle_message(state: &AppState, id: &str, owner: &Owner, text: &str) -
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::plan::ExecutionLimits;
+    use crate::engine::PlanContext;
     use serde_json::json;
 
     fn session() -> Session {
@@ -778,7 +778,7 @@ mod tests {
             "params": {"seed": 3, "max_time_ms": 20}
         }))
         .unwrap();
-        Session::open(&req, None, &ExecutionLimits::default()).unwrap()
+        Session::open(&req, None, &PlanContext::default()).unwrap()
     }
 
     fn patch(x: usize, v: i8) -> Update {
@@ -796,7 +796,7 @@ mod tests {
         let mut watcher = handle.events.subscribe();
         watcher.borrow_and_update();
         // Three re-plans while the watcher does not read.
-        let limits = ExecutionLimits::default();
+        let limits = PlanContext::default();
         for (x, v) in [(10, 100), (10, 0), (12, 100)] {
             let mut s = handle.session.lock().unwrap();
             let a = s

@@ -37,7 +37,7 @@
 //!
 //! Inference errors never panic inside the planner: the sample falls back to
 //! uniform and the error is kept in [`LearnedStats::last_error`];
-//! `api::plan::solve` then fails the run with `MODEL_UNAVAILABLE` rather
+//! `engine::solve` then fails the run with `MODEL_UNAVAILABLE` rather
 //! than return a path planned without the model under its name.
 
 use std::cmp::Reverse;

@@ -26,6 +26,20 @@ pub enum StopReason {
     Cancelled,
 }
 
+impl StopReason {
+    /// The stable snake_case name (as serialised, e.g. `time_budget`).
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::TimeBudget => "time_budget",
+            StopReason::MaxIterations => "max_iterations",
+            StopReason::MaxNodes => "max_nodes",
+            StopReason::FirstSolution => "first_solution",
+            StopReason::CostThreshold => "cost_threshold",
+            StopReason::Cancelled => "cancelled",
+        }
+    }
+}
+
 /// Any-of combination of stopping rules; the default never stops.
 #[derive(Debug, Clone, Default)]
 pub struct Termination {
@@ -113,6 +127,20 @@ impl Termination {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_are_the_serialised_form() {
+        for r in [
+            StopReason::TimeBudget,
+            StopReason::MaxIterations,
+            StopReason::MaxNodes,
+            StopReason::FirstSolution,
+            StopReason::CostThreshold,
+            StopReason::Cancelled,
+        ] {
+            assert_eq!(serde_json::to_value(r).unwrap(), r.name());
+        }
+    }
 
     #[test]
     fn conditions_combine_as_any_of() {

@@ -40,11 +40,11 @@ use serde::{Deserialize, Serialize};
 use update::{apply_one, Changes, World};
 
 use crate::api::map_spec::MapSpec;
-use crate::api::plan::{plan_on_grid, planner_for, ExecutionLimits};
 use crate::api::planners::PlannerKind;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::{PlanParams, PlanRequest};
 use crate::api::response::{PlanResponse, PlanStatus, ResponseStats};
+use crate::engine::{plan, plan_response, planner_for, EngineError, PlanContext, PlanJob};
 use crate::map::inflate::inflate;
 use crate::map::{AnyGrid, Grid, MapOptions};
 use crate::planning::{repair, thin, Bounds, Changed, GridChecker, MotionValidator, Point, Tree};
@@ -194,12 +194,14 @@ fn plan_and_keep<const D: usize>(
     start: &[f64],
     kind: PlannerKind,
     params: &PlanParams,
-    limits: &ExecutionLimits,
+    limits: &PlanContext,
     warm: Option<Tree<D>>,
-) -> Result<(PlanResponse, Tree<D>), ApiError> {
-    let run = plan_on_grid(&world.grid, start, &world.goal, kind, params, limits, warm)?;
+) -> Result<(PlanResponse, Tree<D>), EngineError> {
+    let job = PlanJob::from_request_parts(&world.grid, start, &world.goal, kind, params, limits)?;
+    let run = plan(&job, limits, warm)?;
+    let response = plan_response(&run);
     let tree = thin(run.tree, point::<D>(&world.goal), MAX_SESSION_TREE_NODES);
-    Ok((run.response, tree))
+    Ok((response, tree))
 }
 
 /// Runs the session's planner from `start` on `world`, growing `warm`.
@@ -209,17 +211,15 @@ fn run_planner<const D: usize>(
     start: &[f64],
     settings: &Settings,
     params: &PlanParams,
-    limits: &ExecutionLimits,
+    limits: &PlanContext,
     warm: Option<Tree<D>>,
 ) -> Result<(PlanResponse, Option<Tree<D>>), ApiError> {
     let kind = planner_for(settings.planner.as_deref(), params, D, limits)?;
     match plan_and_keep(world, start, kind, params, limits, warm) {
         Ok((plan, tree)) => Ok((plan, Some(tree))),
         // The world moved onto the robot or the goal: no path for now.
-        Err(e) if matches!(e.code, ErrorCode::StartOccupied | ErrorCode::GoalOccupied) => {
-            Ok((no_path(kind, params.seed.unwrap_or(0)), None))
-        }
-        Err(e) => Err(e),
+        Err(EngineError::Blocked { .. }) => Ok((no_path(kind, params.seed.unwrap_or(0)), None)),
+        Err(e) => Err(e.into()),
     }
 }
 
@@ -232,7 +232,7 @@ fn replan<const D: usize>(
     tree: Option<&Tree<D>>,
     stale: &Changed<D>,
     settings: &Settings,
-    limits: &ExecutionLimits,
+    limits: &PlanContext,
 ) -> Result<(PlanResponse, Option<Tree<D>>), ApiError> {
     let params = PlanParams {
         max_time_ms: Some(settings.replan_time_ms),
@@ -364,7 +364,7 @@ fn apply_dim<const D: usize>(
     settings: &Settings,
     updates: &[Update],
     update_limits: &UpdateLimits,
-    limits: &ExecutionLimits,
+    limits: &PlanContext,
 ) -> Result<(bool, Option<ReplanReason>, Option<PlanResponse>), ApiError> {
     let mut world = dim.world.clone();
     let mut stale = dim.stale.clone();
@@ -438,7 +438,7 @@ impl Session {
     pub fn open(
         req: &PlanRequest,
         replan_time_ms: Option<f64>,
-        limits: &ExecutionLimits,
+        limits: &PlanContext,
     ) -> Result<Self, ApiError> {
         let replan_time_ms = replan_time_ms.unwrap_or(DEFAULT_REPLAN_TIME_MS);
         if !(replan_time_ms.is_finite() && replan_time_ms > 0.0) {
@@ -480,7 +480,7 @@ impl Session {
             obstacles: Option<ObstacleSet>,
             req: &PlanRequest,
             settings: &Settings,
-            limits: &ExecutionLimits,
+            limits: &PlanContext,
         ) -> Result<(Dim<D>, PlanResponse), ApiError> {
             let world = World {
                 grid: inflate(&base, settings.options.robot_radius),
@@ -490,7 +490,8 @@ impl Session {
                 goal: req.goal.clone(),
             };
             let kind = planner_for(settings.planner.as_deref(), &req.params, D, limits)?;
-            let (plan, tree) = plan_and_keep(&world, &req.start, kind, &req.params, limits, None)?;
+            let (plan, tree) = plan_and_keep(&world, &req.start, kind, &req.params, limits, None)
+                .map_err(ApiError::from)?;
             let tree = Some(tree);
             Ok((
                 Dim {
@@ -587,7 +588,7 @@ impl Session {
         &mut self,
         updates: &[Update],
         update_limits: &UpdateLimits,
-        limits: &ExecutionLimits,
+        limits: &PlanContext,
     ) -> Result<Applied, ApiError> {
         if updates.len() > update_limits.max_batch {
             return Err(ApiError::new(
@@ -733,7 +734,7 @@ impl<const D: usize> Job<D> {
         Some(Self { world, tree })
     }
 
-    fn run(self, settings: &Settings, limits: &ExecutionLimits) -> Option<(PlanResponse, Tree<D>)> {
+    fn run(self, settings: &Settings, limits: &PlanContext) -> Option<(PlanResponse, Tree<D>)> {
         let params = PlanParams {
             max_time_ms: Some(settings.replan_time_ms),
             stop_on_first_solution: Some(false),
@@ -781,7 +782,7 @@ pub struct Improved {
 impl Improvement {
     /// Grows the tree for `replan_time_ms` (anytime RRT*); `None` when the
     /// run failed or found nothing.
-    pub fn run(self, limits: &ExecutionLimits) -> Option<Improved> {
+    pub fn run(self, limits: &PlanContext) -> Option<Improved> {
         let result = match self.job {
             AnyJob::D2(j) => j
                 .run(&self.settings, limits)

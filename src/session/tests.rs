@@ -38,11 +38,7 @@ fn robot(x: f64, y: f64) -> Update {
 }
 
 fn apply(s: &mut Session, updates: &[Update]) -> Result<Applied, ApiError> {
-    s.apply(
-        updates,
-        &UpdateLimits::default(),
-        &ExecutionLimits::default(),
-    )
+    s.apply(updates, &UpdateLimits::default(), &PlanContext::default())
 }
 
 /// The plan checked by the independent validator on the session's map,
@@ -60,7 +56,7 @@ fn assert_plan_valid(s: &Session) {
 
 #[test]
 fn a_blocking_patch_replans_around_it_from_the_repaired_tree() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
     assert_eq!(s.plan().status, PlanStatus::Solved);
     let a = apply(&mut s, &[wall(10)]).unwrap();
@@ -87,7 +83,7 @@ fn changes_that_did_not_block_the_path_are_still_repaired_later() {
     // blocks the path. The re-plan must re-check the region of patch 1
     // too, or a stale tree edge would cross it (and the validator would
     // turn the plan into an INTERNAL error).
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
     let a = apply(&mut s, &[patch(4, 0, 12, 4, 100)]).unwrap();
     if a.reason.is_some() {
@@ -100,7 +96,7 @@ fn changes_that_did_not_block_the_path_are_still_repaired_later() {
 
 #[test]
 fn a_bad_update_in_a_batch_changes_nothing() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&request(), None, &limits).unwrap();
     let before = s.plan().clone();
     let bad = Update::MapPatch {
@@ -159,7 +155,7 @@ fn a_bad_update_in_a_batch_changes_nothing() {
 
 #[test]
 fn a_robot_on_its_path_trims_it_and_a_robot_off_it_replans() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&request(), None, &limits).unwrap();
     let before = s.plan().clone();
     // A point of the current path, a little way along.
@@ -183,7 +179,7 @@ fn a_robot_on_its_path_trims_it_and_a_robot_off_it_replans() {
 
 #[test]
 fn goal_changes_replan_and_a_covered_goal_waits_for_the_map_to_clear() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&request(), None, &limits).unwrap();
     let a = apply(
         &mut s,
@@ -207,7 +203,7 @@ fn goal_changes_replan_and_a_covered_goal_waits_for_the_map_to_clear() {
 
 #[test]
 fn an_improvement_lowers_the_cost_unless_the_session_moved_on() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&request(), Some(30.0), &limits).unwrap();
     apply(&mut s, &[wall(10)]).unwrap();
     let first = s.plan().cost.unwrap();
@@ -248,7 +244,7 @@ fn obstacles_request() -> PlanRequest {
 
 #[test]
 fn obstacle_sessions_add_and_remove_shapes_by_id() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let mut s = Session::open(&obstacles_request(), None, &limits).unwrap();
     // A box across the whole corridor above the rectangle: no way through.
     let add = Update::Obstacles {
@@ -297,7 +293,7 @@ fn obstacle_sessions_add_and_remove_shapes_by_id() {
 
 #[test]
 fn a_3d_session_replans_around_a_blocking_box_patch() {
-    let limits = ExecutionLimits::default();
+    let limits = PlanContext::default();
     let req: PlanRequest = serde_json::from_value(json!({
         "map": {"format": "grid", "size": [16, 8, 8], "resolution": 1.0, "cells": vec![0; 16 * 64]},
         "start": [1.5, 4.5, 4.5], "goal": [14.5, 4.5, 4.5], "planner": "rrt_star",

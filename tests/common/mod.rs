@@ -6,9 +6,9 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
-use rrtformer::api::plan::{execute, ExecutionLimits, PlanRun};
 use rrtformer::api::problem::ApiError;
 use rrtformer::api::request::PlanRequest;
+use rrtformer::engine::{execute, PlanContext, PlanRun};
 use rrtformer::http::Executor;
 use serde_json::{json, Value};
 
@@ -81,7 +81,7 @@ impl Gate {
             entered: entered.clone(),
         });
         let exec: Executor = Arc::new(
-            move |req: &PlanRequest, limits: &ExecutionLimits| -> Result<PlanRun, ApiError> {
+            move |req: &PlanRequest, limits: &PlanContext| -> Result<PlanRun, ApiError> {
                 entered.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 // Dropping the sender (open) wakes every waiter at once.
                 let _ = rx.lock().unwrap().recv_timeout(Duration::from_secs(20));
@@ -111,7 +111,7 @@ pub const PANIC_SEED: u64 = 666;
 /// An executor that panics for requests with seed [`PANIC_SEED`] and plans
 /// normally otherwise.
 pub fn panicky_executor() -> Executor {
-    Arc::new(|req: &PlanRequest, limits: &ExecutionLimits| {
+    Arc::new(|req: &PlanRequest, limits: &PlanContext| {
         if req.params.seed == Some(PANIC_SEED) {
             panic!("{PANIC_MARKER}");
         }

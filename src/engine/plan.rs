@@ -1,0 +1,98 @@
+//! [`plan`]: one job from planner to a checked path — solve, smooth, and
+//! the independent validation, in this one place.
+
+use rand::SeedableRng;
+
+use super::context::PlanContext;
+use super::error::EngineError;
+use super::job::PlanJob;
+use super::solve::{solve, LearnedReport, Solution};
+use crate::api::planners::PlannerKind;
+use crate::planning::{self, smoothing, GridChecker, PlanStats, PlannerRng, StopReason, Tree};
+use crate::validate::validate_path;
+
+/// Shortcut attempts when `smooth` is set.
+const SMOOTHING_ROUNDS: usize = 200;
+
+/// A finished plan, in domain types: the path has passed the independent
+/// validator (or is empty).
+#[derive(Debug, Clone)]
+pub struct Plan<const D: usize> {
+    /// The planner that ran.
+    pub kind: PlannerKind,
+    /// The seed it ran with.
+    pub seed: u64,
+    /// Start to goal, world coordinates (smoothed when asked); empty when
+    /// no path was found.
+    pub path: Vec<[f64; D]>,
+    /// Length of `path`; `None` when unsolved.
+    pub cost: Option<f64>,
+    /// The planner's own path length before smoothing.
+    pub raw_cost: Option<f64>,
+    /// Length after smoothing, when `smooth` was set and a path was found.
+    pub smoothed_cost: Option<f64>,
+    /// Why the planner stopped.
+    pub stop_reason: StopReason,
+    /// The planner's statistics (times include every learned set-up).
+    pub stats: PlanStats,
+    /// What the learned sampler did (`rrt_star_former` only).
+    pub learned: Option<LearnedReport>,
+    /// Nodes of a warm-started tree that the run reused.
+    pub reused_nodes: Option<usize>,
+    /// The final tree (sessions keep it for the next re-plan).
+    pub tree: Tree<D>,
+}
+
+impl<const D: usize> Plan<D> {
+    /// Whether a path was found.
+    pub fn solved(&self) -> bool {
+        self.cost.is_some()
+    }
+}
+
+/// Plans `job`, growing `warm` (the repaired tree of a previous run) when
+/// given, smooths when asked, and checks the path with the independent
+/// validator before it is returned.
+///
+/// # Errors
+/// [`EngineError::ModelUnavailable`] from [`solve`];
+/// [`EngineError::InvalidPath`] when the validator rejects the path (a
+/// planner bug: the path is never handed out).
+pub fn plan<const D: usize>(
+    job: &PlanJob<'_, D>,
+    ctx: &PlanContext,
+    warm: Option<Tree<D>>,
+) -> Result<Plan<D>, EngineError> {
+    let reused_nodes = warm.as_ref().map(|t| t.len() - 1);
+    let Solution { outcome, learned } = solve(job, ctx, warm)?;
+    let params = job.params();
+    let raw_cost = outcome.cost;
+    let (path, smoothed_cost) = if params.smooth && outcome.solved() {
+        let checker = GridChecker::new(job.grid());
+        let mut rng = PlannerRng::seed_from_u64(params.seed ^ 0x5300_7700);
+        let p = smoothing::shortcut(&outcome.path, &checker, &mut rng, SMOOTHING_ROUNDS);
+        let c = planning::path_length(&p);
+        (p, Some(c))
+    } else {
+        (outcome.path, None)
+    };
+    let cost = (!path.is_empty()).then(|| planning::path_length(&path));
+    let path: Vec<[f64; D]> = path.iter().map(|p| (*p).into()).collect();
+    if let Some(c) = cost {
+        validate_path(job.grid(), job.start(), job.goal(), &path, c)
+            .map_err(EngineError::InvalidPath)?;
+    }
+    Ok(Plan {
+        kind: job.kind(),
+        seed: params.seed,
+        path,
+        cost,
+        raw_cost,
+        smoothed_cost,
+        stop_reason: outcome.stop_reason,
+        stats: outcome.stats,
+        learned,
+        reused_nodes,
+        tree: outcome.tree,
+    })
+}

@@ -1,0 +1,57 @@
+//! Domain plans to the wire: [`plan_response`] builds the response body of
+//! a [`Plan`], [`tree_edges`] the drawing of its tree. The only place that
+//! fills `ResponseStats`.
+
+use super::plan::Plan;
+use super::solve::ms;
+use crate::api::response::{PlanResponse, PlanStatus, ResponseStats};
+use crate::planning::Tree;
+
+/// Tree edges, world coordinates, for drawing.
+pub type TreeEdges = Vec<(Vec<f64>, Vec<f64>)>;
+
+/// The response body of `plan`.
+pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
+    let stats = &plan.stats;
+    let learned = plan.learned.as_ref();
+    PlanResponse {
+        status: if plan.solved() {
+            PlanStatus::Solved
+        } else {
+            PlanStatus::NoPath
+        },
+        path: plan.path.iter().map(|p| p.to_vec()).collect(),
+        cost: plan.cost,
+        planner: plan.kind.name().to_string(),
+        seed: plan.seed,
+        model: learned.map(|l| l.model.clone()),
+        stats: ResponseStats {
+            time_to_first_solution_ms: stats.time_to_first_solution_ms,
+            iterations_to_first_solution: stats.iterations_to_first_solution,
+            nodes_at_first_solution: stats.nodes_at_first_solution,
+            initial_cost: stats.initial_cost,
+            final_cost: plan.raw_cost,
+            smoothed_cost: plan.smoothed_cost,
+            planning_time_ms: stats.planning_time_ms,
+            iterations: stats.iterations,
+            nodes: stats.nodes,
+            collision_checks: stats.collision_checks,
+            cost_history: stats.cost_history.clone(),
+            stop_reason: plan.stop_reason.name().to_string(),
+            learned_samples: learned.map(|l| l.stats.learned_samples),
+            uniform_samples: learned.map(|l| l.stats.uniform_samples),
+            inference_calls: learned.map(|l| l.stats.inference_calls),
+            inference_time_ms: learned.map(|l| ms(l.stats.inference_time)),
+            encoder_time_ms: learned.map(|l| ms(l.encoder_time)),
+            encoder_cache_hit: learned.map(|l| l.cache_hit),
+            reused_nodes: plan.reused_nodes,
+        },
+    }
+}
+
+/// Every edge of `tree`, world coordinates.
+pub fn tree_edges<const D: usize>(tree: &Tree<D>) -> TreeEdges {
+    tree.edges()
+        .map(|(a, b)| (a.iter().copied().collect(), b.iter().copied().collect()))
+        .collect()
+}

@@ -1,0 +1,214 @@
+//! Assembling and running a planner for a [`PlanJob`]: the problem, the
+//! termination rules, and the sampler — uniform, informed, or the learned
+//! one, which is chosen and set up here and nowhere else.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rand::SeedableRng;
+
+use super::context::PlanContext;
+use super::error::EngineError;
+use super::job::PlanJob;
+use crate::api::response::ModelRef;
+use crate::learned::{Features, LearnedSampler, LearnedSamplerConfig, LearnedStats, MapFeatures};
+use crate::map::Grid;
+use crate::planning::{
+    self, Bounds, GoalBiased, GridChecker, InformedSampler, Outcome, PlannerRng, Point, Problem,
+    RrtStarConfig, Sampler, Termination, Tree, UniformSampler,
+};
+
+/// Tree size cap of every plan (about 150 MB of tree and index): long
+/// budgets on large maps stop with `max_nodes` instead of exhausting memory.
+pub const MAX_TREE_NODES: usize = 1_000_000;
+
+/// What the learned sampler did in one run.
+#[derive(Debug, Clone)]
+pub struct LearnedReport {
+    /// The model that ran.
+    pub model: ModelRef,
+    /// Its counters.
+    pub stats: LearnedStats,
+    /// Encoder time of this run (zero on a cache hit).
+    pub encoder_time: Duration,
+    /// Whether the features came from the cache.
+    pub cache_hit: bool,
+    /// Set-up before the first sample (map resampling, encoder or cache
+    /// lookup); added to the outcome's times.
+    pub setup_time: Duration,
+}
+
+/// A planner's outcome plus, for `rrt_star_former`, the learned report.
+#[derive(Debug, Clone)]
+pub struct Solution<const D: usize> {
+    /// The planner's outcome (times include the learned set-up).
+    pub outcome: Outcome<D>,
+    /// `Some` for the learned planner.
+    pub learned: Option<LearnedReport>,
+}
+
+/// Free-space measure of a grid, world units^D.
+pub fn free_volume<const D: usize>(grid: &Grid<D>) -> f64 {
+    (grid.cell_count() - grid.blocked_count()) as f64 * grid.resolution().powi(D as i32)
+}
+
+pub(crate) fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// Runs the job's planner, growing `warm` (a repaired tree rooted at the
+/// start) when given. The path is the planner's own: not smoothed, not yet
+/// validated (see [`super::plan`]).
+///
+/// For `rrt_star_former` the set-up (resampling the map to the model's
+/// size, the encoder or a cache lookup) happens before the planner's clock
+/// starts, so it is added to `planning_time_ms`, `time_to_first_solution_ms`
+/// and the `cost_history` times: every reported time includes all inference.
+///
+/// # Errors
+/// [`EngineError::ModelUnavailable`] when the job's planner is learned and
+/// no model for `D` is loaded, or when the model fails to run.
+pub fn solve<const D: usize>(
+    job: &PlanJob<'_, D>,
+    ctx: &PlanContext,
+    warm: Option<Tree<D>>,
+) -> Result<Solution<D>, EngineError> {
+    let grid = job.grid();
+    let params = job.params();
+    let kind = job.kind();
+    let checker = GridChecker::new(grid);
+    let (lo, hi) = grid
+        .free_world_bounds()
+        .unwrap_or_else(|| grid.world_bounds());
+    let problem = Problem {
+        start: Point::<D>::from(job.start()),
+        goal: Point::<D>::from(job.goal()),
+        bounds: Bounds::new(lo, hi),
+        free_volume: free_volume(grid),
+    };
+    let mut config = RrtStarConfig::new(params.step_size);
+    config.goal_tolerance = params.goal_tolerance;
+    config.prune = kind.informed();
+    let mut termination = Termination::after(Duration::from_secs_f64(params.max_time_ms / 1e3))
+        .with_max_iterations(params.max_iterations)
+        .with_max_nodes(Some(MAX_TREE_NODES))
+        .stop_on_first_solution(params.stop_on_first_solution);
+    if let Some(flag) = &ctx.cancel {
+        termination = termination.with_cancel(flag.clone());
+    }
+    let mut rng = PlannerRng::seed_from_u64(params.seed);
+    let tree = warm.unwrap_or_else(|| Tree::new(problem.start));
+    let run = move |sampler: &mut dyn Sampler<D>, rng: &mut PlannerRng| {
+        planning::plan_from(
+            &problem,
+            &checker,
+            sampler,
+            &config,
+            &termination,
+            rng,
+            tree,
+        )
+    };
+    if kind.learned() {
+        return solve_learned(job, ctx, |s| run(s, &mut rng));
+    }
+    let goal_biased = GoalBiased {
+        inner: UniformSampler,
+        bias: params.goal_bias,
+    };
+    let mut sampler: Box<dyn Sampler<D>> = if kind.informed() {
+        Box::new(InformedSampler::new(goal_biased))
+    } else {
+        Box::new(goal_biased)
+    };
+    Ok(Solution {
+        outcome: run(sampler.as_mut(), &mut rng),
+        learned: None,
+    })
+}
+
+/// The learned branch of [`solve`]: features, sampler, run, accounting.
+fn solve_learned<const D: usize>(
+    job: &PlanJob<'_, D>,
+    ctx: &PlanContext,
+    run: impl FnOnce(&mut dyn Sampler<D>) -> Outcome<D>,
+) -> Result<Solution<D>, EngineError> {
+    let t0 = Instant::now();
+    let grid = job.grid();
+    let params = job.params();
+    let registry = ctx.models.as_ref().ok_or_else(|| {
+        EngineError::ModelUnavailable(
+            "rrt_star_former needs the learned models, and this process runs without them \
+             (start the service with the bundled models/manifest.json, or name another planner)"
+                .into(),
+        )
+    })?;
+    let model = registry.for_dim(D).ok_or_else(|| {
+        EngineError::ModelUnavailable(format!(
+            "no learned model for {D}D maps is loaded (from {}); name another planner",
+            registry.manifest().display()
+        ))
+    })?;
+    // α = 1 never draws a learned sample: skip the encoder too, so it
+    // makes no inference calls at all.
+    let features = if params.uniform_ratio >= 1.0 {
+        MapFeatures {
+            features: Arc::new(Features {
+                shape: Vec::new(),
+                data: Vec::new(),
+            }),
+            encoder_time: Duration::ZERO,
+            cache_hit: false,
+        }
+    } else {
+        registry
+            .features(model, grid, ctx.cache_features)
+            .map_err(|e| EngineError::ModelUnavailable(format!("encoder failed: {e}")))?
+    };
+    let learned = LearnedSampler::with_features(
+        model.clone(),
+        features.features.clone(),
+        grid,
+        LearnedSamplerConfig {
+            uniform_ratio: params.uniform_ratio,
+            ..LearnedSamplerConfig::default()
+        },
+    )
+    .map_err(|e| EngineError::ModelUnavailable(e.to_string()))?;
+    let mut sampler = GoalBiased {
+        inner: learned,
+        bias: params.goal_bias,
+    };
+    let setup_time = t0.elapsed();
+    let mut outcome = run(&mut sampler);
+    let stats = sampler.inner.stats().clone();
+    if let Some(e) = &stats.last_error {
+        return Err(EngineError::ModelUnavailable(format!(
+            "sampler inference failed: {e}"
+        )));
+    }
+    let setup_ms = ms(setup_time);
+    let s = &mut outcome.stats;
+    s.planning_time_ms += setup_ms;
+    if let Some(t) = s.time_to_first_solution_ms.as_mut() {
+        *t += setup_ms;
+    }
+    for h in &mut s.cost_history {
+        h[0] += setup_ms;
+    }
+    let info = model.info();
+    Ok(Solution {
+        outcome,
+        learned: Some(LearnedReport {
+            model: ModelRef {
+                name: info.name.clone(),
+                sha256: info.sampler_sha256.chars().take(12).collect(),
+                encoder_sha256: info.encoder_sha256.chars().take(12).collect(),
+            },
+            stats,
+            encoder_time: features.encoder_time,
+            cache_hit: features.cache_hit,
+            setup_time,
+        }),
+    })
+}
