@@ -22,6 +22,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 smooth: false,
                 seed: s.seed,
                 uniform_ratio: 1.0,
+                engage_after: 0,
             };
             let job = PlanJob::new(
                 &s.grid,

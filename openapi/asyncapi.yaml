@@ -422,6 +422,16 @@ components:
           - number
           - 'null'
           format: double
+        engaged_at_iteration:
+          description: |-
+            `rrt_star_former`: the iteration at which the model engaged (see
+            `params.engage_after`); absent when the query was solved (or the
+            budget ran out) before it did, so no model work was done.
+          type:
+          - integer
+          - 'null'
+          format: int64
+          minimum: 0
         final_cost:
           description: Best cost at the end, before smoothing.
           type:

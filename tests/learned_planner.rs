@@ -58,6 +58,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
         smooth: false,
         seed,
         uniform_ratio,
+        engage_after: 0,
     }
 }
 
@@ -152,11 +153,12 @@ fn non_square_request(planner: Option<&str>, params: Value) -> PlanRequest {
 fn non_square_map_plans_and_names_the_model() {
     let req = non_square_request(
         Some("rrt_star_former"),
-        json!({"seed": 4, "max_time_ms": 200}),
+        json!({"seed": 4, "max_time_ms": 200, "engage_after": 0}),
     );
     let r = execute(&req, &limits()).unwrap().response;
     assert_eq!(r.status, PlanStatus::Solved);
     assert_eq!(r.planner, "rrt_star_former");
+    assert_eq!(r.stats.engaged_at_iteration, Some(0));
     let model = r.model.expect("model named");
     assert_eq!(model.name, "rrtformer2d");
     // The prefix is the manifest's digest of the sampler graph.
@@ -203,12 +205,86 @@ fn features_are_cached_by_map_content() {
     };
     let req = non_square_request(
         Some("rrt_star_former"),
-        json!({"seed": 2, "max_time_ms": 20}),
+        json!({"seed": 2, "max_time_ms": 20, "engage_after": 0}),
     );
     execute(&req, &limits).unwrap();
     let again = execute(&req, &limits).unwrap().response;
     assert_eq!(again.stats.encoder_cache_hit, Some(true));
     assert_eq!(again.stats.encoder_time_ms, Some(0.0));
+}
+
+#[test]
+fn the_model_engages_on_a_hard_query_and_not_on_a_trivial_one() {
+    // Hard: two walls to get around, 14 m at a 0.4 m step; no RRT* solves
+    // it in 50 iterations, so the model takes over at iteration 50.
+    let hard = non_square_request(
+        Some("rrt_star_former"),
+        json!({"seed": 5, "max_time_ms": 500, "engage_after": 50, "stop_on_first_solution": true}),
+    );
+    let r = execute(&hard, &limits()).unwrap().response;
+    assert_eq!(r.status, PlanStatus::Solved);
+    assert_eq!(r.stats.engaged_at_iteration, Some(50));
+    assert!(r.stats.inference_calls.unwrap() > 0);
+    // Trivial: the goal is in plain sight on an empty map; the goal bias
+    // solves it long before the default hand-over, so no model work at all.
+    let trivial: PlanRequest = serde_json::from_value(json!({
+        "map": {"format": "grid", "size": [100, 100], "resolution": 1.0,
+                "cells": vec![0; 100 * 100]},
+        "start": [10.5, 10.5], "goal": [30.5, 20.5],
+        "planner": "rrt_star_former",
+        "params": {"seed": 5, "stop_on_first_solution": true}
+    }))
+    .unwrap();
+    let r = execute(&trivial, &limits()).unwrap().response;
+    assert_eq!(r.status, PlanStatus::Solved);
+    assert_eq!(r.stats.engaged_at_iteration, None);
+    assert_eq!(r.stats.inference_calls, Some(0));
+    assert_eq!(r.stats.encoder_time_ms, Some(0.0));
+    // Before the hand-over the learned planner is plain RRT*, sample for
+    // sample: the same path as rrt_star with the same seed.
+    let mut plain = trivial.clone();
+    plain.planner = Some("rrt_star".into());
+    let p = execute(&plain, &limits()).unwrap().response;
+    assert_eq!(p.path, r.path);
+    assert_eq!(p.stats.iterations, r.stats.iterations);
+}
+
+#[test]
+fn a_model_that_predicts_nonsense_still_gives_valid_paths_and_the_same_success() {
+    // The fixtures are trained on straight lines that ignore obstacles:
+    // their samples head through walls. Engaged from the first sample, the
+    // planner must still solve what rrt_star solves, with valid paths.
+    let fixtures = ModelRegistry::load(&root().join("tests/fixtures/learned/manifest.json"), 1, 0)
+        .expect("fixture models load");
+    let ctx = PlanContext {
+        models: Some(Arc::new(fixtures)),
+        ..PlanContext::default()
+    };
+    for seed in 0..8 {
+        let scene = generate::paper2d(seed);
+        let step = 4.0 * scene.grid.resolution();
+        for (kind, engage_after) in [(PlannerKind::RrtStar, 0), (PlannerKind::RrtStarFormer, 0)] {
+            let mut p = params(seed, step, 0.5, 20_000);
+            p.engage_after = engage_after;
+            p.stop_on_first_solution = true;
+            let job = PlanJob::new(&scene.grid, scene.start, scene.goal, kind, p, false).unwrap();
+            let sol = solve(&job, &ctx, None).unwrap();
+            let out = sol.outcome;
+            assert!(out.solved(), "seed {seed}, {}: unsolved", kind.name());
+            let path: Vec<[f64; 2]> = out.path.iter().map(|p| (*p).into()).collect();
+            validate_path(
+                &scene.grid,
+                scene.start,
+                scene.goal,
+                &path,
+                out.cost.unwrap(),
+            )
+            .unwrap_or_else(|d| panic!("seed {seed}, {}: {d}", kind.name()));
+            if kind.learned() {
+                assert!(sol.learned.unwrap().stats.learned_samples > 0);
+            }
+        }
+    }
 }
 
 #[test]
@@ -220,6 +296,12 @@ fn learned_planner_errors_are_documented_codes() {
     assert!(e.detail.contains("name another planner"), "{}", e.detail);
     // uniform_ratio on a planner that has no learned sampler.
     let req = non_square_request(Some("rrt_star"), json!({"uniform_ratio": 0.5}));
+    assert_eq!(
+        execute(&req, &limits()).unwrap_err().code,
+        ErrorCode::InvalidParameter
+    );
+    // engage_after on a planner without a model.
+    let req = non_square_request(Some("informed_rrt_star"), json!({"engage_after": 10}));
     assert_eq!(
         execute(&req, &limits()).unwrap_err().code,
         ErrorCode::InvalidParameter

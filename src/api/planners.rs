@@ -132,6 +132,16 @@ pub fn parameters_of(kind: PlannerKind) -> Vec<ParameterSpec> {
             description: "probability α of a uniform sample instead of a learned one \
                           (rrt_star_former only; 1 = plain RRT*, no inference)",
         });
+        all.push(ParameterSpec {
+            name: "engage_after",
+            r#type: "integer",
+            default: "500",
+            minimum: Some(0.0),
+            maximum: None,
+            description: "iterations without a solution before the model engages; until then \
+                          plain goal-biased RRT* with no inference (rrt_star_former only; \
+                          0 = from the first sample)",
+        });
     }
     all
 }

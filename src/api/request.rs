@@ -80,6 +80,13 @@ pub struct PlanParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.0, maximum = 1.0)]
     pub uniform_ratio: Option<f64>,
+    /// `rrt_star_former` only: iterations without a solution before the
+    /// model engages; until then the planner is plain goal-biased RRT* (no
+    /// encoder, no inference). 0 engages from the first sample (the paper's
+    /// behaviour). Default 500.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, example = 500)]
+    pub engage_after: Option<u64>,
     /// Planning sessions only (`POST /v1/sessions`): the time budget of
     /// each re-plan after an update, ms. Default 50. Ignored by `/v1/plan`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -93,6 +100,11 @@ pub const DEFAULT_MAX_TIME_MS: f64 = 200.0;
 pub const DEFAULT_GOAL_BIAS: f64 = 0.05;
 /// Default α of `rrt_star_former` (the paper's best setting).
 pub const DEFAULT_UNIFORM_RATIO: f64 = 0.5;
+/// Default [`PlanParams::engage_after`] of `rrt_star_former`: most queries
+/// that uniform sampling solves at all it solves within a few hundred
+/// iterations (well under a millisecond), where a model cannot pay back
+/// its encoder and first predictions.
+pub const DEFAULT_ENGAGE_AFTER: u64 = 500;
 /// Default step, in cells.
 pub const DEFAULT_STEP_CELLS: f64 = 4.0;
 /// Largest accepted time budget before any service cap (one hour).
@@ -122,6 +134,8 @@ pub struct ResolvedParams {
     pub seed: u64,
     /// α of the learned sampler, in [0, 1].
     pub uniform_ratio: f64,
+    /// Iterations without a solution before the learned sampler engages.
+    pub engage_after: u64,
 }
 
 fn invalid(detail: String) -> ApiError {
@@ -224,6 +238,7 @@ impl PlanParams {
             smooth: self.smooth.unwrap_or(false),
             seed,
             uniform_ratio,
+            engage_after: self.engage_after.unwrap_or(DEFAULT_ENGAGE_AFTER),
         })
     }
 }

@@ -103,6 +103,11 @@ pub struct ResponseStats {
     /// `rrt_star_former`: the map's encoder features came from the cache.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoder_cache_hit: Option<bool>,
+    /// `rrt_star_former`: the iteration at which the model engaged (see
+    /// `params.engage_after`); absent when the query was solved (or the
+    /// budget ran out) before it did, so no model work was done.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engaged_at_iteration: Option<u64>,
     /// Session re-plans: nodes of the previous tree kept by the repair and
     /// grown further (absent for a plan from scratch).
     #[serde(default, skip_serializing_if = "Option::is_none")]

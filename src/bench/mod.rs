@@ -79,8 +79,15 @@ pub struct LearnedRow {
     pub inference_time_ms: f64,
     /// Time in the encoder, ms.
     pub encoder_time_ms: f64,
-    /// Set-up (resampling + encoder), ms; included in the times above.
+    /// Set-up at the hand-over (resampling + encoder), ms; included in the
+    /// times above.
     pub setup_time_ms: f64,
+    /// Iterations without a solution before the model engages.
+    #[serde(default)]
+    pub engage_after: u64,
+    /// The iteration at which it engaged (`None`: it never did).
+    #[serde(default)]
+    pub engaged_at: Option<u64>,
 }
 
 /// Best cost known at `t_ms` from an improvement history.

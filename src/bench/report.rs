@@ -102,8 +102,8 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
         return;
     }
     let _ = writeln!(s, "\n## Learned sampler work (means over all scenes)\n");
-    let _ = writeln!(s, "| method | α | learned samples | uniform samples | inference calls | inference (ms) | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| method | α | engage after | engaged | learned samples | uniform samples | inference calls | inference (ms) | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for name in &learned {
         let ls: Vec<&super::LearnedRow> = rows
             .iter()
@@ -118,10 +118,13 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
             .filter(|l| l.inference_calls > 0)
             .map(|l| l.inference_time_ms / l.inference_calls as f64)
             .collect();
+        let engaged = ls.iter().filter(|l| l.engaged_at.is_some()).count();
         let _ = writeln!(
             s,
-            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {engaged}/{} | {} | {} | {} | {} | {} | {} | {} |",
             fmt(ls.first().map(|l| l.uniform_ratio), 2),
+            ls.first().map_or(0, |l| l.engage_after),
+            ls.len(),
             fmt(m(&|l| l.learned_samples as f64), 1),
             fmt(m(&|l| l.uniform_samples as f64), 1),
             fmt(m(&|l| l.inference_calls as f64), 1),
@@ -427,6 +430,8 @@ mod tests {
             inference_time_ms: 0.8,
             encoder_time_ms: 0.2,
             setup_time_ms: 0.3,
+            engage_after: 500,
+            engaged_at: Some(512),
         };
         let mut rows = vec![row("rrt_star", 0, 1.0, 100.0)];
         for (name, a) in [("rrt_star_former@0", 0.0), ("rrt_star_former", 0.5)] {

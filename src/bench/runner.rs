@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use super::{cost_at, LearnedRow, ResultRow};
 use crate::api::planners::PlannerKind;
-use crate::api::request::{ResolvedParams, DEFAULT_UNIFORM_RATIO};
+use crate::api::request::{ResolvedParams, DEFAULT_ENGAGE_AFTER, DEFAULT_UNIFORM_RATIO};
 use crate::engine::{solve, PlanContext, PlanJob};
 use crate::learned::ModelRegistry;
 use crate::map::{Grid, MapLimits, MapOptions};
@@ -63,7 +63,9 @@ pub struct BenchConfig {
 }
 
 /// One of our planners as a benchmark column: `rrt_star`,
-/// `rrt_star_former`, or `rrt_star_former@A` for α = A.
+/// `rrt_star_former`, `rrt_star_former@A` for α = A, and for learned
+/// planners an optional `#N` for `engage_after` = N
+/// (`rrt_star_former#0`, `rrt_star_former@0.3#1000`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerSpec {
     /// The column name (the name as given).
@@ -72,28 +74,38 @@ pub struct PlannerSpec {
     pub kind: PlannerKind,
     /// α (learned planners).
     pub uniform_ratio: f64,
+    /// Iterations without a solution before the model engages (learned
+    /// planners).
+    pub engage_after: u64,
 }
 
 impl PlannerSpec {
-    /// Parses `name` or `name@alpha`.
+    /// Parses `name[@alpha][#engage_after]`.
     ///
     /// # Errors
-    /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α` on a
-    /// planner that is not learned or outside [0, 1].
+    /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α` or
+    /// `#N` on a planner that is not learned, or α outside [0, 1].
     pub fn parse(label: &str) -> Result<Self, BenchError> {
         let bad = || BenchError::UnknownPlanner(label.to_string());
-        let (name, alpha) = match label.split_once('@') {
-            Some((n, a)) => (n, Some(a.parse::<f64>().map_err(|_| bad())?)),
+        let (rest, engage) = match label.split_once('#') {
+            Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
             None => (label, None),
         };
+        let (name, alpha) = match rest.split_once('@') {
+            Some((n, a)) => (n, Some(a.parse::<f64>().map_err(|_| bad())?)),
+            None => (rest, None),
+        };
         let kind = PlannerKind::from_name(name).map_err(|_| bad())?;
-        if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a)) {
+        if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a))
+            || (engage.is_some() && !kind.learned())
+        {
             return Err(bad());
         }
         Ok(Self {
             label: label.to_string(),
             kind,
             uniform_ratio: alpha.unwrap_or(DEFAULT_UNIFORM_RATIO),
+            engage_after: engage.unwrap_or(DEFAULT_ENGAGE_AFTER),
         })
     }
 }
@@ -304,6 +316,7 @@ fn scene_rows<const D: usize>(
             smooth: false,
             seed: scene.seed,
             uniform_ratio: spec.uniform_ratio,
+            engage_after: spec.engage_after,
         };
         let job = PlanJob::new(grid, scene.start, scene.goal, spec.kind, params, false)
             .map_err(|e| BenchError::Scene(format!("seed {}: {e}", scene.seed)))?;
@@ -319,6 +332,8 @@ fn scene_rows<const D: usize>(
             inference_time_ms: l.stats.inference_time.as_secs_f64() * 1e3,
             encoder_time_ms: l.encoder_time.as_secs_f64() * 1e3,
             setup_time_ms: l.setup_time.as_secs_f64() * 1e3,
+            engage_after: spec.engage_after,
+            engaged_at: l.engaged_at,
         });
         let s = &out.stats;
         row.time_to_first_solution_ms = s.time_to_first_solution_ms;

@@ -118,8 +118,8 @@ impl<'g, const D: usize> PlanJob<'g, D> {
 /// [`PlannerKind::resolve`]), with its parameters checked against it.
 ///
 /// # Errors
-/// `UNKNOWN_PLANNER`; `INVALID_PARAMETER` for `uniform_ratio` on a planner
-/// without a learned sampler.
+/// `UNKNOWN_PLANNER`; `INVALID_PARAMETER` for `uniform_ratio` or
+/// `engage_after` on a planner without a learned sampler.
 pub fn planner_for(
     name: Option<&str>,
     params: &PlanParams,
@@ -127,11 +127,15 @@ pub fn planner_for(
     ctx: &PlanContext,
 ) -> Result<PlannerKind, ApiError> {
     let kind = PlannerKind::resolve(name, ctx.learned_available(dim))?;
-    if params.uniform_ratio.is_some() && !kind.learned() {
+    let learned_only = [
+        ("uniform_ratio", params.uniform_ratio.is_some()),
+        ("engage_after", params.engage_after.is_some()),
+    ];
+    if let Some((name, _)) = learned_only.iter().find(|(_, set)| *set && !kind.learned()) {
         return Err(ApiError::new(
             ErrorCode::InvalidParameter,
             format!(
-                "uniform_ratio applies only to rrt_star_former, not {}",
+                "{name} applies only to rrt_star_former, not {}",
                 kind.name()
             ),
         ));

@@ -44,6 +44,7 @@ pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
             inference_time_ms: learned.map(|l| ms(l.stats.inference_time)),
             encoder_time_ms: learned.map(|l| ms(l.encoder_time)),
             encoder_cache_hit: learned.map(|l| l.cache_hit),
+            engaged_at_iteration: learned.and_then(|l| l.engaged_at),
             reused_nodes: plan.reused_nodes,
         },
     }

@@ -14,8 +14,8 @@ use crate::api::response::ModelRef;
 use crate::learned::{Features, LearnedSampler, LearnedSamplerConfig, LearnedStats, MapFeatures};
 use crate::map::Grid;
 use crate::planning::{
-    self, Bounds, GoalBiased, GridChecker, InformedSampler, Outcome, PlannerRng, Point, Problem,
-    RrtStarConfig, Sampler, Termination, Tree, UniformSampler,
+    self, Bounds, Engaging, GoalBiased, GridChecker, InformedSampler, Outcome, PlannerRng, Point,
+    Problem, RrtStarConfig, SampleContext, Sampler, Termination, Tree, UniformSampler,
 };
 
 /// Tree size cap of every plan (about 150 MB of tree and index): long
@@ -29,12 +29,15 @@ pub struct LearnedReport {
     pub model: ModelRef,
     /// Its counters.
     pub stats: LearnedStats,
-    /// Encoder time of this run (zero on a cache hit).
+    /// The iteration at which the model took over (`None`: the query was
+    /// solved, or the budget ran out, before `engage_after`).
+    pub engaged_at: Option<u64>,
+    /// Encoder time of this run (zero on a cache hit or without engaging).
     pub encoder_time: Duration,
     /// Whether the features came from the cache.
     pub cache_hit: bool,
-    /// Set-up before the first sample (map resampling, encoder or cache
-    /// lookup); added to the outcome's times.
+    /// Set-up at the hand-over (map resampling, encoder or cache lookup,
+    /// the sampler); inside the run's times.
     pub setup_time: Duration,
 }
 
@@ -60,10 +63,9 @@ pub(crate) fn ms(d: Duration) -> f64 {
 /// start) when given. The path is the planner's own: not smoothed, not yet
 /// validated (see [`super::plan`]).
 ///
-/// For `rrt_star_former` the set-up (resampling the map to the model's
-/// size, the encoder or a cache lookup) happens before the planner's clock
-/// starts, so it is added to `planning_time_ms`, `time_to_first_solution_ms`
-/// and the `cost_history` times: every reported time includes all inference.
+/// For `rrt_star_former` every model cost (resampling the map to the
+/// model's size, the encoder or a cache lookup, each inference) happens
+/// inside the planner's clock and budget: every reported time includes it.
 ///
 /// # Errors
 /// [`EngineError::ModelUnavailable`] when the job's planner is learned and
@@ -127,13 +129,16 @@ pub fn solve<const D: usize>(
     })
 }
 
-/// The learned branch of [`solve`]: features, sampler, run, accounting.
+/// The learned branch of [`solve`]: plain goal-biased RRT* until
+/// `engage_after` iterations without a solution, then the learned sampler,
+/// built at that moment (features from the cache or the encoder, the
+/// sampler), so a query that never engages pays for no model work at all.
+/// Every model cost is inside the run's clock and budget.
 fn solve_learned<const D: usize>(
     job: &PlanJob<'_, D>,
     ctx: &PlanContext,
     run: impl FnOnce(&mut dyn Sampler<D>) -> Outcome<D>,
 ) -> Result<Solution<D>, EngineError> {
-    let t0 = Instant::now();
     let grid = job.grid();
     let params = job.params();
     let registry = ctx.models.as_ref().ok_or_else(|| {
@@ -149,53 +154,65 @@ fn solve_learned<const D: usize>(
             registry.manifest().display()
         ))
     })?;
-    // α = 1 never draws a learned sample: skip the encoder too, so it
-    // makes no inference calls at all.
-    let features = if params.uniform_ratio >= 1.0 {
-        MapFeatures {
-            features: Arc::new(Features {
-                shape: Vec::new(),
-                data: Vec::new(),
-            }),
-            encoder_time: Duration::ZERO,
-            cache_hit: false,
-        }
-    } else {
-        registry
-            .features(model, grid, ctx.cache_features)
-            .map_err(|e| EngineError::ModelUnavailable(format!("encoder failed: {e}")))?
+    let build = || -> Result<Engaged<D>, EngineError> {
+        let t0 = Instant::now();
+        // α = 1 never draws a learned sample: skip the encoder too, so it
+        // makes no inference calls at all.
+        let features = if params.uniform_ratio >= 1.0 {
+            MapFeatures {
+                features: Arc::new(Features {
+                    shape: Vec::new(),
+                    data: Vec::new(),
+                }),
+                encoder_time: Duration::ZERO,
+                cache_hit: false,
+            }
+        } else {
+            registry
+                .features(model, grid, ctx.cache_features)
+                .map_err(|e| EngineError::ModelUnavailable(format!("encoder failed: {e}")))?
+        };
+        let learned = LearnedSampler::with_features(
+            model.clone(),
+            features.features.clone(),
+            grid,
+            LearnedSamplerConfig {
+                uniform_ratio: params.uniform_ratio,
+                ..LearnedSamplerConfig::default()
+            },
+        )
+        .map_err(|e| EngineError::ModelUnavailable(e.to_string()))?;
+        Ok(Engaged {
+            sampler: GoalBiased {
+                inner: learned,
+                bias: params.goal_bias,
+            },
+            encoder_time: features.encoder_time,
+            cache_hit: features.cache_hit,
+            setup_time: t0.elapsed(),
+        })
     };
-    let learned = LearnedSampler::with_features(
-        model.clone(),
-        features.features.clone(),
-        grid,
-        LearnedSamplerConfig {
-            uniform_ratio: params.uniform_ratio,
-            ..LearnedSamplerConfig::default()
-        },
-    )
-    .map_err(|e| EngineError::ModelUnavailable(e.to_string()))?;
-    let mut sampler = GoalBiased {
-        inner: learned,
+    let plain = GoalBiased {
+        inner: UniformSampler,
         bias: params.goal_bias,
     };
-    let setup_time = t0.elapsed();
-    let mut outcome = run(&mut sampler);
-    let stats = sampler.inner.stats().clone();
+    let mut sampler = Engaging::new(plain, params.engage_after, Box::new(build));
+    let outcome = run(&mut sampler);
+    if let Some(e) = sampler.error() {
+        return Err(e.clone());
+    }
+    let engaged = sampler.expensive();
+    let mut stats = engaged
+        .map(|e| e.sampler.inner.stats().clone())
+        .unwrap_or_default();
     if let Some(e) = &stats.last_error {
         return Err(EngineError::ModelUnavailable(format!(
             "sampler inference failed: {e}"
         )));
     }
-    let setup_ms = ms(setup_time);
-    let s = &mut outcome.stats;
-    s.planning_time_ms += setup_ms;
-    if let Some(t) = s.time_to_first_solution_ms.as_mut() {
-        *t += setup_ms;
-    }
-    for h in &mut s.cost_history {
-        h[0] += setup_ms;
-    }
+    // Before the hand-over every sample was plain RRT*'s (goal samples
+    // included, as the learned sampler's goal bias is not counted either).
+    stats.uniform_samples += sampler.cheap_samples();
     let info = model.info();
     Ok(Solution {
         outcome,
@@ -206,9 +223,25 @@ fn solve_learned<const D: usize>(
                 encoder_sha256: info.encoder_sha256.chars().take(12).collect(),
             },
             stats,
-            encoder_time: features.encoder_time,
-            cache_hit: features.cache_hit,
-            setup_time,
+            engaged_at: sampler.engaged_at(),
+            encoder_time: engaged.map_or(Duration::ZERO, |e| e.encoder_time),
+            cache_hit: engaged.is_some_and(|e| e.cache_hit),
+            setup_time: engaged.map_or(Duration::ZERO, |e| e.setup_time),
         }),
     })
+}
+
+/// The learned sampler as built at the hand-over, with what building it
+/// cost.
+struct Engaged<const D: usize> {
+    sampler: GoalBiased<LearnedSampler<D>>,
+    encoder_time: Duration,
+    cache_hit: bool,
+    setup_time: Duration,
+}
+
+impl<const D: usize> Sampler<D> for Engaged<D> {
+    fn sample(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Point<D> {
+        self.sampler.sample(ctx, rng)
+    }
 }

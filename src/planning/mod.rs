@@ -7,6 +7,8 @@
 //! - [`checker`]: closed-cell validity and exact motion checks on a grid.
 //! - [`nn`]: the nearest-neighbour index (grid hash).
 //! - [`sampler`]: the `Sampler` trait; uniform, goal-biased, informed.
+//! - [`engage`]: hand-over from a cheap sampler to an expensive one once
+//!   the search shows it is hard.
 //! - [`termination`]: composable stopping rules.
 //! - [`tree`]: the search tree with consistent costs.
 //! - [`rrt_star`]: RRT* / Informed RRT*.
@@ -52,6 +54,7 @@
 //! ```
 
 pub mod checker;
+pub mod engage;
 pub mod nn;
 pub mod repair;
 pub mod rrt_star;
@@ -63,6 +66,7 @@ pub mod tree;
 use rand::Rng;
 
 pub use checker::{GridChecker, MotionValidator};
+pub use engage::{BuildSampler, Engaging};
 pub use repair::{repair, thin, Changed, RepairStats};
 pub use rrt_star::{path_length, plan, plan_from, Outcome, PlanStats, Problem, RrtStarConfig};
 pub use sampler::{GoalBiased, InformedSampler, SampleContext, Sampler, UniformSampler};

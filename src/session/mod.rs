@@ -170,6 +170,7 @@ fn no_path(planner: PlannerKind, seed: u64) -> PlanResponse {
             inference_time_ms: None,
             encoder_time_ms: None,
             encoder_cache_hit: None,
+            engaged_at_iteration: None,
             reused_nodes: None,
         },
     }
