@@ -305,7 +305,13 @@ fn scene_rows<const D: usize>(
         learned: None,
     };
     let step = STEP_CELLS * grid.resolution();
-    for spec in ours {
+    // The first run on a scene pays for cold caches (the grid, the
+    // allocator); rotating the order by seed spreads that cost evenly over
+    // the planners instead of charging it to the first one every time.
+    let mut ours_rows: Vec<Option<ResultRow>> = vec![None; ours.len()];
+    for k in 0..ours.len() {
+        let slot = (k + scene.seed as usize) % ours.len();
+        let spec = &ours[slot];
         let params = ResolvedParams {
             step_size: step,
             goal_tolerance: step,
@@ -349,8 +355,9 @@ fn scene_rows<const D: usize>(
         row.cost_history = s.cost_history.clone();
         let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
         finish_row(&mut row, grid, scene, &path, out.cost);
-        rows.push(row);
+        ours_rows[slot] = Some(row);
     }
+    rows.extend(ours_rows.into_iter().flatten());
     for name in grid_planners {
         let mut row = base(name);
         let (path, cost, ms) = if name == "theta_star" {

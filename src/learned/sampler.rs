@@ -97,9 +97,13 @@ pub const DEFAULT_MIN_SPREAD_STEPS: f64 = 0.25;
 pub const DEFAULT_MAX_FAILURES: u32 = 4;
 
 /// Default [`LearnedSamplerConfig::reuse_radius_steps`]: one inference
-/// serves the next couple of steps (the offset distribution changes slowly
-/// along a branch), which halves the calls at no measurable cost in nodes.
-pub const DEFAULT_REUSE_RADIUS_STEPS: f64 = 2.0;
+/// serves the next few steps (the offset distribution changes slowly along
+/// a branch). Measured with the model engaged from the first sample
+/// (first solution, same seeds): 4 steps against 2 made 40 % fewer calls on
+/// `paper2d` (5.0 against 8.4 per run, nodes 0.51 against 0.53 × uniform's)
+/// and 70 % fewer on `nav2-real` (6.6 against 21.6, nodes 0.43 against
+/// 0.45 ×); 6 and more saved few further calls and cost nodes.
+pub const DEFAULT_REUSE_RADIUS_STEPS: f64 = 4.0;
 
 /// Counters of one sampler's work.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -135,8 +139,13 @@ pub struct LearnedStats {
 /// (checked by [`LearnedSampler::new`]).
 pub fn resample_occupancy<const D: usize>(grid: &Grid<D>, model_size: &[usize]) -> Vec<f32> {
     let mut dims: Vec<usize> = grid.size().to_vec();
-    let mut data: Vec<bool> = grid.blocked_cells().to_vec();
-    for axis in 0..D {
+    let mut data: std::borrow::Cow<'_, [bool]> = grid.blocked_cells().into();
+    // The OR is separable, so the axes can go in any order: the outermost
+    // first, where whole rows (planes) are ORed as contiguous slices, so the
+    // large reductions run vectorised and the per-cell pass over the
+    // innermost axis only sees what is left (the 1006 × 1674 warehouse map
+    // to 100 × 100: 1.2 ms innermost-first, 0.38 ms this way).
+    for axis in (0..D).rev() {
         let (n, s) = (dims[axis], model_size[axis]);
         if n == s {
             continue;
@@ -153,18 +162,27 @@ pub fn resample_occupancy<const D: usize>(grid: &Grid<D>, model_size: &[usize]) 
         let mut out = vec![false; stride * s * outer];
         for o in 0..outer {
             for (j, &(lo, hi)) in ranges.iter().enumerate() {
-                for i in 0..stride {
-                    out[(o * s + j) * stride + i] =
-                        (lo..hi).any(|src| data[(o * n + src) * stride + i]);
+                let base = o * n;
+                if stride == 1 {
+                    out[o * s + j] = data[base + lo..base + hi].contains(&true);
+                    continue;
+                }
+                // OR whole source rows into the output row: contiguous
+                // slices (this pass dominated the set-up on large maps
+                // when it walked one column at a time).
+                let dest = &mut out[(o * s + j) * stride..][..stride];
+                for src in lo..hi {
+                    let row = &data[(base + src) * stride..][..stride];
+                    for (d, &b) in dest.iter_mut().zip(row) {
+                        *d |= b;
+                    }
                 }
             }
         }
         dims[axis] = s;
-        data = out;
+        data = out.into();
     }
-    data.into_iter()
-        .map(|b| if b { 1.0 } else { 0.0 })
-        .collect()
+    data.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
 }
 
 struct Prediction {
@@ -592,6 +610,45 @@ mod tests {
         assert_eq!(resample_polyline(&[[0.3, 0.3]], 0.1), vec![[0.3, 0.3]]);
         // An end on the grid is not duplicated.
         assert_eq!(resample_polyline(&[[0.0, 0.0], [0.8, 0.0]], 0.4).len(), 3);
+    }
+
+    /// The definition, cell by cell: a model cell is blocked iff a source
+    /// cell in its (per-axis) range is.
+    fn naive_resample(grid: &Grid<2>, model: [usize; 2]) -> Vec<f32> {
+        let [w, h] = grid.size();
+        let range = |j: usize, n: usize, s: usize| {
+            let lo = (j * n / s).min(n - 1);
+            (lo, ((j + 1) * n).div_ceil(s).clamp(lo + 1, n))
+        };
+        let mut out = Vec::new();
+        for y in 0..model[1] {
+            for x in 0..model[0] {
+                let (x0, x1) = range(x, w, model[0]);
+                let (y0, y1) = range(y, h, model[1]);
+                let any =
+                    (y0..y1).any(|cy| (x0..x1).any(|cx| grid.is_blocked([cx as i64, cy as i64])));
+                out.push(if any { 1.0 } else { 0.0 });
+            }
+        }
+        out
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn occupancy_resampling_matches_its_definition(
+            w in 1usize..60, h in 1usize..60, mw in 1usize..30, mh in 1usize..30,
+            seed in 0u64..1000,
+        ) {
+            let mut g = Grid::<2>::empty([w, h], 1.0, [0.0, 0.0]).unwrap();
+            let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+            for i in 0..w * h {
+                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                if (x >> 60) == 0 {
+                    g.set_blocked([(i % w) as i64, (i / w) as i64], true);
+                }
+            }
+            proptest::prop_assert_eq!(resample_occupancy(&g, &[mw, mh]), naive_resample(&g, [mw, mh]));
+        }
     }
 
     #[test]
