@@ -118,6 +118,12 @@ enum Command {
         /// Stop every run at its first solution (first-solution metrics only).
         #[arg(long)]
         stop_on_first_solution: bool,
+        /// Run every family with rrt_star, informed_rrt_star and
+        /// rrt_star_former (anytime, the whole budget) and write one table
+        /// per family plus the learned ÷ uniform ratios to report.md
+        /// (--family and --planners are ignored).
+        #[arg(long)]
+        suite: bool,
     },
     /// Write a training set for the learned sampler (.npy files + meta.json);
     /// seeds start at 1,000,000, never an evaluation seed.
@@ -197,10 +203,12 @@ fn main() -> ExitCode {
             models,
             jobs,
             stop_on_first_solution,
+            suite,
         } => {
-            let learned = planners.iter().any(|p| {
-                rrtformer::bench::runner::PlannerSpec::parse(p).is_ok_and(|s| s.kind.learned())
-            });
+            let learned = suite
+                || planners.iter().any(|p| {
+                    rrtformer::bench::runner::PlannerSpec::parse(p).is_ok_and(|s| s.kind.learned())
+                });
             let models = if learned {
                 match load_registry(&models.to_string_lossy(), jobs.max(1)) {
                     Ok(m) => m,
@@ -212,7 +220,7 @@ fn main() -> ExitCode {
             } else {
                 None
             };
-            run_bench(BenchConfig {
+            let config = BenchConfig {
                 family,
                 scenes,
                 first_seed,
@@ -225,7 +233,12 @@ fn main() -> ExitCode {
                 models,
                 jobs,
                 stop_on_first_solution,
-            })
+            };
+            if suite {
+                run_suite(config)
+            } else {
+                run_bench(config)
+            }
         }
         Command::Datagen {
             dim,
@@ -301,6 +314,57 @@ fn print_asyncapi(json: bool) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// `bench --suite`: every family, one report.
+fn run_suite(config: BenchConfig) -> ExitCode {
+    use rrtformer::bench::suite;
+    if !(config.budget_ms.is_finite() && config.budget_ms > 0.0) {
+        eprintln!("error: --budget-ms must be positive");
+        return ExitCode::from(2);
+    }
+    let (summaries, rows) = match suite::run_suite(&Family::ALL, &config) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let header = format!(
+        "# Benchmark suite: every family, {} scenes each, {} ms budget\n\n\
+         - command: `{}`\n- commit: `{}`\n- machine: {}\n- date: {}\n- models: {}\n\n\
+         Times are wall-clock on a shared machine, all model work included; compare \
+         planners only within this report.",
+        config.scenes,
+        config.budget_ms,
+        std::env::args().collect::<Vec<_>>().join(" "),
+        env!("RRTFORMER_GIT_COMMIT"),
+        machine_description(),
+        command_output("date", &["-u", "+%Y-%m-%dT%H:%M:%SZ"]),
+        config
+            .models
+            .iter()
+            .flat_map(|m| m.models())
+            .map(|m| format!("{} {}", m.info().name, &m.info().sampler_sha256[..12]))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    let md = suite::markdown(&summaries, config.budget_ms, &header);
+    let out = &config.out_dir;
+    let json = serde_json::json!({"families": summaries, "rows": rows});
+    let written = std::fs::create_dir_all(out)
+        .and_then(|_| std::fs::write(out.join("suite.json"), json.to_string()))
+        .and_then(|_| std::fs::write(out.join("report.md"), &md));
+    if let Err(e) = written {
+        eprintln!("error: cannot write to {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    println!("{md}");
+    if summaries.iter().any(|f| f.invalid > 0) {
+        eprintln!("error: the independent validator rejected a path");
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
 }
 
 fn run_bench(config: BenchConfig) -> ExitCode {

@@ -7,11 +7,14 @@
 //! - [`runner`]: runs the planners (ours, A*/Theta*, and optionally the
 //!   OMPL peer through `bench/peers/run.sh`) and collects [`ResultRow`]s.
 //! - [`report`]: the Markdown report.
+//! - [`suite`]: every family × the three RRT* planners, one table per
+//!   family and the learned ÷ uniform ratios (`rrtformer bench --suite`).
 //! - [`plot`]: the PNG plot.
 
 pub mod plot;
 pub mod report;
 pub mod runner;
+pub mod suite;
 
 use serde::{Deserialize, Serialize};
 

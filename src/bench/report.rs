@@ -46,11 +46,11 @@ const PAPER_TABLE_I: [(f64, f64, f64); 3] = [
     (1.0, 275.14, 100.0),
 ];
 
-fn mean(v: &[f64]) -> Option<f64> {
+pub(crate) fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-fn median(v: &[f64]) -> Option<f64> {
+pub(crate) fn median(v: &[f64]) -> Option<f64> {
     if v.is_empty() {
         return None;
     }
@@ -64,7 +64,7 @@ fn median(v: &[f64]) -> Option<f64> {
     })
 }
 
-fn geo_mean(v: &[f64]) -> Option<f64> {
+pub(crate) fn geo_mean(v: &[f64]) -> Option<f64> {
     let v: Vec<f64> = v
         .iter()
         .copied()
@@ -73,7 +73,7 @@ fn geo_mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp())
 }
 
-fn fmt(v: Option<f64>, digits: usize) -> String {
+pub(crate) fn fmt(v: Option<f64>, digits: usize) -> String {
     match v {
         Some(x) => format!("{x:.digits$}"),
         None => "–".into(),
@@ -357,10 +357,10 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn row(planner: &str, seed: u64, ttfs: f64, cost: f64) -> ResultRow {
+    pub(crate) fn row(planner: &str, seed: u64, ttfs: f64, cost: f64) -> ResultRow {
         ResultRow {
             family: "paper2d".into(),
             seed,
