@@ -155,6 +155,30 @@ fn make_scenes(config: &BenchConfig) -> Result<Vec<AnyScene>, BenchError> {
             .map(|s| AnyScene::D2(generate::paper2d_fixed(s)))
             .collect(),
         Family::Paper3d => seeds.map(|s| AnyScene::D3(generate::paper3d(s))).collect(),
+        Family::Gaps2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::gaps2d(s)))
+            .collect(),
+        Family::TrapStart2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::trap_start2d(s)))
+            .collect(),
+        Family::TrapGoal2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::trap_goal2d(s)))
+            .collect(),
+        Family::Rooms2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::rooms2d(s)))
+            .collect(),
+        Family::Warehouse2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::warehouse2d(s)))
+            .collect(),
+        Family::Maze2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::maze2d(s)))
+            .collect(),
+        Family::Large2d => seeds
+            .map(|s| AnyScene::D2(crate::scenes::large2d(s)))
+            .collect(),
+        Family::Gaps3d => seeds
+            .map(|s| AnyScene::D3(crate::scenes::gaps3d(s)))
+            .collect(),
         Family::Nav2Real => {
             let maps = load_nav2_maps(&config.maps_dir)?;
             let mut out = Vec::new();

@@ -10,8 +10,14 @@
 //! the map or on its boundary are never free; a segment is free when every
 //! point on it is free. Everything here works in cell coordinates internally
 //! ([`Grid::world_to_cell`]) and takes/returns world coordinates at the API.
+//!
+//! The hard families (narrow gaps, traps, floor plans, aisles, mazes, a large
+//! map, 3D slabs) live in [`hard`] and [`indoor`]; each module's doc has a
+//! table of its families.
 
 pub mod generate;
+pub mod hard;
+pub mod indoor;
 pub mod reference;
 
 use std::fmt;
@@ -20,6 +26,8 @@ use std::str::FromStr;
 use crate::map::Grid;
 
 pub use generate::{nav2_real, paper2d, paper2d_fixed, paper3d};
+pub use hard::{gaps2d, gaps3d, trap_goal2d, trap_start2d};
+pub use indoor::{large2d, maze2d, rooms2d, warehouse2d};
 pub use reference::{astar, line_of_sight, theta_star};
 
 /// A benchmark scene family (see `BENCHMARK.md`, "Scene families").
@@ -33,25 +41,61 @@ pub enum Family {
     Paper3d,
     /// One of the Nav2 example maps, random start/goal.
     Nav2Real,
+    /// 100×100 cells, 2–4 walls with 2–3-cell gaps between start and goal
+    /// ([`hard::gaps2d`]).
+    Gaps2d,
+    /// 100×100 cells, the start inside a cup opening away from the goal
+    /// ([`hard::trap_start2d`]).
+    TrapStart2d,
+    /// 100×100 cells, the goal inside a cup opening away from the start
+    /// ([`hard::trap_goal2d`]).
+    TrapGoal2d,
+    /// 200×200 cells at 0.05 m, rooms and doors ([`indoor::rooms2d`]).
+    Rooms2d,
+    /// 300×200 cells at 0.05 m, racks and aisles ([`indoor::warehouse2d`]).
+    Warehouse2d,
+    /// 121×121 cells, a perfect maze ([`indoor::maze2d`]).
+    Maze2d,
+    /// 1200×1200 cells at 0.05 m, an office floor ([`indoor::large2d`]).
+    Large2d,
+    /// 50×50×50 cells, 2–3 slabs with 3–4-cell holes ([`hard::gaps3d`]).
+    Gaps3d,
 }
 
 impl Family {
     /// Every family, in declaration order.
-    pub const ALL: [Family; 4] = [
+    pub const ALL: [Family; 12] = [
         Family::Paper2d,
         Family::Paper2dFixed,
         Family::Paper3d,
         Family::Nav2Real,
+        Family::Gaps2d,
+        Family::TrapStart2d,
+        Family::TrapGoal2d,
+        Family::Rooms2d,
+        Family::Warehouse2d,
+        Family::Maze2d,
+        Family::Large2d,
+        Family::Gaps3d,
     ];
 
     /// The family's stable name (`paper2d`, `paper2d-fixed`, `paper3d`,
-    /// `nav2-real`).
+    /// `nav2-real`, `gaps2d`, `trap-start2d`, `trap-goal2d`, `rooms2d`,
+    /// `warehouse2d`, `maze2d`, `large2d`, `gaps3d`).
     pub fn name(self) -> &'static str {
         match self {
             Family::Paper2d => "paper2d",
             Family::Paper2dFixed => "paper2d-fixed",
             Family::Paper3d => "paper3d",
             Family::Nav2Real => "nav2-real",
+            Family::Gaps2d => "gaps2d",
+            Family::TrapStart2d => "trap-start2d",
+            Family::TrapGoal2d => "trap-goal2d",
+            Family::Rooms2d => "rooms2d",
+            Family::Warehouse2d => "warehouse2d",
+            Family::Maze2d => "maze2d",
+            Family::Large2d => "large2d",
+            Family::Gaps3d => "gaps3d",
         }
     }
 }
@@ -64,7 +108,10 @@ impl fmt::Display for Family {
 
 /// A string that names no [`Family`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown scene family {0:?} (expected paper2d, paper2d-fixed, paper3d or nav2-real)")]
+#[error(
+    "unknown scene family {0:?} (expected paper2d, paper2d-fixed, paper3d, nav2-real, gaps2d, \
+     trap-start2d, trap-goal2d, rooms2d, warehouse2d, maze2d, large2d or gaps3d)"
+)]
 pub struct ParseFamilyError(pub String);
 
 impl FromStr for Family {
