@@ -9,10 +9,17 @@
 //!
 //! | family | cells (resolution) | world | what makes it hard |
 //! |---|---|---|---|
-//! | `rooms2d` | 200 × 200 (0.05 m) | 10 m × 10 m | rooms from recursive splitting, 2–3-cell walls, one 0.8–1.0 m door per wall; start and goal in different rooms, ≥ 40 % of the diagonal apart |
-//! | `warehouse2d` | 300 × 200 (0.05 m) | 15 m × 10 m | parallel racks with 0.7–1.0 m aisles and 1–2 cross aisles; start and goal in different aisles |
-//! | `maze2d` | 121 × 121 (1) | — | a perfect maze (randomised depth-first search) on a 24 × 24 lattice, corridors 4 cells, walls 1; start and goal in opposite corners |
-//! | `large2d` | 1200 × 1200 (0.05 m) | 60 m × 60 m | an office floor: corridors between blocks of rooms with doors, furniture boxes |
+//! | `rooms2d` | 200 × 200 (0.05 m) | 10 m × 10 m | rooms 1.5–3.1 m a side from recursive splitting, 2–3-cell walls, one 0.8–1.0 m door per wall; start and goal in different rooms, ≥ 40 % of the diagonal apart |
+//! | `warehouse2d` | 400 × 300 (0.05 m) | 20 m × 15 m | parallel racks with 0.6–0.8 m aisles and 1–2 cross aisles; start and goal in different aisles, ≥ 40 % of the diagonal apart |
+//! | `maze2d` | 74 × 74 (1) | — | a perfect maze (randomised depth-first search) on a 12 × 12 lattice, corridors 4 cells, walls 2; start and goal in opposite corners |
+//! | `large2d` | 1200 × 1200 (0.05 m) | 60 m × 60 m | 4–9 halls behind walls with 2–4 m openings, 150–300 boxes; start and goal in different halls, ≥ 40 % of the diagonal apart |
+//!
+//! Sizes were tuned against uniform RRT* (`bench --stop-on-first-solution`,
+//! step 4 cells): every family needs well over 1 ms to a first solution at
+//! the median, and stays solved within the 1 s budget on the evaluation seeds
+//! tried. A finer maze (24 × 24 lattice, 121 × 121 cells) or an office floor
+//! of small rooms at the `large2d` size left uniform RRT* unsolved on a
+//! fifth to a third of the seeds, so they were not used.
 //!
 //! Rooms, racks and walls are axis-aligned boxes of whole cells. Start/goal
 //! clearance is 0.1 m (2 cells) on the metric maps and 1 cell on `maze2d`.
@@ -23,6 +30,7 @@ use rand_chacha::ChaCha8Rng;
 use super::hard::{
     clear_pair, dist, draw_point, fallback, solvable, Canvas, MAX_REDRAWS, PAIR_TRIES,
 };
+use super::reference::line_of_sight;
 use super::{Family, Scene};
 
 /// RNG salt of `rooms2d` (`b"rooms2d\0"`).
@@ -164,8 +172,8 @@ fn room_of(rooms: &[Rect], c: [f64; 2]) -> Option<usize> {
 const ROOMS2D_SIDE: i64 = 200;
 
 const ROOMS2D_BSP: Bsp = Bsp {
-    min_room: 36,
-    split_min: 75,
+    min_room: 30,
+    split_min: 63,
     wall: (2, 3),
     door: (16, 20),
 };
@@ -202,6 +210,7 @@ pub fn rooms2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
                 && rg.is_some()
                 && rs != rg
                 && dist(start, goal) >= min_distance
+                && !line_of_sight(&grid, start, goal)
                 && clear_pair(&grid, start, goal, INDOOR_CLEARANCE)
                 && solvable(&grid, start, goal)
             {
@@ -223,8 +232,8 @@ pub fn rooms2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
 /// The `rooms2d` scene of `seed`: a 10 m × 10 m floor plan, 200 × 200 cells
 /// at 0.05 m, origin 0.
 ///
-/// The map is split recursively (see below) into rooms 36–74 cells
-/// (1.8–3.7 m) a side by walls 2–3 cells thick, each wall with one door
+/// The map is split recursively (see below) into rooms 30–62 cells
+/// (1.5–3.1 m) a side by walls 2–3 cells thick, each wall with one door
 /// 16–20 cells (0.8–1.0 m) wide, so the rooms form a tree and most pairs are
 /// joined only through a chain of doors. Start and goal lie in different
 /// rooms, at least 40 % of the map diagonal (5.66 m) apart, with clearance
@@ -237,7 +246,9 @@ pub fn rooms2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
 /// `random_range(16..=20)` and door offset), lower part first. Then per pair
 /// try: start and goal, each uniform over the map (`random_range(0.0..200.0)`
 /// per axis, cells); kept when both lie in rooms (not in a wall or door),
-/// different ones, far enough apart, clear, and joined by [`astar`](super::reference::astar).
+/// different ones, far enough apart, not in sight of each other (the
+/// segment is blocked: no view through aligned doors), clear, and joined by
+/// [`astar`](super::reference::astar).
 pub fn rooms2d(seed: u64) -> super::Scene<2> {
     rooms2d_with_rooms(seed).0
 }
@@ -245,7 +256,7 @@ pub fn rooms2d(seed: u64) -> super::Scene<2> {
 // ----------------------------------------------------------- warehouse2d --
 
 /// Size of `warehouse2d` (cells, x × y).
-const WAREHOUSE_SIZE: [i64; 2] = [300, 200];
+const WAREHOUSE_SIZE: [i64; 2] = [400, 300];
 
 /// [`warehouse2d`] together with its aisles (cells, between consecutive
 /// racks; empty only in the fallback).
@@ -267,11 +278,11 @@ pub fn warehouse2d_with_aisles(seed: u64) -> (Scene<2>, Vec<Rect>) {
             v[cross] = c;
             v
         };
-        let end_lo = rng.random_range(0..=30i64);
-        let end_hi = rng.random_range(0..=30i64);
+        let end_lo = rng.random_range(0..=20i64);
+        let end_hi = rng.random_range(0..=20i64);
         let margin = rng.random_range(8..=24i64);
-        let rack = rng.random_range(14..=24i64);
-        let aisle = rng.random_range(14..=20i64);
+        let rack = rng.random_range(16..=24i64);
+        let aisle = rng.random_range(12..=16i64);
         let mut canvas = Canvas::<2>::new(usize_size);
         let mut racks = Vec::new();
         let mut c = margin;
@@ -283,7 +294,7 @@ pub fn warehouse2d_with_aisles(seed: u64) -> (Scene<2>, Vec<Rect>) {
         let n_cross = rng.random_range(1..=2i64);
         let span = long_len - end_lo - end_hi;
         for i in 0..n_cross {
-            let w = rng.random_range(16..=24i64);
+            let w = rng.random_range(14..=20i64);
             let jitter = rng.random_range(-15..=15i64);
             let centre = end_lo + span * (i + 1) / (n_cross + 1) + jitter;
             canvas.fill_box(
@@ -314,6 +325,7 @@ pub fn warehouse2d_with_aisles(seed: u64) -> (Scene<2>, Vec<Rect>) {
             let (start, goal) = (grid.cell_to_world(s), grid.cell_to_world(g));
             if i != j
                 && dist(start, goal) >= min_distance
+                && !line_of_sight(&grid, start, goal)
                 && clear_pair(&grid, start, goal, INDOOR_CLEARANCE)
                 && solvable(&grid, start, goal)
             {
@@ -334,28 +346,29 @@ pub fn warehouse2d_with_aisles(seed: u64) -> (Scene<2>, Vec<Rect>) {
     )
 }
 
-/// The `warehouse2d` scene of `seed`: a 15 m × 10 m warehouse floor,
-/// 300 × 200 cells at 0.05 m, origin 0.
+/// The `warehouse2d` scene of `seed`: a 20 m × 15 m warehouse floor,
+/// 400 × 300 cells at 0.05 m, origin 0.
 ///
-/// Parallel racks (long rectangles 14–24 cells = 0.7–1.2 m wide) run along
-/// one axis with aisles 14–20 cells (0.7–1.0 m) between them; 1–2 cross
-/// aisles 16–24 cells wide cut all racks, and the walkways at the racks' ends
-/// are 0–30 cells (0 = racks touch the wall). Start and goal lie in different
-/// aisles, at least 40 % of the diagonal (7.2 m) apart, so a path runs down
+/// Parallel racks (long rectangles 16–24 cells = 0.8–1.2 m wide) run along
+/// one axis with aisles 12–16 cells (0.6–0.8 m) between them; 1–2 cross
+/// aisles 14–20 cells wide cut all racks, and the walkways at the racks' ends
+/// are 0–20 cells (0 = racks touch the wall). Start and goal lie in different
+/// aisles, at least 40 % of the diagonal (10 m) apart, so a path runs down
 /// one narrow aisle, along a cross aisle or end walkway and up another —
 /// long thin free regions that uniform sampling covers slowly.
 ///
 /// Draw order (RNG `seed ^ SALT_WAREHOUSE2D`), per obstacle draw: the rack
 /// axis `random_range(0..=1)` (0: racks run along x); the end walkways
-/// `random_range(0..=30)` at the low and then the high end; the side margin
-/// `random_range(8..=24)`; the rack width `random_range(14..=24)`; the aisle
-/// width `random_range(14..=20)` (racks repeat from the margin while one fits
+/// `random_range(0..=20)` at the low and then the high end; the side margin
+/// `random_range(8..=24)`; the rack width `random_range(16..=24)`; the aisle
+/// width `random_range(12..=16)` (racks repeat from the margin while one fits
 /// 8 cells from the far side); the cross-aisle count `random_range(1..=2)`
-/// and per cross aisle its width `random_range(16..=24)` and the offset
+/// and per cross aisle its width `random_range(14..=20)` and the offset
 /// `random_range(-15..=15)` of its centre from the `i + 1`-th of `count + 1`
 /// equal divisions of the rack length. Per pair try: the start's aisle
 /// `random_range(0..aisles)` and a point uniform in it, then the goal's the
-/// same way; kept when the aisles differ, the points are far enough apart,
+/// same way; kept when the aisles differ, the points are far enough apart
+/// and not in sight of each other,
 /// both have clearance ≥ 0.1 m and [`astar`](super::reference::astar) joins
 /// them.
 pub fn warehouse2d(seed: u64) -> Scene<2> {
@@ -365,26 +378,26 @@ pub fn warehouse2d(seed: u64) -> Scene<2> {
 // ---------------------------------------------------------------- maze2d --
 
 /// Lattice cells per axis of `maze2d`.
-pub const MAZE_CELLS: i64 = 24;
+pub const MAZE_CELLS: i64 = 12;
 /// Corridor width of `maze2d` (cells).
 pub const MAZE_CORRIDOR: i64 = 4;
 /// Wall thickness of `maze2d` (cells).
-pub const MAZE_WALL: i64 = 1;
+pub const MAZE_WALL: i64 = 2;
 
-/// The `maze2d` scene of `seed`: a perfect maze, 121 × 121 cells,
+/// The `maze2d` scene of `seed`: a perfect maze, 74 × 74 cells,
 /// resolution 1, origin 0.
 ///
-/// A 24 × 24 lattice of corridor cells 4 cells wide separated by walls 1 cell
-/// thick (`121 = 24·5 + 1`), carved by randomised depth-first search, so
+/// A 12 × 12 lattice of corridor cells 4 cells wide separated by walls 2
+/// cells thick (`74 = 12·6 + 2`), carved by randomised depth-first search, so
 /// exactly one corridor route joins any two places and it is long and
 /// winding; start and goal lie in opposite corner cells. Uniform samples fall
 /// all over the maze while only those along the one route help.
 ///
 /// Draw order (RNG `seed ^ SALT_MAZE2D`): the search's root cell
-/// `random_range(0..576)` (row-major, x fastest); at every step, the next
+/// `random_range(0..144)` (row-major, x fastest); at every step, the next
 /// cell `random_range(0..k)` among the `k ≥ 1` unvisited neighbours in the
 /// order +x, +y, −x, −y (no draw when `k = 0`: backtrack). Then the corner
-/// diagonal `random_range(0..=1)` (0: (0, 0)–(23, 23), 1: (23, 0)–(0, 23)) and
+/// diagonal `random_range(0..=1)` (0: (0, 0)–(11, 11), 1: (11, 0)–(0, 11)) and
 /// whether to swap its ends `random_range(0..=1)`. Per pair try: start, then
 /// goal, uniform over their corner cell's interior shrunk by 1 cell; kept when
 /// both have clearance ≥ 1 and [`astar`](super::reference::astar) joins them
@@ -464,25 +477,10 @@ pub fn maze2d(seed: u64) -> Scene<2> {
 
 /// Side of `large2d` (cells).
 const LARGE_SIDE: i64 = 1200;
-/// Block perimeter wall thickness of `large2d` (cells).
-const LARGE_BLOCK_WALL: i64 = 3;
 
-const LARGE_BSP: Bsp = Bsp {
-    min_room: 60,
-    split_min: 123,
-    wall: (2, 3),
-    door: (16, 24),
-};
-
-/// The corridor centres on one axis: `count` equal divisions plus jitter.
-fn corridor_centres(rng: &mut ChaCha8Rng, count: i64) -> Vec<i64> {
-    (0..count)
-        .map(|i| LARGE_SIDE * (i + 1) / (count + 1) + rng.random_range(-60..=60i64))
-        .collect()
-}
-
-/// [`large2d`] together with its rooms (cells; empty only in the fallback).
-pub fn large2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
+/// [`large2d`] together with its halls (cells, the rectangles between the
+/// walls; empty only in the fallback).
+pub fn large2d_with_halls(seed: u64) -> (Scene<2>, Vec<Rect>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ SALT_LARGE2D);
     let side = LARGE_SIDE;
     let sf = side as f64;
@@ -490,92 +488,68 @@ pub fn large2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
     let min_distance = MIN_DISTANCE_FRACTION * sf * 2f64.sqrt() * res;
     for _ in 0..MAX_REDRAWS {
         let mut canvas = Canvas::<2>::new([side as usize; 2]);
-        let width = rng.random_range(40..=60i64);
-        let nx = rng.random_range(2..=3i64);
-        let ny = rng.random_range(2..=3i64);
-        let centres = [
-            corridor_centres(&mut rng, nx),
-            corridor_centres(&mut rng, ny),
-        ];
-        // Block bounds per axis: between map edges and corridors.
-        let bounds: Vec<Vec<(i64, i64)>> = centres
-            .iter()
-            .map(|cs| {
-                let mut edges = vec![0];
-                for &c in cs {
-                    edges.push(c - width / 2);
-                    edges.push(c - width / 2 + width);
-                }
-                edges.push(side);
-                edges.chunks(2).map(|e| (e[0], e[1])).collect()
-            })
-            .collect();
-        let (mut doors, mut rooms) = (Vec::new(), Vec::new());
-        let t = LARGE_BLOCK_WALL;
-        for (by, &(y0, y1)) in bounds[1].iter().enumerate() {
-            for (bx, &(x0, x1)) in bounds[0].iter().enumerate() {
-                let block = Rect {
-                    lo: [x0, y0],
-                    hi: [x1, y1],
-                };
-                canvas.fill_box(block.lo, block.hi, true);
-                let inner = Rect {
-                    lo: [x0 + t, y0 + t],
-                    hi: [x1 - t, y1 - t],
-                };
-                canvas.fill_box(inner.lo, inner.hi, false);
-                // One door per side that faces a corridor (not the map edge):
-                // sides in the order −x, +x, −y, +y.
-                let faces = [
-                    (0, bx > 0, (x0, x0 + t)),
-                    (0, bx + 1 < bounds[0].len(), (x1 - t, x1)),
-                    (1, by > 0, (y0, y0 + t)),
-                    (1, by + 1 < bounds[1].len(), (y1 - t, y1)),
-                ];
-                for (normal, faces_corridor, wall) in faces {
-                    if !faces_corridor {
-                        continue;
+        let t = rng.random_range(3..=4i64);
+        let counts = [rng.random_range(1..=2i64), rng.random_range(1..=2i64)];
+        // First cell of each wall, per axis it is normal to.
+        let walls: [Vec<i64>; 2] = counts.map(|k| {
+            (0..k)
+                .map(|i| side * (i + 1) / (k + 1) + rng.random_range(-100..=100i64))
+                .collect()
+        });
+        // [lo, hi) pieces of an axis between the walls normal to it.
+        let pieces = |axis: usize| {
+            let mut edges = vec![0];
+            for &a in &walls[axis] {
+                edges.extend([a, a + t]);
+            }
+            edges.push(side);
+            edges.chunks(2).map(|e| (e[0], e[1])).collect::<Vec<_>>()
+        };
+        let mut openings: Vec<Rect> = Vec::new();
+        for normal in 0..2 {
+            let other = 1 - normal;
+            for &a in &walls[normal] {
+                let (mut lo, mut hi) = ([0; 2], [0; 2]);
+                (lo[normal], hi[normal]) = (a, a + t);
+                (lo[other], hi[other]) = (0, side);
+                canvas.fill_box(lo, hi, true);
+                // Two openings per wall segment between crossing walls, one
+                // in each half of the segment.
+                for (s0, s1) in pieces(other) {
+                    for j in 0..2 {
+                        let (h0, h1) = (s0 + (s1 - s0) * j / 2, s0 + (s1 - s0) * (j + 1) / 2);
+                        let width = rng.random_range(40..=80i64);
+                        let o = rng.random_range(h0 + 10..=h1 - 10 - width);
+                        (lo[other], hi[other]) = (o, o + width);
+                        openings.push(Rect { lo, hi });
                     }
-                    let other = 1 - normal;
-                    let dw = rng.random_range(LARGE_BSP.door.0..=LARGE_BSP.door.1);
-                    let o = rng.random_range(inner.lo[other]..=inner.hi[other] - dw);
-                    let (mut lo, mut hi) = ([0; 2], [0; 2]);
-                    (lo[normal], hi[normal]) = wall;
-                    (lo[other], hi[other]) = (o, o + dw);
-                    canvas.fill_box(lo, hi, false);
-                    doors.push(Door {
-                        normal,
-                        wall,
-                        span: (o, o + dw),
-                    });
                 }
-                split_rooms(
-                    &mut rng,
-                    &mut canvas,
-                    inner,
-                    &LARGE_BSP,
-                    &mut doors,
-                    &mut rooms,
-                );
             }
         }
-        // Furniture, kept 10 cells clear of every door.
-        let boxes = rng.random_range(40..=80usize);
+        for r in &openings {
+            canvas.fill_box(r.lo, r.hi, false);
+        }
+        let mut halls = Vec::new();
+        for &(y0, y1) in &pieces(1) {
+            for &(x0, x1) in &pieces(0) {
+                halls.push(Rect {
+                    lo: [x0, y0],
+                    hi: [x1, y1],
+                });
+            }
+        }
+        let boxes = rng.random_range(150..=300usize);
         for _ in 0..boxes {
-            let size = [rng.random_range(8..=30i64), rng.random_range(8..=30i64)];
+            let size = [rng.random_range(10..=60i64), rng.random_range(10..=60i64)];
             let lo = [
                 rng.random_range(0..=side - size[0]),
                 rng.random_range(0..=side - size[1]),
             ];
             let hi = [lo[0] + size[0], lo[1] + size[1]];
-            let near_door = doors.iter().any(|d| {
-                let o = 1 - d.normal;
-                lo[d.normal] < d.wall.1 + 10
-                    && hi[d.normal] > d.wall.0 - 10
-                    && lo[o] < d.span.1 + 10
-                    && hi[o] > d.span.0 - 10
-            });
-            if !near_door {
+            let near_opening = openings
+                .iter()
+                .any(|r| (0..2).all(|a| lo[a] < r.hi[a] + 12 && hi[a] > r.lo[a] - 12));
+            if !near_opening {
                 canvas.fill_box(lo, hi, true);
             }
         }
@@ -584,11 +558,12 @@ pub fn large2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
             let s = draw_point(&mut rng, [0.0; 2], [sf; 2]);
             let g = draw_point(&mut rng, [0.0; 2], [sf; 2]);
             let (start, goal) = (grid.cell_to_world(s), grid.cell_to_world(g));
-            let (rs, rg) = (room_of(&rooms, s), room_of(&rooms, g));
-            if rs.is_some()
-                && rg.is_some()
-                && rs != rg
+            let (hs, hg) = (room_of(&halls, s), room_of(&halls, g));
+            if hs.is_some()
+                && hg.is_some()
+                && hs != hg
                 && dist(start, goal) >= min_distance
+                && !line_of_sight(&grid, start, goal)
                 && clear_pair(&grid, start, goal, INDOOR_CLEARANCE)
                 && solvable(&grid, start, goal)
             {
@@ -599,7 +574,7 @@ pub fn large2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
                     start,
                     goal,
                 };
-                return (scene, rooms);
+                return (scene, halls);
             }
         }
     }
@@ -607,34 +582,39 @@ pub fn large2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
     (scene, Vec::new())
 }
 
-/// The `large2d` scene of `seed`: a 60 m × 60 m office floor, 1200 × 1200
+/// The `large2d` scene of `seed`: a 60 m × 60 m building floor, 1200 × 1200
 /// cells (1.44 M) at 0.05 m, origin 0.
 ///
-/// 2–3 corridors 40–60 cells (2–3 m) wide run across the map on each axis;
-/// the blocks between them are walled (3 cells) with one door per side facing
-/// a corridor and split recursively into rooms 60–122 cells (3–6 m) a side
-/// with one 16–24-cell door per wall; 40–80 furniture boxes (8–30 cells a
-/// side) are scattered everywhere except within 10 cells of a door. Start and
-/// goal lie in different rooms at least 40 % of the diagonal (34 m) apart, so
-/// a path leaves a room through one or more doors, follows corridors and
-/// enters another block: a map far too big for uniform samples to stumble on
-/// the doors.
+/// 1–2 walls (3–4 cells thick) cross the whole map on each axis, splitting it
+/// into 4–9 halls; every wall segment between two crossings has two openings
+/// 40–80 cells (2–4 m) wide, one in each half. 150–300 boxes (10–60 cells =
+/// 0.5–3 m a side: racks, machines, furniture) stand everywhere except within
+/// 12 cells of an opening. Start and goal lie in different halls, at least
+/// 40 % of the diagonal (34 m) apart. The size is the difficulty: a path is
+/// hundreds of 4-cell steps long, so the tree needs thousands of nodes and
+/// nearest-neighbour and rewiring work grows with it, and the clutter and
+/// walls stop greedy goal-biased growth.
 ///
-/// Draw order (RNG `seed ^ SALT_LARGE2D`), per obstacle draw: corridor width
-/// `random_range(40..=60)`; corridor counts on x then y,
-/// `random_range(2..=3)` each; the corridor centre jitters
-/// `random_range(-60..=60)` from the equal divisions, x corridors first. Then
-/// per block (row-major, x fastest): one door per side facing a corridor,
-/// sides −x, +x, −y, +y, each width `random_range(16..=24)` and first cell
-/// `random_range(lo..=hi − width)` of the block's inside; then the recursive
-/// split of the block's inside (as `rooms2d`, thickness `random_range(2..=3)`,
-/// doors `random_range(16..=24)`). Then the box count `random_range(40..=80)`
-/// and per box its size `random_range(8..=30)` on x then y and first cell
-/// `random_range(0..=1200 − size)` on x then y. Per pair try: start and goal
-/// uniform over the map; kept as in `rooms2d` (different rooms, distance,
-/// clearance 0.1 m, [`astar`](super::reference::astar)).
+/// Draw order (RNG `seed ^ SALT_LARGE2D`), per obstacle draw: the wall
+/// thickness `random_range(3..=4)`; the wall counts normal to x, then y,
+/// `random_range(1..=2)` each; the walls' first cells
+/// `1200·(i + 1)/(count + 1) + random_range(-100..=100)`, x walls first. Then
+/// per wall (x walls first) and per segment between crossing walls (in
+/// increasing order), for each half `[h0, h1)` of the segment: the opening's
+/// width `random_range(40..=80)` and first cell
+/// `random_range(h0 + 10..=h1 − 10 − width)`. Then the box count
+/// `random_range(150..=300)` and per box its size `random_range(10..=60)` on
+/// x then y and first cell `random_range(0..=1200 − size)` on x then y. Per
+/// pair try: start and goal uniform over the map (`random_range(0.0..1200.0)`
+/// per axis, cells); kept when they lie in different halls (not in a wall),
+/// are far enough apart and not in sight of each other, both have
+/// clearance ≥ 0.1 m and
+/// [`astar`](super::reference::astar) joins them.
+///
+/// Cost: generation takes a few tens of milliseconds in release builds,
+/// mostly the one A* search.
 pub fn large2d(seed: u64) -> Scene<2> {
-    large2d_with_rooms(seed).0
+    large2d_with_halls(seed).0
 }
 
 #[cfg(test)]
@@ -711,7 +691,7 @@ mod tests {
             for r in &rooms {
                 // Splits never leave a side under the minimum room size.
                 for a in 0..2 {
-                    assert!(r.hi[a] - r.lo[a] >= 36, "seed {seed}: {r:?}");
+                    assert!(r.hi[a] - r.lo[a] >= 30, "seed {seed}: {r:?}");
                 }
             }
             let to_cell = |p| s.grid.world_to_cell(p);
@@ -731,7 +711,7 @@ mod tests {
         for seed in 0..20 {
             let (s, aisles) = warehouse2d_with_aisles(seed);
             assert_eq!((s.family, s.seed), (Family::Warehouse2d, seed));
-            assert_eq!(s.grid.size(), [300, 200]);
+            assert_eq!(s.grid.size(), [400, 300]);
             assert_valid(&s, INDOOR_CLEARANCE, MIN_DISTANCE_FRACTION);
             assert!(aisles.len() >= 2);
             let to_cell = |p| s.grid.world_to_cell(p);
@@ -740,13 +720,14 @@ mod tests {
                 room_of(&aisles, to_cell(s.goal)),
             );
             assert!(a.is_some() && b.is_some() && a != b, "seed {seed}");
-            // Aisles are 14–20 cells across and bounded by racks on both sides.
+            assert!(!line_of_sight(&s.grid, s.start, s.goal), "seed {seed}");
+            // Aisles are 12–16 cells across.
             let r = aisles[0];
             let across = usize::from(r.hi[0] - r.lo[0] > r.hi[1] - r.lo[1]);
             orientations[across] = true;
             for r in &aisles {
                 assert!(
-                    (14..=20).contains(&(r.hi[across] - r.lo[across])),
+                    (12..=16).contains(&(r.hi[across] - r.lo[across])),
                     "seed {seed}"
                 );
             }
@@ -761,7 +742,7 @@ mod tests {
         for seed in 0..20 {
             let s = maze2d(seed);
             assert_eq!((s.family, s.seed), (Family::Maze2d, seed));
-            assert_eq!(s.grid.size(), [121, 121]);
+            assert_eq!(s.grid.size(), [74, 74]);
             assert_valid(&s, 1.0, 0.75);
             // One component, and a spanning tree: n² − 1 open passages.
             let labels = free_components(&s.grid);
@@ -786,15 +767,22 @@ mod tests {
     }
 
     #[test]
-    fn large2d_is_large_and_connected() {
-        for seed in 0..4 {
-            let (s, rooms) = large2d_with_rooms(seed);
+    fn large2d_joins_different_halls() {
+        for seed in 0..6 {
+            let (s, halls) = large2d_with_halls(seed);
             assert_eq!((s.family, s.seed), (Family::Large2d, seed));
             assert_eq!(s.grid.size(), [1200, 1200]);
             assert_eq!(s.grid.resolution(), INDOOR_RESOLUTION);
             assert_valid(&s, INDOOR_CLEARANCE, MIN_DISTANCE_FRACTION);
-            assert!(rooms.len() >= 9, "seed {seed}: {} rooms", rooms.len());
-            assert_rooms_connected(&s, &rooms);
+            assert!((4..=9).contains(&halls.len()), "seed {seed}");
+            let to_cell = |p| s.grid.world_to_cell(p);
+            let (a, b) = (
+                room_of(&halls, to_cell(s.start)),
+                room_of(&halls, to_cell(s.goal)),
+            );
+            assert!(a.is_some() && b.is_some() && a != b, "seed {seed}");
+            assert!(!line_of_sight(&s.grid, s.start, s.goal), "seed {seed}");
+            assert_rooms_connected(&s, &halls);
         }
     }
 }
