@@ -52,11 +52,11 @@ pub enum Family {
     TrapGoal2d,
     /// 200×200 cells at 0.05 m, rooms and doors ([`indoor::rooms2d`]).
     Rooms2d,
-    /// 300×200 cells at 0.05 m, racks and aisles ([`indoor::warehouse2d`]).
+    /// 400×300 cells at 0.05 m, racks and aisles ([`indoor::warehouse2d`]).
     Warehouse2d,
-    /// 121×121 cells, a perfect maze ([`indoor::maze2d`]).
+    /// 74×74 cells, a perfect maze ([`indoor::maze2d`]).
     Maze2d,
-    /// 1200×1200 cells at 0.05 m, an office floor ([`indoor::large2d`]).
+    /// 1200×1200 cells at 0.05 m, walled halls and boxes ([`indoor::large2d`]).
     Large2d,
     /// 50×50×50 cells, 2–3 slabs with 3–4-cell holes ([`hard::gaps3d`]).
     Gaps3d,
