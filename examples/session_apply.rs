@@ -11,6 +11,10 @@
 //! Every re-planned path is checked by the independent validator.
 //! Usage: `cargo run --release --example session_apply -- [planner] [seeds]`
 
+// The binary's ONNX Runtime fetch (the library never runs it).
+#[path = "../src/main/onnxruntime.rs"]
+mod onnxruntime;
+
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -18,7 +22,7 @@ use std::time::Instant;
 use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::request::{PlanParams, PlanRequest};
 use rrtformer::engine::{plan, PlanContext, PlanJob};
-use rrtformer::learned::{init_runtime_or_fetch, ModelRegistry};
+use rrtformer::learned::ModelRegistry;
 use rrtformer::map::AnyGrid;
 use rrtformer::session::{Session, Update, UpdateLimits};
 use rrtformer::validate::validate_path;
@@ -68,7 +72,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let planner = args.get(1).map(String::as_str).unwrap_or("rrt_star_former");
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(50);
-    init_runtime_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
+    onnxruntime::load_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
     let registry = ModelRegistry::load(Path::new("models/manifest.json"), 1, 64).unwrap();
     let limits = PlanContext {
         models: Some(Arc::new(registry)),

@@ -1,62 +1,18 @@
 //! The service over a real socket (127.0.0.1, port 0): concurrency,
-//! overload answered at once, panics contained, graceful shutdown.
+//! overload answered at once, panics contained, graceful shutdown (and the
+//! error when its grace period ends with requests open).
 
 mod common;
 
-use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
 use rrtformer::http::config::Config;
-use rrtformer::http::{server, AppState, Executor};
+use rrtformer::http::ServeError;
 use serde_json::Value;
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
 
-use common::{assert_valid_solution, panicky_executor, plan_body, Gate, PANIC_MARKER, PANIC_SEED};
-
-/// A running service: its address, the shutdown trigger and `run`'s task.
-struct Running {
-    addr: SocketAddr,
-    state: AppState,
-    shutdown: Option<oneshot::Sender<()>>,
-    task: JoinHandle<std::io::Result<()>>,
-}
-
-impl Running {
-    async fn start(config: Config, executor: Option<Executor>) -> Running {
-        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-        let addr = listener.local_addr().unwrap();
-        let state = match executor {
-            Some(e) => AppState::with_executor(config, e),
-            None => AppState::new(config),
-        };
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(server::run(listener, state.clone(), async move {
-            let _ = rx.await;
-        }));
-        Running {
-            addr,
-            state,
-            shutdown: Some(tx),
-            task,
-        }
-    }
-
-    fn url(&self, path: &str) -> String {
-        format!("http://{}{path}", self.addr)
-    }
-
-    /// Triggers shutdown and waits (bounded) for `run` to return.
-    async fn stop(mut self) -> std::io::Result<()> {
-        if let Some(tx) = self.shutdown.take() {
-            let _ = tx.send(());
-        }
-        tokio::time::timeout(Duration::from_secs(30), self.task)
-            .await
-            .expect("run returns after shutdown")
-            .expect("run did not panic")
-    }
-}
+use common::{
+    assert_valid_solution, panicky_executor, plan_body, Gate, TestServer, PANIC_MARKER, PANIC_SEED,
+};
 
 fn client() -> reqwest::Client {
     reqwest::Client::builder()
@@ -81,7 +37,7 @@ async fn wait_until(what: &str, mut cond: impl FnMut() -> bool) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn concurrent_clients_all_get_valid_paths() {
-    let svc = Running::start(
+    let svc = TestServer::start(
         Config {
             workers: 2,
             queue_capacity: 64,
@@ -136,7 +92,7 @@ async fn concurrent_clients_all_get_valid_paths() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn a_full_queue_is_answered_503_at_once() {
     let (gate, exec) = Gate::new();
-    let svc = Running::start(
+    let svc = TestServer::start(
         Config {
             workers: 1,
             queue_capacity: 0,
@@ -205,7 +161,7 @@ async fn a_full_queue_is_answered_503_at_once() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn a_panicking_planner_does_not_take_the_service_down() {
-    let svc = Running::start(
+    let svc = TestServer::start(
         Config {
             workers: 1,
             queue_capacity: 4,
@@ -239,7 +195,7 @@ async fn a_panicking_planner_does_not_take_the_service_down() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn graceful_shutdown_finishes_the_in_flight_request() {
     let (gate, exec) = Gate::new();
-    let svc = Running::start(
+    let svc = TestServer::start(
         Config {
             workers: 1,
             queue_capacity: 4,
@@ -270,7 +226,10 @@ async fn graceful_shutdown_finishes_the_in_flight_request() {
     .await;
     // Shutdown waits for the request: neither finishes while it is blocked.
     tokio::time::sleep(Duration::from_millis(200)).await;
-    assert!(!stopping.is_finished(), "run returned with a request open");
+    assert!(
+        !stopping.is_finished(),
+        "serve returned with a request open"
+    );
     assert!(!in_flight.is_finished());
 
     gate.open();
@@ -280,7 +239,7 @@ async fn graceful_shutdown_finishes_the_in_flight_request() {
         .unwrap();
     assert_eq!(status, 200, "{body}");
     assert_valid_solution(&body, [2.5, 2.5], [17.5, 2.5]);
-    stopping.await.unwrap().expect("run returns Ok");
+    stopping.await.unwrap().expect("serve returns Ok");
 
     // The listener is closed: new connections are refused.
     let err = tokio::net::TcpStream::connect(addr).await;
@@ -290,7 +249,7 @@ async fn graceful_shutdown_finishes_the_in_flight_request() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn shutdown_when_idle_is_prompt() {
-    let svc = Running::start(Config::default(), None).await;
+    let svc = TestServer::start(Config::default(), None).await;
     let c = client();
     assert_eq!(
         c.get(svc.url("/healthz")).send().await.unwrap().status(),
@@ -308,7 +267,7 @@ async fn shutdown_when_idle_is_prompt() {
 async fn shutdown_does_not_outlast_the_grace_period() {
     // One worker busy for a minute and two more such plans queued: waiting
     // for them would take ~3 minutes; the grace period is 300 ms.
-    let svc = Running::start(
+    let svc = TestServer::start(
         Config {
             workers: 1,
             queue_capacity: 2,
@@ -338,10 +297,20 @@ async fn shutdown_does_not_outlast_the_grace_period() {
     };
     wait_until("one running and two queued plans", || gauges() == (1, 2)).await;
     let started = Instant::now();
-    svc.stop()
-        .await
-        .expect("run returns Ok after the grace period");
+    // Requests were abandoned: `serve` says so (the binary exits non-zero).
+    let err = svc.stop().await.expect_err("the grace period expired");
     let took = started.elapsed();
+    assert!(
+        matches!(
+            err,
+            ServeError::GraceExpired {
+                grace_ms: 300,
+                running: 1,
+                queued: 2
+            }
+        ),
+        "{err}"
+    );
     assert!(
         took >= Duration::from_millis(300),
         "returned before the grace period: {took:?}"

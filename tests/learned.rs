@@ -3,6 +3,8 @@
 //! `tests/fixtures/learned/` (trained on synthetic data: they prove the
 //! pipeline, not planning quality).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
@@ -10,8 +12,8 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rrtformer::engine::free_volume;
 use rrtformer::learned::{
-    init_runtime, init_runtime_or_fetch, resample_occupancy, LearnedError, LearnedModel,
-    LearnedSampler, LearnedSamplerConfig,
+    init_runtime, resample_occupancy, LearnedError, LearnedModel, LearnedSampler,
+    LearnedSamplerConfig,
 };
 use rrtformer::map::Grid;
 use rrtformer::planning::{
@@ -25,14 +27,11 @@ fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/learned")
 }
 
-/// Loads ONNX Runtime; when it is missing (a fresh clone), the library's
-/// `init_runtime_or_fetch` runs `bash scripts/fetch_onnxruntime.sh` once
-/// first (integration tests run in the package root), so that plain
+/// Loads ONNX Runtime; when it is missing (a fresh clone), the tests'
+/// helper runs `bash scripts/fetch_onnxruntime.sh` once first, so that plain
 /// `cargo test --release` works. CI runs the script before the tests.
 fn runtime() -> PathBuf {
-    init_runtime_or_fetch().unwrap_or_else(|e| {
-        panic!("{e}\n(the tests need the library: run `bash scripts/fetch_onnxruntime.sh`)")
-    })
+    common::ensure_onnxruntime()
 }
 
 fn model(name: &str) -> Arc<LearnedModel> {

@@ -4,6 +4,8 @@
 //! calls, the default planner follows the loaded models, and missing or
 //! corrupt models are the documented errors.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
@@ -13,7 +15,7 @@ use rrtformer::api::request::{PlanRequest, ResolvedParams};
 use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
 use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
-use rrtformer::learned::{init_runtime_or_fetch, LearnedError, ModelRegistry};
+use rrtformer::learned::{LearnedError, ModelRegistry};
 use rrtformer::scenes::{generate, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
@@ -30,9 +32,7 @@ fn manifest() -> PathBuf {
 fn registry() -> Arc<ModelRegistry> {
     static REG: OnceLock<Arc<ModelRegistry>> = OnceLock::new();
     REG.get_or_init(|| {
-        // Integration tests run in the package root, where the library's
-        // fetch-when-missing finds scripts/fetch_onnxruntime.sh.
-        init_runtime_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
+        common::ensure_onnxruntime();
         Arc::new(ModelRegistry::load(&manifest(), 1, 8).expect("committed models load"))
     })
     .clone()

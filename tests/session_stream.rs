@@ -7,12 +7,13 @@
 //! to the stream too; several clients watch one session; an `obstacles`
 //! session moves a box over the stream.
 
+mod common;
+
 use std::net::SocketAddr;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
 use rrtformer::http::config::Config;
-use rrtformer::http::{server, AppState};
 use rrtformer::map::Grid;
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
@@ -30,11 +31,8 @@ async fn start() -> SocketAddr {
 }
 
 async fn start_with(config: Config) -> SocketAddr {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    let state = AppState::new(config);
-    tokio::spawn(server::run(listener, state, std::future::pending()));
-    addr
+    // Dropping the handle leaves the service running for the test.
+    common::TestServer::start(config, None).await.addr
 }
 
 /// A free W × H grid session from (2.5, 10.5) to (27.5, 10.5).

@@ -4,6 +4,8 @@
 //! episodes against the in-process service (bundled models, real
 //! WebSocket) reach the goal with zero collisions.
 
+mod common;
+
 use std::path::Path;
 
 use rrtformer::http::config::Config;
@@ -73,6 +75,8 @@ async fn turtlebot_episodes_reach_the_goal_without_collisions() {
         models: root.join("models/manifest.json").display().to_string(),
         ..Config::default()
     };
+    // The library never fetches ONNX Runtime; the binary and this helper do.
+    common::ensure_onnxruntime();
     let server = Server::start(config).await.expect("in-process server");
     let opts = SessionOptions {
         replan_time_ms: 30.0,
@@ -88,7 +92,7 @@ async fn turtlebot_episodes_reach_the_goal_without_collisions() {
         2,
     )
     .await;
-    server.stop();
+    server.stop().await.expect("the in-process server drains");
     assert_eq!(episodes.len(), 2);
     for e in &episodes {
         let c = &e.counters;

@@ -6,14 +6,57 @@
 //! Layout:
 //! - [`runner`]: runs the planners (ours, A*/Theta*, and optionally the
 //!   OMPL peer through `bench/peers/run.sh`) and collects [`ResultRow`]s.
+//! - [`provenance`]: command, commit, machine, date and models of a run.
 //! - [`report`]: the Markdown report.
 //! - [`plot`]: the PNG plot.
+//! - [`output`]: `results.json` and writing the output folder.
+//! - [`stats`]: means, medians and quantiles (also the sim's).
+//!
+//! [`run_and_write`] is the whole `rrtformer bench` command.
 
+pub mod output;
 pub mod plot;
+pub mod provenance;
 pub mod report;
 pub mod runner;
+pub mod stats;
 
 use serde::{Deserialize, Serialize};
+
+use provenance::Provenance;
+use runner::{BenchConfig, BenchError};
+
+/// A finished benchmark whose output folder has been written.
+#[derive(Debug, Clone)]
+pub struct BenchRun {
+    /// Every scene × planner result.
+    pub rows: Vec<ResultRow>,
+    /// Why `cost_vs_time.png` was not drawn, if it was not (the other
+    /// files were written).
+    pub plot_error: Option<String>,
+}
+
+impl BenchRun {
+    /// Paths that failed the independent validator (a failed run: there
+    /// should be none).
+    pub fn invalid(&self) -> usize {
+        self.rows.iter().filter(|r| r.defect.is_some()).count()
+    }
+}
+
+/// Runs `config` and writes `results.json`, `report.md` and
+/// `cost_vs_time.png` to `config.out_dir`, with the provenance of this run
+/// (`command` is the command line as typed).
+///
+/// # Errors
+/// As [`runner::run`]; [`BenchError::Write`] when the folder cannot be
+/// written.
+pub fn run_and_write(config: &BenchConfig, command: String) -> Result<BenchRun, BenchError> {
+    let rows = runner::run(config)?;
+    let prov = Provenance::of_run(config, command);
+    let plot_error = output::write(&config.out_dir, &rows, &prov)?;
+    Ok(BenchRun { rows, plot_error })
+}
 
 /// One scene × planner result, with every BENCHMARK.md metric.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

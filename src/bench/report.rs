@@ -4,28 +4,9 @@
 
 use std::fmt::Write as _;
 
+use super::provenance::Provenance;
+use super::stats::{geo_mean, mean, median};
 use super::ResultRow;
-
-/// Provenance printed at the top of the report.
-#[derive(Debug, Clone)]
-pub struct Provenance {
-    /// The exact command line.
-    pub command: String,
-    /// `git describe`-style commit.
-    pub commit: String,
-    /// CPU model and core count.
-    pub machine: String,
-    /// UTC timestamp.
-    pub date: String,
-    /// Scene family.
-    pub family: String,
-    /// Number of scenes.
-    pub scenes: u64,
-    /// Budget per run.
-    pub budget_ms: f64,
-    /// The learned models used (`name sha256-prefix`), if any.
-    pub models: Vec<String>,
-}
 
 /// The paper's Table II (their machine, GPU, Python; not like-for-like, see
 /// BENCHMARK.md): scenario, method, time (s), nodes, iterations, initial
@@ -45,33 +26,6 @@ const PAPER_TABLE_I: [(f64, f64, f64); 3] = [
     (0.5, 79.70, 100.0),
     (1.0, 275.14, 100.0),
 ];
-
-fn mean(v: &[f64]) -> Option<f64> {
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-}
-
-fn median(v: &[f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    Some(if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    })
-}
-
-fn geo_mean(v: &[f64]) -> Option<f64> {
-    let v: Vec<f64> = v
-        .iter()
-        .copied()
-        .filter(|x| *x > 0.0 && x.is_finite())
-        .collect();
-    (!v.is_empty()).then(|| (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp())
-}
 
 fn fmt(v: Option<f64>, digits: usize) -> String {
     match v {

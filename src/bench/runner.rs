@@ -116,6 +116,22 @@ pub enum BenchError {
     /// A learned planner could not run (no model, inference failure).
     #[error("learned planner: {0}")]
     Model(String),
+    /// The output folder or a file in it could not be written.
+    #[error("cannot write to {}: {source}", dir.display())]
+    Write {
+        /// The output folder.
+        dir: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// Whether any of `planners` is a learned one (the run then needs the
+/// models; unknown names are left for [`run`] to report).
+pub fn needs_models(planners: &[String]) -> bool {
+    planners
+        .iter()
+        .any(|p| PlannerSpec::parse(p).is_ok_and(|s| s.kind.learned()))
 }
 
 enum AnyScene {

@@ -120,6 +120,26 @@ pub struct Summary {
     pub nodes: usize,
     /// The `meta.json` object.
     pub meta: serde_json::Value,
+    /// The folder written.
+    pub out: PathBuf,
+    /// How long it took.
+    pub elapsed: std::time::Duration,
+}
+
+/// The one-line account the command prints.
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "wrote {} scenes, {} nodes ({} examples) to {} in {:.1} s; skipped {}",
+            self.count,
+            self.nodes,
+            self.nodes - self.count,
+            self.out.display(),
+            self.elapsed.as_secs_f64(),
+            self.meta["skipped"]
+        )
+    }
 }
 
 /// A training generator.
@@ -611,6 +631,8 @@ fn run_dim<const D: usize, K: Dim<D>>(
         count,
         nodes: m,
         meta,
+        out: out.clone(),
+        elapsed: started.elapsed(),
     })
 }
 

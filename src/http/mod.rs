@@ -2,7 +2,7 @@
 //!
 //! Layout:
 //! - [`config`]: the typed, layered configuration.
-//! - [`server`]: binding, serving and graceful shutdown.
+//! - [`server`]: binding, serving and graceful shutdown ([`serve`]).
 //! - [`routes`]: thin handlers.
 //! - [`extract`]: the JSON body extractor (media type, gzip, limits).
 //! - [`error`]: problem+json responses.
@@ -44,6 +44,7 @@ use crate::map::MapLimits;
 use config::Config;
 use metrics::Metrics;
 use pool::WorkerPool;
+pub use server::{serve, ServeError};
 
 /// What runs a plan request on a worker; tests inject failing ones.
 pub type Executor =
@@ -150,11 +151,12 @@ impl AppState {
 }
 
 /// Loads the models `config.models` names (with `config.onnxruntime`, or
-/// the default library search, fetching the library when it is missing and
-/// the repository can be located), one ONNX Runtime session per worker; the
+/// the default library search), one ONNX Runtime session per worker; the
 /// default `models/manifest.json` is found from any working directory
 /// ([`crate::bundle`]);
-/// `Ok(None)` when `config.models` is empty.
+/// `Ok(None)` when `config.models` is empty. The library never downloads
+/// anything: the binary (and the tests' helper) fetch a missing ONNX Runtime
+/// before calling this.
 ///
 /// # Errors
 /// The [`LearnedError`] that names the fix (fetch the library, restore a
@@ -166,11 +168,10 @@ pub fn load_models(config: &Config) -> Result<Option<Arc<ModelRegistry>>, Learne
     }
     let manifest =
         crate::bundle::Bundled::Models.resolve(std::path::Path::new(config.models.trim()))?;
-    if config.onnxruntime.trim().is_empty() {
-        crate::learned::init_runtime_or_fetch()?;
-    } else {
-        crate::learned::init_runtime(Some(std::path::Path::new(config.onnxruntime.trim())))?;
-    }
+    let explicit = Some(config.onnxruntime.trim())
+        .filter(|p| !p.is_empty())
+        .map(std::path::Path::new);
+    crate::learned::init_runtime(explicit)?;
     let registry = ModelRegistry::load(&manifest, config.worker_count(), config.feature_cache)?;
     Ok(Some(Arc::new(registry)))
 }

@@ -26,7 +26,7 @@ use std::path::PathBuf;
 
 pub use model::{Features, LearnedModel, Mixture, ModelInfo};
 pub use registry::{MapFeatures, ModelRegistry, DEFAULT_FEATURE_CACHE};
-pub use runtime::{init_runtime, init_runtime_or_fetch, ORT_LIBRARY_FILE};
+pub use runtime::{init_runtime, ORT_LIBRARY_FILE};
 pub use sampler::{resample_occupancy, LearnedSampler, LearnedSamplerConfig, LearnedStats};
 
 /// The command that fetches the ONNX Runtime library; named in errors.

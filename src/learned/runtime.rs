@@ -16,6 +16,12 @@
 //!    the executable, the source tree it was built from,
 //! 4. `libonnxruntime.so.1.31.1`, then `libonnxruntime.so`, next to the
 //!    executable.
+//!
+//! The library never downloads it: fetching a missing library
+//! (`scripts/fetch_onnxruntime.sh`, found by [`Bundled::FetchOnnxRuntime`])
+//! is the binary's job, and the tests' helper's, so that a fresh clone's
+//! `cargo run --release -- serve` and `cargo test --release` work while a
+//! library user never has a script run behind their back.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
@@ -100,36 +106,6 @@ pub fn init_runtime(explicit: Option<&Path>) -> Result<PathBuf, LearnedError> {
     });
     tracing::info!(path = %path.display(), "ONNX Runtime loaded");
     Ok(path)
-}
-
-/// [`init_runtime`] with the default search; when no library is found and
-/// the repository's `scripts/fetch_onnxruntime.sh` can be located
-/// ([`Bundled::FetchOnnxRuntime`]), runs that script once (it takes the
-/// library from PyPI's `onnxruntime==1.31.1` wheel into the repository's
-/// `vendor/`) and tries again. This is what lets `cargo run --release --
-/// serve` work on a fresh clone, from any directory.
-///
-/// # Errors
-/// As [`init_runtime`]; a failed fetch leaves the `RuntimeNotFound` error.
-pub fn init_runtime_or_fetch() -> Result<PathBuf, LearnedError> {
-    match init_runtime(None) {
-        Err(LearnedError::RuntimeNotFound { searched }) => {
-            let Ok(script) = Bundled::FetchOnnxRuntime.locate() else {
-                return Err(LearnedError::RuntimeNotFound { searched });
-            };
-            tracing::info!("ONNX Runtime not found; running bash scripts/fetch_onnxruntime.sh");
-            eprintln!(
-                "ONNX Runtime not found; running `bash {}` …",
-                script.display()
-            );
-            let status = std::process::Command::new("bash").arg(&script).status();
-            if !status.as_ref().is_ok_and(|s| s.success()) {
-                tracing::warn!(?status, "fetching ONNX Runtime failed");
-            }
-            init_runtime(None)
-        }
-        other => other,
-    }
 }
 
 /// The loaded library's path, if [`init_runtime`] succeeded.

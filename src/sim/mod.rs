@@ -34,7 +34,8 @@
 //! [`scenarios`] (turtlebot, paper2d, nav2), [`client`] (HTTP session
 //! create/delete, the stream, lenient message parsing), [`episode`] (the
 //! tick loop), [`report`] (aggregation, markdown), [`load`] (many paced
-//! sessions).
+//! sessions). [`run`] is the whole command for [`SimOptions`]; the binary
+//! only parses its flags into them and prints the [`SimRun`].
 
 pub mod client;
 pub mod episode;
@@ -43,14 +44,12 @@ pub mod report;
 pub mod scenarios;
 pub mod world;
 
-use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::Instant;
 
 use futures_util::StreamExt;
 
-use crate::http::config::{CliOverrides, Config};
+use crate::http::config::Config;
 use crate::http::{load_models, server, AppState};
 use client::Endpoint;
 use episode::{Driver, SessionOptions};
@@ -85,65 +84,74 @@ pub enum SimError {
     Output(String),
 }
 
-/// `rrtformer sim` arguments.
-#[derive(Debug, Clone, clap::Args)]
-pub struct SimArgs {
-    /// Scenario: turtlebot, paper2d, nav2, or all.
-    #[arg(long, default_value = "turtlebot")]
-    pub scenario: String,
-    /// Seeds per scenario (first-seed..first-seed+N).
-    #[arg(long, default_value_t = 3)]
-    pub seeds: u64,
-    /// First seed.
-    #[arg(long, default_value_t = 0)]
-    pub first_seed: u64,
+/// Where the sessions run.
+#[derive(Debug, Clone)]
+pub enum Target {
+    /// A service started in-process on 127.0.0.1:0 with this configuration
+    /// (its models loaded as `rrtformer serve` loads them; a missing ONNX
+    /// Runtime must have been fetched by the caller).
+    InProcess(Box<Config>),
+    /// A running service (`ws://host:port` or `http://host:port`).
+    Remote {
+        /// Its URL.
+        url: String,
+        /// API key, sent as a bearer token.
+        api_key: Option<String>,
+    },
+}
+
+/// What `rrtformer sim` runs.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    /// The service.
+    pub target: Target,
+    /// The scenarios, each over `seeds` (episode mode).
+    pub scenarios: Vec<ScenarioKind>,
+    /// The seeds of each scenario (episode mode).
+    pub seeds: std::ops::Range<u64>,
     /// Planner of the sessions.
-    #[arg(long, default_value = "rrt_star_former")]
     pub planner: String,
     /// `params.replan_time_ms` of the sessions.
-    #[arg(long, default_value_t = 50.0)]
     pub replan_time_ms: f64,
     /// `params.max_time_ms` of each session's first plan.
-    #[arg(long, default_value_t = 500.0)]
     pub initial_time_ms: f64,
-    /// Planning workers of the in-process server (0 = one per core).
-    #[arg(long)]
-    pub workers: Option<usize>,
-    /// Use a running server (ws://host:port or http://host:port) instead
-    /// of starting one in-process.
-    #[arg(long)]
-    pub url: Option<String>,
-    /// API key for --url (sent as a bearer token).
-    #[arg(long)]
-    pub api_key: Option<String>,
-    /// Learned models' manifest.json of the in-process server.
-    #[arg(long, default_value = "models/manifest.json")]
-    pub models: String,
     /// Folder holding the nav2 maps (tb3_sandbox is used).
-    #[arg(long, default_value = "assets/maps/nav2")]
     pub maps_dir: PathBuf,
-    /// At most this many ticks per second of real time per session (the
-    /// service's `max_update_rate` is 50 by default; 0 = unpaced).
-    #[arg(long, default_value_t = 40.0)]
+    /// At most this many ticks per second of real time per session
+    /// (0 = unpaced; load mode paces its sessions itself).
     pub tick_rate: f64,
     /// Episodes run at once (latencies are only comparable at 1).
-    #[arg(long, default_value_t = 1)]
     pub jobs: usize,
-    /// Also write report.md and results.json to this folder.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Load mode: many concurrent turtlebot sessions paced in real time.
-    #[arg(long)]
-    pub load: bool,
-    /// Load mode: concurrent sessions.
-    #[arg(long, default_value_t = 100)]
-    pub sessions: usize,
-    /// Load mode: ticks per second of real time, per session.
-    #[arg(long, default_value_t = 10.0)]
-    pub rate: f64,
-    /// Load mode: seconds.
-    #[arg(long, default_value_t = 60.0)]
-    pub duration: f64,
+    /// Load mode (many concurrent turtlebot sessions paced in real time)
+    /// instead of episodes.
+    pub load: Option<load::LoadOptions>,
+    /// The command line, quoted in the report.
+    pub command: String,
+}
+
+/// A finished `rrtformer sim`: the report and whether the run passed.
+#[derive(Debug, Clone)]
+pub struct SimRun {
+    /// The markdown report.
+    pub markdown: String,
+    /// The same as JSON (`results.json`).
+    pub json: serde_json::Value,
+    /// No episode collided, failed to reach its goal or stopped on an
+    /// error (load mode: no collision).
+    pub passed: bool,
+}
+
+impl SimRun {
+    /// Writes `report.md` and `results.json` to `dir` (created).
+    ///
+    /// # Errors
+    /// [`SimError::Output`] naming the folder.
+    pub fn write(&self, dir: &Path) -> Result<(), SimError> {
+        std::fs::create_dir_all(dir)
+            .and_then(|_| std::fs::write(dir.join("report.md"), &self.markdown))
+            .and_then(|_| std::fs::write(dir.join("results.json"), self.json.to_string()))
+            .map_err(|e| SimError::Output(format!("{}: {e}", dir.display())))
+    }
 }
 
 /// A server to talk to, and its shutdown when it runs in-process.
@@ -152,45 +160,36 @@ pub struct Server {
     pub endpoint: Endpoint,
     /// What the report says about it.
     pub description: String,
-    shutdown: Option<tokio::sync::oneshot::Sender<()>>,
+    running: Option<server::Running>,
 }
 
 impl Server {
-    /// Starts the service in-process on 127.0.0.1:0 with `config`, its
-    /// models loaded as `rrtformer serve` loads them.
+    /// Starts the service in-process on 127.0.0.1:0 with `config` (its
+    /// `addr` is ignored), its models loaded as `rrtformer serve` loads them.
     ///
     /// # Errors
     /// [`SimError::Start`] when the models or the socket fail.
-    pub async fn start(config: Config) -> Result<Self, SimError> {
+    pub async fn start(mut config: Config) -> Result<Self, SimError> {
         let models = load_models(&config).map_err(|e| {
             SimError::Start(format!(
                 "cannot load the learned models ({}): {e} (run `bash scripts/fetch_onnxruntime.sh`)",
                 config.models
             ))
         })?;
-        let listener = tokio::net::TcpListener::bind(SocketAddr::from(([127, 0, 0, 1], 0)))
+        config.addr = std::net::SocketAddr::from(([127, 0, 0, 1], 0));
+        let state = AppState::new(config).with_models(models);
+        let (workers, queue) = (state.pool.size(), state.config.queue_capacity);
+        let running = server::start(state)
             .await
             .map_err(|e| SimError::Start(e.to_string()))?;
-        let addr = listener
-            .local_addr()
-            .map_err(|e| SimError::Start(e.to_string()))?;
-        let state = AppState::new(config).with_models(models);
-        let description = format!(
-            "in-process on {addr}, {} planning workers, queue {}",
-            state.pool.size(),
-            state.config.queue_capacity
-        );
-        let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-        tokio::spawn(server::run(listener, state, async move {
-            let _ = rx.await;
-        }));
+        let addr = running.addr();
         Ok(Self {
             endpoint: Endpoint {
                 authority: addr.to_string(),
                 api_key: None,
             },
-            description,
-            shutdown: Some(tx),
+            description: format!("in-process on {addr}, {workers} planning workers, queue {queue}"),
+            running: Some(running),
         })
     }
 
@@ -202,14 +201,22 @@ impl Server {
         Ok(Self {
             endpoint: Endpoint::parse(url, api_key)?,
             description: format!("remote {url}"),
-            shutdown: None,
+            running: None,
         })
     }
 
-    /// Stops an in-process server.
-    pub fn stop(mut self) {
-        if let Some(tx) = self.shutdown.take() {
-            let _ = tx.send(());
+    /// Stops an in-process server and waits for it to drain.
+    ///
+    /// # Errors
+    /// [`SimError::Start`] with the server's [`server::ServeError`] (e.g.
+    /// requests still open when its grace period ended).
+    pub async fn stop(mut self) -> Result<(), SimError> {
+        match self.running.take() {
+            Some(running) => running
+                .stop()
+                .await
+                .map_err(|e| SimError::Start(format!("in-process server: {e}"))),
+            None => Ok(()),
         }
     }
 }
@@ -308,133 +315,72 @@ pub async fn run_episodes(
     out
 }
 
-fn write_out(dir: &Path, markdown: &str, json: &serde_json::Value) -> Result<(), SimError> {
-    std::fs::create_dir_all(dir)
-        .and_then(|_| std::fs::write(dir.join("report.md"), markdown))
-        .and_then(|_| std::fs::write(dir.join("results.json"), json.to_string()))
-        .map_err(|e| SimError::Output(format!("{}: {e}", dir.display())))
-}
-
-/// `rrtformer sim`: runs the episodes (or load mode), prints the markdown
-/// report and writes `--out`. Exit status 1 when any episode collided,
-/// failed to reach its goal or stopped on an error; 2 on set-up errors.
-pub fn main(args: SimArgs) -> ExitCode {
-    let kinds: Vec<ScenarioKind> = if args.scenario == "all" {
-        ScenarioKind::ALL.to_vec()
+/// `rrtformer sim`: runs the episodes (or load mode) against
+/// `options.target` and returns the report; the server started in-process
+/// is stopped (and drained) before it returns.
+///
+/// # Errors
+/// Set-up errors: the in-process server does not start or stop cleanly, or
+/// the remote URL is malformed. Episode failures are in the report.
+pub async fn run(options: SimOptions) -> Result<SimRun, SimError> {
+    let server = match &options.target {
+        Target::Remote { url, api_key } => Server::remote(url, api_key.clone())?,
+        Target::InProcess(config) => Server::start(config.as_ref().clone()).await?,
+    };
+    let opts = SessionOptions {
+        planner: options.planner.clone(),
+        replan_time_ms: options.replan_time_ms,
+        initial_time_ms: options.initial_time_ms,
+        // Load mode paces its sessions itself.
+        max_tick_rate: (options.load.is_none() && options.tick_rate > 0.0)
+            .then_some(options.tick_rate),
+        ..SessionOptions::default()
+    };
+    let header = Header {
+        command: options.command.clone(),
+        server: server.description.clone(),
+        planner: options.planner.clone(),
+        replan_time_ms: options.replan_time_ms,
+    };
+    let run = if let Some(lopts) = &options.load {
+        let r = load::run(&server.endpoint, lopts, &opts).await;
+        SimRun {
+            markdown: load::markdown(&header, lopts, &r),
+            passed: r.collisions == 0,
+            json: serde_json::json!({"header": header, "load": r}),
+        }
     } else {
-        match args.scenario.parse() {
-            Ok(k) => vec![k],
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
-            }
+        let kinds = &options.scenarios;
+        let episodes = run_episodes(
+            &server.endpoint,
+            kinds,
+            options.seeds.clone(),
+            &options.maps_dir,
+            &opts,
+            options.jobs,
+        )
+        .await;
+        let aggregates: Vec<_> = kinds
+            .iter()
+            .map(|&k| {
+                let mine: Vec<EpisodeReport> = episodes
+                    .iter()
+                    .filter(|e| e.scenario == k)
+                    .cloned()
+                    .collect();
+                report::aggregate(k, &mine)
+            })
+            .collect();
+        SimRun {
+            markdown: report::markdown(&header, &episodes, &aggregates),
+            passed: !episodes
+                .iter()
+                .any(|e| !e.reached || e.counters.collisions > 0 || e.failure.is_some()),
+            json: serde_json::json!({
+                "header": header, "aggregates": aggregates, "episodes": episodes,
+            }),
         }
     };
-    let runtime = match server::runtime() {
-        Ok(r) => r,
-        Err(code) => return code,
-    };
-    runtime.block_on(async move {
-        let server = match &args.url {
-            Some(url) => Server::remote(url, args.api_key.clone()),
-            None => {
-                let cli = CliOverrides {
-                    workers: args.workers,
-                    models: Some(args.models.clone()),
-                    ..CliOverrides::default()
-                };
-                match Config::load(None, std::env::vars(), &cli) {
-                    Ok(c) => Server::start(c).await,
-                    Err(e) => Err(SimError::Start(e.to_string())),
-                }
-            }
-        };
-        let server = match server {
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
-            }
-        };
-        let opts = SessionOptions {
-            planner: args.planner.clone(),
-            replan_time_ms: args.replan_time_ms,
-            initial_time_ms: args.initial_time_ms,
-            // Load mode paces its sessions itself.
-            max_tick_rate: (!args.load && args.tick_rate > 0.0).then_some(args.tick_rate),
-            ..SessionOptions::default()
-        };
-        let header = Header {
-            command: std::env::args().collect::<Vec<_>>().join(" "),
-            server: server.description.clone(),
-            planner: args.planner.clone(),
-            replan_time_ms: args.replan_time_ms,
-        };
-        let code = if args.load {
-            let lopts = load::LoadOptions {
-                sessions: args.sessions,
-                rate: args.rate,
-                duration_s: args.duration,
-                first_seed: args.first_seed,
-            };
-            let r = load::run(&server.endpoint, &lopts, &opts).await;
-            let md = load::markdown(&header, &lopts, &r);
-            println!("{md}");
-            if let Some(dir) = &args.out {
-                let json = serde_json::json!({"header": header, "load": r});
-                if let Err(e) = write_out(dir, &md, &json) {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            }
-            if r.collisions > 0 {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
-            }
-        } else {
-            let seeds = args.first_seed..args.first_seed + args.seeds;
-            let episodes = run_episodes(
-                &server.endpoint,
-                &kinds,
-                seeds,
-                &args.maps_dir,
-                &opts,
-                args.jobs,
-            )
-            .await;
-            let aggregates: Vec<_> = kinds
-                .iter()
-                .map(|&k| {
-                    let mine: Vec<EpisodeReport> = episodes
-                        .iter()
-                        .filter(|e| e.scenario == k)
-                        .cloned()
-                        .collect();
-                    report::aggregate(k, &mine)
-                })
-                .collect();
-            let md = report::markdown(&header, &episodes, &aggregates);
-            println!("{md}");
-            if let Some(dir) = &args.out {
-                let json = serde_json::json!({
-                    "header": header, "aggregates": aggregates, "episodes": episodes,
-                });
-                if let Err(e) = write_out(dir, &md, &json) {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            }
-            let bad = episodes
-                .iter()
-                .any(|e| !e.reached || e.counters.collisions > 0 || e.failure.is_some());
-            if bad {
-                ExitCode::from(1)
-            } else {
-                ExitCode::SUCCESS
-            }
-        };
-        server.stop();
-        code
-    })
+    server.stop().await?;
+    Ok(run)
 }

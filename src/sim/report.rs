@@ -21,14 +21,7 @@ pub struct Summary {
     pub max: Option<f64>,
 }
 
-/// The `q`-quantile (0–1) of `sorted` by nearest rank.
-pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
-    if sorted.is_empty() {
-        return None;
-    }
-    let rank = (q * sorted.len() as f64).ceil().max(1.0) as usize;
-    Some(sorted[rank.min(sorted.len()) - 1])
-}
+use crate::bench::stats::quantile;
 
 impl Summary {
     /// The summary of `values`.

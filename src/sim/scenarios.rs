@@ -61,6 +61,18 @@ impl ScenarioKind {
             Self::Nav2 => "nav2",
         }
     }
+
+    /// One scenario by name, or `all` of them.
+    ///
+    /// # Errors
+    /// The unknown name, with the known ones.
+    pub fn parse_selection(s: &str) -> Result<Vec<Self>, String> {
+        if s == "all" {
+            Ok(Self::ALL.to_vec())
+        } else {
+            s.parse().map(|k| vec![k])
+        }
+    }
 }
 
 impl std::fmt::Display for ScenarioKind {

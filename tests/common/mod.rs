@@ -1,7 +1,17 @@
-//! Helpers shared by the HTTP test files (each file uses a subset).
+//! Helpers shared by the test files (each file uses a subset): the service
+//! on a real socket ([`TestServer`]), requests and their checks, gated and
+//! panicking executors, and the committed models with ONNX Runtime fetched
+//! on a fresh clone ([`onnxruntime`], the binary's own fetch).
 #![allow(dead_code)]
 
+/// `load_or_fetch`: ONNX Runtime, running `scripts/fetch_onnxruntime.sh`
+/// first when the library is missing (the binary's file, so the tests do
+/// exactly what `rrtformer serve` does on a fresh clone).
+#[path = "../../src/main/onnxruntime.rs"]
+pub mod onnxruntime;
+
 use std::io::Write;
+use std::net::SocketAddr;
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
@@ -9,8 +19,61 @@ use std::time::Duration;
 use rrtformer::api::problem::ApiError;
 use rrtformer::api::request::PlanRequest;
 use rrtformer::engine::{execute, PlanContext, PlanRun};
-use rrtformer::http::Executor;
+use rrtformer::http::config::Config;
+use rrtformer::http::server::{self, Running};
+use rrtformer::http::{AppState, Executor, ServeError};
 use serde_json::{json, Value};
+
+/// The service on 127.0.0.1 with a port the system picks, run by
+/// `http::serve` on a task (`http::server::start`).
+pub struct TestServer {
+    /// Where it listens.
+    pub addr: SocketAddr,
+    /// Its state (pool, shutdown flag, ...), shared with the running service.
+    pub state: AppState,
+    running: Running,
+}
+
+impl TestServer {
+    /// Serves `config` (its `addr` replaced by 127.0.0.1:0) with the real
+    /// engine, or with `executor`.
+    pub async fn start(config: Config, executor: Option<Executor>) -> TestServer {
+        let config = Config {
+            addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+            ..config
+        };
+        let state = match executor {
+            Some(e) => AppState::with_executor(config, e),
+            None => AppState::new(config),
+        };
+        Self::serve(state).await
+    }
+
+    /// Serves `state` (its `config.addr` as given).
+    pub async fn serve(state: AppState) -> TestServer {
+        let running = server::start(state.clone())
+            .await
+            .expect("the service starts");
+        TestServer {
+            addr: running.addr(),
+            state,
+            running,
+        }
+    }
+
+    /// `http://{addr}{path}`.
+    pub fn url(&self, path: &str) -> String {
+        format!("http://{}{path}", self.addr)
+    }
+
+    /// Triggers the graceful shutdown and waits (at most 30 s) for `serve`
+    /// to return.
+    pub async fn stop(self) -> Result<(), ServeError> {
+        tokio::time::timeout(Duration::from_secs(30), self.running.stop())
+            .await
+            .expect("serve returns after shutdown")
+    }
+}
 
 /// A 20 × 10 map, resolution 1, origin 0, with a wall at x ∈ [10, 11],
 /// y < 8: paths from the left half to the right half go over its top.
@@ -119,14 +182,22 @@ pub fn panicky_executor() -> Executor {
     })
 }
 
+/// ONNX Runtime, fetched first when it is missing (a fresh clone); panics
+/// with the fix when it cannot be had.
+pub fn ensure_onnxruntime() -> std::path::PathBuf {
+    onnxruntime::load_or_fetch().unwrap_or_else(|e| {
+        panic!("{e}\n(the tests need the library: run `bash scripts/fetch_onnxruntime.sh`)")
+    })
+}
+
 /// The committed models (`models/manifest.json`), loaded once per test
 /// binary; fetches ONNX Runtime first when it is missing (a fresh clone).
 pub fn committed_models() -> Arc<rrtformer::learned::ModelRegistry> {
-    use rrtformer::learned::{init_runtime_or_fetch, ModelRegistry};
+    use rrtformer::learned::ModelRegistry;
     static REG: OnceLock<Arc<ModelRegistry>> = OnceLock::new();
     REG.get_or_init(|| {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        init_runtime_or_fetch().expect("ONNX Runtime (bash scripts/fetch_onnxruntime.sh)");
+        ensure_onnxruntime();
         Arc::new(
             ModelRegistry::load(&root.join("models/manifest.json"), 2, 8)
                 .expect("committed models load"),

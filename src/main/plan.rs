@@ -1,0 +1,87 @@
+//! `rrtformer plan`: one request from a file or stdin through
+//! [`rrtformer::engine::execute`], the response on stdout, a problem+json
+//! body on stderr (exit status 1) when the request fails, and optionally
+//! an SVG drawing.
+
+use std::process::ExitCode;
+
+use anyhow::anyhow;
+
+use rrtformer::api::planners::PlannerKind;
+use rrtformer::api::problem::{ApiError, ErrorCode};
+use rrtformer::api::request::PlanRequest;
+use rrtformer::engine::{execute, PlanContext};
+use rrtformer::render;
+
+use crate::cli::PlanArgs;
+use crate::load_registry;
+
+/// Runs the `plan` command.
+///
+/// # Errors
+/// What keeps it from running (an unreadable request file, an unwritable
+/// SVG); a failed plan is a problem body and exit status 1 instead.
+pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
+    let text = if args.request.as_os_str() == "-" {
+        std::io::read_to_string(std::io::stdin())
+    } else {
+        std::fs::read_to_string(&args.request)
+    }
+    .map_err(|e| anyhow!("cannot read {}: {e}", args.request.display()))?;
+    let req: PlanRequest = match serde_json::from_str(&text) {
+        Ok(r) => r,
+        Err(e) => {
+            return Ok(problem(&ApiError::new(
+                ErrorCode::InvalidRequest,
+                e.to_string(),
+            )))
+        }
+    };
+    // Loading the models takes a while: skip it for a planner that needs none.
+    let needs_models = req
+        .planner
+        .as_deref()
+        .is_none_or(|name| PlannerKind::from_name(name).is_ok_and(|k| k.learned()));
+    let models = match needs_models.then(|| load_registry(&args.models, 1)) {
+        None => None,
+        Some(Ok(m)) => m,
+        Some(Err(e)) => {
+            let detail = format!("{e} (or pass --models \"\" and name another planner)");
+            return Ok(problem(&ApiError::new(ErrorCode::ModelUnavailable, detail)));
+        }
+    };
+    let ctx = PlanContext {
+        keep_tree: args.svg.is_some(),
+        models,
+        ..PlanContext::default()
+    };
+    let run = match execute(&req, &ctx) {
+        Ok(r) => r,
+        Err(e) => return Ok(problem(&e)),
+    };
+    let out = if args.pretty {
+        serde_json::to_string_pretty(&run.response)
+    } else {
+        serde_json::to_string(&run.response)
+    }
+    .map_err(|e| anyhow!("cannot serialise the response: {e}"))?;
+    println!("{out}");
+    if let Some(path) = args.svg {
+        let doc = render::svg(&render::Drawing {
+            grid: &run.grid,
+            tree_edges: &run.tree_edges,
+            path: &run.response.path,
+            start: &req.start,
+            goal: &req.goal,
+        });
+        std::fs::write(&path, doc).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints `err` as its problem+json body; the exit status of a plan problem.
+fn problem(err: &ApiError) -> ExitCode {
+    let body = serde_json::to_string_pretty(&err.to_problem()).unwrap_or_else(|_| err.to_string());
+    eprintln!("{body}");
+    ExitCode::from(1)
+}
