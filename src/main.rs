@@ -54,7 +54,7 @@ fn run(command: Command) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Sim(args) => run_sim(args),
-        Command::Openapi => print_document(&openapi::document_json()),
+        Command::Openapi => print_document(openapi::document_json()),
         Command::Asyncapi { json } => print_document(&if json {
             asyncapi::document_json()
         } else {
