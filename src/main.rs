@@ -4,11 +4,12 @@
 //! service's OpenAPI document), `asyncapi` (the AsyncAPI document of its
 //! session stream).
 //!
-//! It parses arguments ([`cli`]), calls the library, prints, and picks the
-//! exit status: 0 success, 1 the command ran and failed (a plan problem, an
-//! invalid benchmark path, a failed sim episode, a server that did not shut
-//! down cleanly), 2 it could not run. It also fetches a missing ONNX
-//! Runtime ([`onnxruntime`]), which the library never does.
+//! It parses arguments ([`cli`]), calls the library (`plan`'s file and
+//! stdin handling is in [`plan`]), prints, and picks the exit status: 0
+//! success, 1 the command ran and failed (a plan problem, an invalid
+//! benchmark path, a failed sim episode, a server that did not shut down
+//! cleanly), 2 it could not run. It also fetches a missing ONNX Runtime
+//! ([`onnxruntime`]), which the library never does.
 
 #[path = "main/cli.rs"]
 mod cli;
