@@ -13,11 +13,12 @@
 
 use std::fmt::Write as _;
 
-use super::report::{fmt, geo_mean, median};
+use super::provenance::Provenance;
+use super::report::fmt;
 use super::runner::{run, BenchConfig, BenchError};
+use super::stats::{geo_mean, median, quantile};
 use super::{cost_at, ResultRow};
 use crate::scenes::Family;
-use crate::sim::report::quantile;
 
 /// The planners every family runs, uniform baseline first.
 pub const SUITE_PLANNERS: [&str; 3] = ["rrt_star", "informed_rrt_star", "rrt_star_former"];
@@ -214,6 +215,38 @@ pub fn summarise(family: &str, rows: &[ResultRow]) -> FamilySummary {
         invalid: rows.iter().filter(|r| r.defect.is_some()).count(),
         planners,
     }
+}
+
+/// `rrtformer bench --suite`: runs every family ([`run_suite`]) and writes
+/// `report.md` (with the run's provenance) and `suite.json` (summaries and
+/// rows) to `config.out_dir`. Returns the report and the number of paths the
+/// independent validator rejected.
+///
+/// # Errors
+/// As [`run_suite`]; [`BenchError::Io`] when the folder cannot be written.
+pub fn run_and_write(config: &BenchConfig, command: String) -> Result<(String, usize), BenchError> {
+    let (summaries, rows) = run_suite(&Family::ALL, config)?;
+    let prov = Provenance::of_run(config, command);
+    let header = format!(
+        "# Benchmark suite: every family, {} scenes each, {} ms budget\n\n\
+         - command: `{}`\n- commit: `{}`\n- machine: {}\n- date: {}\n- models: {}\n\n\
+         Times are wall-clock on a shared machine, every model cost included; compare \
+         planners only within this report.",
+        config.scenes,
+        config.budget_ms,
+        prov.command,
+        prov.commit,
+        prov.machine,
+        prov.date,
+        prov.models.join(", "),
+    );
+    let md = markdown(&summaries, config.budget_ms, &header);
+    let json = serde_json::json!({"families": summaries, "rows": rows});
+    std::fs::create_dir_all(&config.out_dir)?;
+    std::fs::write(config.out_dir.join("suite.json"), json.to_string())?;
+    std::fs::write(config.out_dir.join("report.md"), &md)?;
+    let invalid = summaries.iter().map(|f| f.invalid).sum();
+    Ok((md, invalid))
 }
 
 /// The suite report: one table per family, then the ratios of every
