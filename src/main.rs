@@ -115,7 +115,10 @@ fn run_bench(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if suite {
         let (report, invalid) = bench::suite::run_and_write(&config, command_line())?;
         println!("{report}");
-        eprintln!("[bench] wrote {}/report.md, suite.json", config.out_dir.display());
+        eprintln!(
+            "[bench] wrote {}/report.md, suite.json",
+            config.out_dir.display()
+        );
         if invalid > 0 {
             eprintln!("error: {invalid} paths failed the independent validator");
             return Ok(ExitCode::from(1));

@@ -164,7 +164,7 @@ async fn planners_lists_every_planner_with_one_default() {
 }
 
 #[tokio::test]
-async fn with_models_the_learned_planner_is_the_default_and_observed() {
+async fn with_models_the_learned_planner_is_listed_and_observed() {
     let state = AppState::new(config()).with_models(Some(common::committed_models()));
     let app = app(state);
     let v = body_json(send(&app, get("/v1/planners")).await).await;
@@ -173,12 +173,19 @@ async fn with_models_the_learned_planner_is_the_default_and_observed() {
         .iter()
         .find(|p| p["name"] == "rrt_star_former")
         .unwrap();
-    assert_eq!(former["default_for"], json!([2, 3]));
-    assert!(former["parameters"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|p| p["name"] == "uniform_ratio"));
+    // Listed for both dimensions, but not the default (PlannerKind::DEFAULT
+    // is rrt_star by measurement).
+    assert_eq!(former["dimensions"], json!([2, 3]));
+    assert_eq!(former["default_for"], json!([]));
+    let uniform = planners.iter().find(|p| p["name"] == "rrt_star").unwrap();
+    assert_eq!(uniform["default_for"], json!([2, 3]));
+    for name in ["uniform_ratio", "engage_after"] {
+        assert!(former["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["name"] == name));
+    }
     let models: Vec<&str> = v["models"]
         .as_array()
         .unwrap()
@@ -190,8 +197,15 @@ async fn with_models_the_learned_planner_is_the_default_and_observed() {
     let ready = body_json(send(&app, get("/readyz")).await).await;
     assert_eq!(ready["models"], json!(["rrtformer2d", "rrtformer3d"]));
 
-    // A request naming no planner runs the learned one and says so.
+    // A request naming no planner runs the measured default (rrt_star, see
+    // PlannerKind::DEFAULT); naming the learned one runs it and says so.
     let resp = send(&app, plan_req(&plan_body(3))).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    let v = body_json(resp).await;
+    assert_eq!(v["planner"], "rrt_star");
+    let mut body = plan_body(3);
+    body["planner"] = json!("rrt_star_former");
+    let resp = send(&app, plan_req(&body)).await;
     assert_eq!(resp.status(), StatusCode::OK);
     let v = body_json(resp).await;
     assert_valid_solution(&v, [2.5, 2.5], [17.5, 2.5]);

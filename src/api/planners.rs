@@ -25,8 +25,15 @@ impl PlannerKind {
     ];
 
     /// The default when a request names no planner and a learned model for
-    /// the map's dimension is loaded.
-    pub const DEFAULT: PlannerKind = PlannerKind::RrtStarFormer;
+    /// the map's dimension is loaded: `rrt_star`, by measurement. In the
+    /// benchmark suite (`rrtformer bench --suite`, docs/benchmarks.md) the
+    /// bundled models, engaged after 500 iterations, were as fast as
+    /// `rrt_star` where it rarely engages and 0.47 × its first-solution time
+    /// on `large2d`, but 1.3–3.5 × slower on five of the eight hard families
+    /// (gaps, rooms, warehouse, mazes, 3D gaps); `informed_rrt_star` ties
+    /// with `rrt_star` to the first solution (it is the same search until
+    /// then). Name `rrt_star_former` to use the learned sampler.
+    pub const DEFAULT: PlannerKind = PlannerKind::RrtStar;
 
     /// The default when no learned model for the map's dimension is loaded.
     pub const FALLBACK_DEFAULT: PlannerKind = PlannerKind::RrtStar;
