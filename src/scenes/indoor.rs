@@ -233,7 +233,8 @@ pub fn rooms2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
 /// at 0.05 m, origin 0.
 ///
 /// The map is split recursively (see below) into rooms 30–62 cells
-/// (1.5–3.1 m) a side by walls 2–3 cells thick, each wall with one door
+/// (1.5–3.1 m) a side (larger only where no wall position misses the doors
+/// of the enclosing walls) by walls 2–3 cells thick, each wall with one door
 /// 16–20 cells (0.8–1.0 m) wide, so the rooms form a tree and most pairs are
 /// joined only through a chain of doors. Start and goal lie in different
 /// rooms, at least 40 % of the map diagonal (5.66 m) apart, with clearance
