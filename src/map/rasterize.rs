@@ -253,12 +253,76 @@ pub fn rasterize_3d(
     Ok(grid)
 }
 
+/// Rasterises balls `(centre, radius)` and boxes `(lower corner,
+/// extents)` of any dimension into a grid covering `bounds`: what
+/// [`rasterize_2d`] (circles, rectangles) and [`rasterize_3d`] (spheres,
+/// boxes) do, for callers that hold shapes typed by a const dimension
+/// (planning sessions re-rasterise their edited obstacle set with it).
+///
+/// # Errors
+/// As [`rasterize_2d`]: a non-finite number, a negative radius or extent,
+/// bad bounds or resolution ([`MapError::Invalid`]); too many cells
+/// ([`MapError::TooLarge`], checked before allocating).
+pub fn rasterize<const D: usize>(
+    bounds: ([f64; D], [f64; D]),
+    resolution: f64,
+    balls: &[([f64; D], f64)],
+    boxes: &[([f64; D], [f64; D])],
+    limits: &MapLimits,
+) -> Result<Grid<D>, MapError> {
+    for (i, (centre, r)) in balls.iter().enumerate() {
+        check_finite("ball", i, centre)?;
+        check_finite("ball", i, &[*r])?;
+        check_non_negative("ball", "radius", i, *r)?;
+    }
+    for (i, (corner, extent)) in boxes.iter().enumerate() {
+        check_finite("box", i, corner)?;
+        check_finite("box", i, extent)?;
+        for v in extent {
+            check_non_negative("box", "extent", i, *v)?;
+        }
+    }
+    let size = grid_size(bounds.0, bounds.1, resolution, limits)?;
+    let mut grid = Grid::empty(size, resolution, bounds.0)?;
+    for (centre, r) in balls {
+        mark_ball(&mut grid, *centre, *r);
+    }
+    for (corner, extent) in boxes {
+        mark_aabb(&mut grid, *corner, *extent);
+    }
+    Ok(grid)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn limits() -> MapLimits {
         MapLimits::default()
+    }
+
+    #[test]
+    fn the_generic_rasteriser_matches_the_2d_and_3d_ones() {
+        let circles = [[2.0, 2.0, 1.0], [7.3, 1.1, 0.0]];
+        let rects = [[5.0, 5.0, 2.0, 3.0], [-1.0, 8.5, 4.0, 9.0]];
+        let bounds = ([0.0, 0.0], [10.0, 10.5]);
+        let flat = rasterize_2d(bounds, 0.5, &circles, &rects, &limits()).unwrap();
+        let balls: Vec<_> = circles.iter().map(|c| ([c[0], c[1]], c[2])).collect();
+        let boxes: Vec<_> = rects.iter().map(|r| ([r[0], r[1]], [r[2], r[3]])).collect();
+        let generic = rasterize(bounds, 0.5, &balls, &boxes, &limits()).unwrap();
+        assert_eq!(generic.size(), flat.size());
+        assert_eq!(generic.blocked_cells(), flat.blocked_cells());
+        assert!(flat.blocked_count() > 0);
+
+        let spheres = [[2.0, 2.0, 2.0, 1.5]];
+        let cuboids = [[5.0, 1.0, 0.5, 2.0, 3.0, 1.0]];
+        let bounds = ([0.0, 0.0, 0.0], [8.0, 6.0, 4.0]);
+        let solid = rasterize_3d(bounds, 0.5, &spheres, &cuboids, &limits()).unwrap();
+        let balls = [([2.0, 2.0, 2.0], 1.5)];
+        let boxes = [([5.0, 1.0, 0.5], [2.0, 3.0, 1.0])];
+        let generic = rasterize(bounds, 0.5, &balls, &boxes, &limits()).unwrap();
+        assert_eq!(generic.blocked_cells(), solid.blocked_cells());
+        assert!(rasterize(bounds, 0.5, &[([1.0, 1.0, 1.0], -1.0)], &[], &limits()).is_err());
     }
 
     #[test]
