@@ -17,10 +17,10 @@ use std::time::Instant;
 
 use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::request::{PlanParams, PlanRequest};
+use rrtformer::api::session::Update;
 use rrtformer::engine::{plan, PlanContext, PlanJob};
 use rrtformer::learned::{init_runtime_or_fetch, ModelRegistry};
-use rrtformer::map::AnyGrid;
-use rrtformer::session::{Session, Update, UpdateLimits};
+use rrtformer::session::{AnySession, UpdateLimits};
 use rrtformer::validate::validate_path;
 use serde_json::json;
 
@@ -79,15 +79,19 @@ fn main() {
     let (mut far, mut trim, mut warm, mut cold) = (vec![], vec![], vec![], vec![]);
     let (mut reused, mut blocked) = (0usize, 0usize);
     for seed in 0..seeds {
-        let s0 = Session::open(&request(planner, seed), Some(50.0), &limits).unwrap();
-        let path = s0.plan().path.clone();
+        let AnySession::D2(s0) =
+            AnySession::open(&request(planner, seed), Some(50.0), &limits).unwrap()
+        else {
+            unreachable!("a 2D map")
+        };
+        let path = s0.plan().path().to_vec();
         // A far patch: a cell in the corner opposite to the path's middle.
         let mut s = s0.clone();
         let t = Instant::now();
         s.apply(&[patch(99, 0, 1, 100)], &ul, &limits).unwrap();
         far.push(t.elapsed().as_secs_f64() * 1e3);
         // The robot a third of the way along the first segment.
-        let (a, b) = (&path[0], &path[1]);
+        let (a, b) = (path[0], path[1]);
         let r = vec![a[0] + (b[0] - a[0]) / 3.0, a[1] + (b[1] - a[1]) / 3.0];
         let mut s = s0.clone();
         let t = Instant::now();
@@ -96,7 +100,7 @@ fn main() {
         trim.push(t.elapsed().as_secs_f64() * 1e3);
         // A 0.4 m box on the path's middle waypoint (not on the start or
         // goal).
-        let mid = &path[path.len() / 2];
+        let mid = path[path.len() / 2];
         let (cx, cy) = ((mid[0] / RES) as usize, (mid[1] / RES) as usize);
         let blocker = patch(cx, cy, 8, 100);
         let mut s = s0.clone();
@@ -110,11 +114,10 @@ fn main() {
         }
         blocked += 1;
         warm.push(dt);
-        reused += s.plan().stats.reused_nodes.unwrap_or(0);
-        let AnyGrid::D2(g) = s.grid() else { panic!() };
-        let p: Vec<[f64; 2]> = s.plan().path.iter().map(|p| [p[0], p[1]]).collect();
-        if let Some(cost) = s.plan().cost {
-            validate_path(&g, [0.3, 0.3], [4.7, 4.7], &p, cost).expect("valid re-plan");
+        reused += s.plan().run().and_then(|r| r.reused_nodes).unwrap_or(0);
+        let g = s.grid();
+        if let Some(cost) = s.plan().cost() {
+            validate_path(g, [0.3, 0.3], [4.7, 4.7], s.plan().path(), cost).expect("valid re-plan");
         }
         // The same re-plan from scratch: no tree, same map and budget.
         let params = PlanParams {
@@ -126,7 +129,7 @@ fn main() {
         let kind = PlannerKind::from_name(planner).unwrap();
         let t = Instant::now();
         let fresh =
-            PlanJob::from_request_parts(&g, &[0.3, 0.3], &[4.7, 4.7], kind, &params, &limits)
+            PlanJob::from_request_parts(g, &[0.3, 0.3], &[4.7, 4.7], kind, &params, &limits)
                 .and_then(|job| plan(&job, &limits, None));
         if fresh.is_ok_and(|r| r.solved()) {
             cold.push(t.elapsed().as_secs_f64() * 1e3);

@@ -7,9 +7,11 @@
 //! - [`request`] / [`response`]: the plan request and response.
 //! - [`planners`]: the planners a request can name.
 //! - [`problem`]: RFC 9457 problems and `ErrorCode`.
+//! - [`session`]: the planning-session bodies and stream messages.
 
 pub mod map_spec;
 pub mod planners;
 pub mod problem;
 pub mod request;
 pub mod response;
+pub mod session;

@@ -462,7 +462,7 @@ fn schema_refs(value: &Value, out: &mut Vec<String>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::http::sessions::{StreamMessage, StreamRequest};
+    use crate::api::session::{StreamMessage, StreamRequest};
 
     /// Every `$ref` string in `value`, wherever it points.
     fn all_refs(value: &Value, out: &mut Vec<String>) {

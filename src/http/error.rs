@@ -15,13 +15,22 @@ pub const PROBLEM_JSON: &str = "application/problem+json";
 /// it with the configured `retry_after_s`.
 pub const DEFAULT_RETRY_AFTER_S: u64 = 1;
 
+/// What a client may see of `err`, over HTTP or a stream: an `INTERNAL`
+/// detail (a bug; it may quote a panic) goes to the log and is replaced.
+pub fn redact(err: ApiError) -> ApiError {
+    if err.code != ErrorCode::Internal {
+        return err;
+    }
+    tracing::error!(detail = %err.detail, "internal error");
+    ApiError::new(
+        ErrorCode::Internal,
+        "the request could not be completed; see the service log",
+    )
+}
+
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let mut err = self;
-        if err.code == ErrorCode::Internal {
-            tracing::error!(detail = %err.detail, "internal error");
-            err.detail = "the request could not be completed; see the service log".into();
-        }
+        let err = redact(self);
         let problem = err.to_problem();
         let status =
             StatusCode::from_u16(problem.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);

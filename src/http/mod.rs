@@ -9,9 +9,11 @@
 //! - [`middleware`]: request ids, tracing, metrics, auth.
 //! - [`pool`]: the bounded planning worker pool.
 //! - [`metrics`]: Prometheus metrics.
-//! - [`sessions`]: planning sessions (`/v1/sessions`): the in-memory store
-//!   and its handlers.
-//! - [`openapi`]: the OpenAPI 3.1 document (`/openapi.json`).
+//! - [`sessions`]: planning sessions (`/v1/sessions`): the in-memory store,
+//!   the handlers, the stream and the background improvements.
+//! - [`openapi`]: the OpenAPI 3.1 document (`/openapi.json`), built from
+//!   the handlers; [`responses`] and [`examples`]: the reusable error
+//!   responses and the examples the handlers' annotations name.
 //! - [`asyncapi`]: the AsyncAPI 3.0 document of the session stream.
 //! - [`docs`]: the offline Swagger UI page (`/docs`).
 //!
@@ -21,11 +23,13 @@ pub mod asyncapi;
 pub mod config;
 pub mod docs;
 pub mod error;
+pub mod examples;
 pub mod extract;
 pub mod metrics;
 pub mod middleware;
 pub mod openapi;
 pub mod pool;
+pub mod responses;
 pub mod routes;
 pub mod server;
 pub mod sessions;
@@ -194,7 +198,7 @@ pub fn app(state: AppState) -> Router {
         .route("/healthz", get(routes::healthz))
         .route("/readyz", get(routes::readyz))
         .route("/metrics", get(routes::metrics))
-        .route("/openapi.json", get(routes::openapi_json))
+        .route("/openapi.json", get(openapi::openapi_json))
         .route("/docs", get(routes::docs))
         .route("/docs/swagger-ui-bundle.js", get(routes::docs_bundle_js))
         .route("/docs/swagger-ui.css", get(routes::docs_css))

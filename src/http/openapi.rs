@@ -2,26 +2,34 @@
 //!
 //! Schemas come from `#[derive(utoipa::ToSchema)]` on the DTOs in
 //! [`crate::api`]; operations from `#[utoipa::path]` on the handlers in
-//! [`super::routes`]. Error responses are built here from
-//! [`ErrorCode::ALL`], so every code appears under the status it answers
-//! with and a new code is documented without touching this file. The request
-//! examples are the repository's own `examples/*.json` files.
+//! [`super::routes`] and [`super::sessions`]. Error responses are built in
+//! [`super::responses`] from [`ErrorCode::ALL`], so every code appears under
+//! the status it answers with and a new code is documented without touching
+//! this file. The request examples ([`super::examples`]) are the
+//! repository's own `examples/*.json` files. Imports run one way: this
+//! module names the handlers, the handlers name only `responses` and
+//! `examples`.
 //!
 //! `rrtformer openapi` prints [`document_json`]; CI diffs it against the
 //! committed `openapi/openapi.json` and validates it.
 
 use std::sync::LazyLock;
 
-use utoipa::openapi::content::ContentBuilder;
-use utoipa::openapi::example::ExampleBuilder;
-use utoipa::openapi::header::HeaderBuilder;
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+
 use utoipa::openapi::schema::{ObjectBuilder, Type};
 use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
-use utoipa::openapi::{Ref, RefOr, Response, ResponseBuilder};
-use utoipa::{Modify, OpenApi, ToResponse};
+use utoipa::openapi::{Ref, RefOr};
+use utoipa::{Modify, OpenApi};
 
-use super::routes;
-use crate::api::problem::{ApiError, ErrorCode, Problem};
+use super::responses::{
+    BadRequest, Internal, MethodNotAllowed, NotFound, Overloaded, PayloadTooLarge, TooManyRequests,
+    Unauthorized, Unprocessable, UnsupportedMediaType,
+};
+use super::{routes, sessions};
+use crate::api::problem::{ErrorCode, Problem};
+use crate::api::session::{StreamMessage, StreamRequest};
 
 /// The problem media type of every error response.
 pub const PROBLEM_JSON: &str = super::error::PROBLEM_JSON;
@@ -67,15 +75,15 @@ sent a valid one).";
     paths(
         routes::plan,
         routes::planners,
-        super::sessions::create,
-        super::sessions::get,
-        super::sessions::delete,
-        super::sessions::update,
-        super::sessions::stream,
+        sessions::handlers::create,
+        sessions::handlers::get,
+        sessions::handlers::delete,
+        sessions::handlers::update,
+        sessions::stream::stream,
         routes::healthz,
         routes::readyz,
         routes::metrics,
-        routes::openapi_json,
+        openapi_json,
         routes::docs,
         routes::docs_bundle_js,
         routes::docs_css,
@@ -84,8 +92,8 @@ sent a valid one).";
         schemas(
             Problem,
             ErrorCode,
-            super::sessions::StreamRequest,
-            super::sessions::StreamMessage
+            StreamRequest,
+            StreamMessage
         ),
         responses(
             BadRequest,
@@ -195,176 +203,6 @@ impl Modify for MapFormatDiscriminator {
     }
 }
 
-/// A realistic `detail` for an example problem with `code`.
-fn example_detail(code: ErrorCode) -> &'static str {
-    match code {
-        ErrorCode::InvalidRequest => "missing field `goal` at line 1 column 120",
-        ErrorCode::InvalidMap => "grid has 299 cells but size [20, 15] needs 300",
-        ErrorCode::MapTooLarge => "2D map has 67108864 cells; the limit is 16777216",
-        ErrorCode::StartOutsideMap => "start (25, 2.5) is outside the map",
-        ErrorCode::GoalOutsideMap => "goal (17.5, -1) is outside the map",
-        ErrorCode::StartOccupied => "start (10.5, 2.5) is in collision",
-        ErrorCode::GoalOccupied => "goal (17.5, 2.5) is in collision",
-        ErrorCode::InvalidParameter => "goal_bias must be in [0, 1], got 1.5",
-        ErrorCode::UnknownPlanner => {
-            "unknown planner \"rrt\"; known planners: rrt_star_former, rrt_star, informed_rrt_star"
-        }
-        ErrorCode::UnsupportedMediaType => "send the body as Content-Type: application/json",
-        ErrorCode::PayloadTooLarge => "the body exceeds the limit of 67108864 bytes",
-        ErrorCode::NotFound => "no such route; see /openapi.json",
-        ErrorCode::MethodNotAllowed => "this route does not take that method; see /openapi.json",
-        ErrorCode::Overloaded => "all planning workers are busy and the queue is full; retry later",
-        ErrorCode::Unauthorized => "send Authorization: Bearer <api key>",
-        ErrorCode::InvalidUpdate => {
-            "updates[1]: patch at [95, 0] of size [10, 1] does not fit inside the map of [100, 100] cells"
-        }
-        ErrorCode::RateLimited => "this session accepts at most 50 update messages per second; slow down",
-        ErrorCode::TooManySessions => "the service holds its maximum of 1000 sessions; delete one or retry later",
-        ErrorCode::ModelUnavailable => {
-            "no learned model for 3D maps is loaded (from models/manifest.json); name another planner"
-        }
-        ErrorCode::Internal => "the request could not be completed; see the service log",
-    }
-}
-
-/// The codes a status carries, in [`ErrorCode::ALL`] order.
-pub fn codes_for_status(status: u16) -> Vec<ErrorCode> {
-    ErrorCode::ALL
-        .into_iter()
-        .filter(|c| c.http_status() == status)
-        .collect()
-}
-
-/// A problem+json response for `status`, listing its codes with one example
-/// each.
-fn problem_response(status: u16, summary: &str) -> Response {
-    let codes = codes_for_status(status);
-    let list = codes
-        .iter()
-        .map(|c| format!("`{}` ({})", c.as_str(), c.title().to_lowercase()))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let mut content = ContentBuilder::new().schema(Some(Ref::from_schema_name("Problem")));
-    for code in &codes {
-        let problem = ApiError::new(*code, example_detail(*code)).to_problem();
-        let value = serde_json::to_value(problem).unwrap_or_default();
-        content = content.examples_from_iter([(
-            code.as_str(),
-            ExampleBuilder::new()
-                .summary(code.title())
-                .value(Some(value))
-                .build(),
-        )]);
-    }
-    let mut response = ResponseBuilder::new()
-        .description(format!("{summary}. `code` is one of: {list}."))
-        .content(PROBLEM_JSON, content.build());
-    match status {
-        503 => {
-            response = response.header(
-                "Retry-After",
-                HeaderBuilder::new()
-                    .schema(
-                        ObjectBuilder::new()
-                            .schema_type(Type::Integer)
-                            .minimum(Some(0)),
-                    )
-                    .description(Some(
-                        "With `OVERLOADED`: seconds to wait before retrying (`retry_after_s`).",
-                    ))
-                    .build(),
-            );
-        }
-        401 => {
-            response = response.header(
-                "WWW-Authenticate",
-                HeaderBuilder::new()
-                    .schema(ObjectBuilder::new().schema_type(Type::String))
-                    .description(Some("`Bearer`."))
-                    .build(),
-            );
-        }
-        _ => {}
-    }
-    response.build()
-}
-
-macro_rules! problem_responses {
-    ($($name:ident = $status:literal, $summary:literal;)*) => {$(
-        #[doc = concat!("Reusable response: ", $summary, " (", stringify!($status), ").")]
-        pub struct $name;
-
-        impl<'r> ToResponse<'r> for $name {
-            fn response() -> (&'r str, RefOr<Response>) {
-                (stringify!($name), problem_response($status, $summary).into())
-            }
-        }
-    )*};
-}
-
-problem_responses! {
-    BadRequest = 400, "The body is not a valid request (malformed JSON, missing or unknown fields, wrong types)";
-    Unauthorized = 401, "Auth is on and the request has no valid `Authorization: Bearer <key>`";
-    NotFound = 404, "No such route, or no such session (unknown, expired, or created with another API key)";
-    MethodNotAllowed = 405, "The route exists but not for this method";
-    PayloadTooLarge = 413, "The map has more cells than the configured limit, or the body (also after gzip decompression) is larger than `max_body_bytes`";
-    UnsupportedMediaType = 415, "The body is not `application/json`, or its `Content-Encoding` is neither `gzip` nor `identity`";
-    Unprocessable = 422, "The request is well-formed but cannot be planned (bad map, start or goal, parameter or planner name)";
-    TooManyRequests = 429, "A session received update messages faster than `max_update_rate` (per second); nothing of the rejected message was applied";
-    Internal = 500, "A bug; the details are in the service log, not in the response";
-    Overloaded = 503, "The service cannot take the request now: every planning worker is busy and the queue is full (retry after `Retry-After` seconds), the learned model is unavailable, or the session limit is reached";
-}
-
-/// The request examples: name, summary and file text (the repository's own
-/// `examples/*.json`).
-pub const PLAN_EXAMPLES: [(&str, &str, &str); 4] = [
-    (
-        "grid_2d",
-        "grid: a 20×15 grid of ROS cell values",
-        include_str!("../../examples/grid_2d.json"),
-    ),
-    (
-        "obstacles_2d",
-        "obstacles: circles and rectangles on a 20×20 m map",
-        include_str!("../../examples/obstacles_2d.json"),
-    ),
-    (
-        "occupancy_grid",
-        "occupancy_grid: a ROS nav_msgs/OccupancyGrid as rosbridge sends it",
-        include_str!("../../examples/occupancy_grid.json"),
-    ),
-    (
-        "obstacles_3d",
-        "obstacles: spheres and boxes in a 10 m cube (3D)",
-        include_str!("../../examples/obstacles_3d.json"),
-    ),
-];
-
-/// The JSON of example `name` from [`PLAN_EXAMPLES`].
-///
-/// Only called while the document is built, at start-up; the files are
-/// compiled in and a unit test proves each parses as a `PlanRequest`.
-pub fn plan_example(name: &str) -> serde_json::Value {
-    let text = PLAN_EXAMPLES
-        .iter()
-        .find(|(n, _, _)| *n == name)
-        .map(|(_, _, text)| *text)
-        .expect("plan_example is only called with names from PLAN_EXAMPLES");
-    serde_json::from_str(text).expect("examples/*.json are valid JSON (unit-tested)")
-}
-
-/// A real `POST /v1/plan` response: `rrtformer plan examples/grid_2d.json`
-/// as captured in `openapi/examples/grid_2d.response.json` (timings are
-/// from the machine that ran it).
-pub const PLAN_RESPONSE_EXAMPLE: &str =
-    include_str!("../../openapi/examples/grid_2d.response.json");
-
-/// [`PLAN_RESPONSE_EXAMPLE`] as JSON (document build only; unit-tested).
-pub fn plan_response_example() -> serde_json::Value {
-    serde_json::from_str(PLAN_RESPONSE_EXAMPLE)
-        .expect("the response example is valid JSON (unit-tested)")
-}
-
 /// The document.
 pub fn document() -> utoipa::openapi::OpenApi {
     ApiDoc::openapi()
@@ -385,10 +223,35 @@ pub fn document_json() -> &'static str {
     &DOCUMENT_JSON
 }
 
+/// `GET /openapi.json`: the OpenAPI document (built once, at start-up).
+#[utoipa::path(
+    get,
+    path = "/openapi.json",
+    tag = "documentation",
+    operation_id = "openapi",
+    summary = "This OpenAPI document",
+    description = "The OpenAPI 3.1 document of this service, as `rrtformer openapi` prints it.",
+    responses(
+        (status = 200, description = "The document.", body = Object,
+         content_type = "application/json"),
+    ),
+)]
+pub async fn openapi_json() -> Response {
+    (
+        [(header::CONTENT_TYPE, "application/json")],
+        document_json(),
+    )
+        .into_response()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::api::request::PlanRequest;
+    use crate::http::examples::{
+        plan_example, plan_response_example, PLAN_EXAMPLES, PLAN_RESPONSE_EXAMPLE,
+    };
+    use crate::http::responses::codes_for_status;
     use utoipa::openapi::path::HttpMethod;
 
     /// `(method, path)` of every `.route(…)` in `app()`, read from the

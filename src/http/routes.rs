@@ -1,4 +1,6 @@
 //! Thin handlers: convert, call the engine on the worker pool, convert back.
+//! (The session routes are in [`super::sessions`], `/openapi.json` is served
+//! by [`super::openapi`], the document's own module.)
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -9,8 +11,9 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Serialize;
 
+use super::examples::{plan_example, plan_response_example};
 use super::extract::JsonBody;
-use super::openapi::{
+use super::responses::{
     BadRequest, Internal, Overloaded, PayloadTooLarge, Unauthorized, Unprocessable,
     UnsupportedMediaType,
 };
@@ -58,19 +61,19 @@ impl Drop for CancelOnDrop {
                        repository's `examples/*.json` files.",
         examples(
             ("grid_2d" = (summary = "grid: a 20×15 grid of ROS cell values",
-                          value = json!(super::openapi::plan_example("grid_2d")))),
+                          value = json!(plan_example("grid_2d")))),
             ("obstacles_2d" = (summary = "obstacles: circles and rectangles on a 20×20 m map",
-                               value = json!(super::openapi::plan_example("obstacles_2d")))),
+                               value = json!(plan_example("obstacles_2d")))),
             ("occupancy_grid" = (summary = "occupancy_grid: a ROS nav_msgs/OccupancyGrid as rosbridge sends it",
-                                 value = json!(super::openapi::plan_example("occupancy_grid")))),
+                                 value = json!(plan_example("occupancy_grid")))),
             ("obstacles_3d" = (summary = "obstacles: spheres and boxes in a 10 m cube (3D)",
-                               value = json!(super::openapi::plan_example("obstacles_3d")))),
+                               value = json!(plan_example("obstacles_3d")))),
         ),
     ),
     responses(
         (status = 200, description = "Planned: `solved` with a validated path, or `no_path` \
                                       within the budget.",
-         body = PlanResponse, example = json!(super::openapi::plan_response_example())),
+         body = PlanResponse, example = json!(plan_response_example())),
         (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
         (status = 413, response = PayloadTooLarge),
@@ -305,27 +308,6 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
             "text/plain; version=0.0.4; charset=utf-8",
         )],
         state.metrics.render(state.pool.gauges()),
-    )
-        .into_response()
-}
-
-/// `GET /openapi.json`: the OpenAPI document (built once, at start-up).
-#[utoipa::path(
-    get,
-    path = "/openapi.json",
-    tag = "documentation",
-    operation_id = "openapi",
-    summary = "This OpenAPI document",
-    description = "The OpenAPI 3.1 document of this service, as `rrtformer openapi` prints it.",
-    responses(
-        (status = 200, description = "The document.", body = Object,
-         content_type = "application/json"),
-    ),
-)]
-pub async fn openapi_json() -> Response {
-    (
-        [(header::CONTENT_TYPE, "application/json")],
-        super::openapi::document_json(),
     )
         .into_response()
 }

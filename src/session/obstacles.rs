@@ -1,38 +1,17 @@
 //! The named obstacles of a session created from an `obstacles` map: the
-//! shapes with their ids, `add`/`remove` edits, and rasterisation with the
-//! same code as the initial map.
+//! shapes with their ids, `add`/`remove` edits, and rasterisation by
+//! [`crate::map::rasterize`], the code that built the initial map.
 //!
 //! The shapes of the create request get the ids `circles/0`,
 //! `rectangles/1`, `spheres/0`, `boxes/2`, … (their list and index in the
 //! request); an added shape brings its own id, which must be new.
 
-use serde::{Deserialize, Serialize};
+use crate::api::map_spec::ObstaclesSpec;
+use crate::api::session::NamedObstacle;
+use crate::map::rasterize::rasterize;
+use crate::map::{Grid, MapError, MapLimits};
 
-use crate::api::map_spec::{MapSpec, ObstaclesSpec};
-use crate::map::{AnyGrid, MapError, MapLimits, MapOptions};
-
-/// A shape with an id, as sent in an `obstacles` update's `add`. Exactly
-/// one of the shape fields is given, matching the map's dimension.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct NamedObstacle {
-    /// Unique within the session.
-    #[schema(example = "box-7")]
-    pub id: String,
-    /// 2D `[x, y, r]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub circle: Option<Vec<f64>>,
-    /// 2D `[x, y, w, h]`: lower-left corner, width, height.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rectangle: Option<Vec<f64>>,
-    /// 3D `[x, y, z, r]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sphere: Option<Vec<f64>>,
-    /// 3D `[x, y, z, w, h, d]`: lower corner and extents.
-    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
-    pub cuboid: Option<Vec<f64>>,
-}
-
+/// The shape kinds as the wire names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
     Circle,
@@ -42,6 +21,7 @@ enum Kind {
 }
 
 impl Kind {
+    /// The request's list of this kind (the prefix of initial ids).
     fn list(self) -> &'static str {
         match self {
             Kind::Circle => "circles",
@@ -74,50 +54,85 @@ impl Kind {
             Kind::Sphere | Kind::Cuboid => 3,
         }
     }
+
+    /// Circles and spheres are balls; rectangles and boxes are boxes.
+    fn is_ball(self) -> bool {
+        matches!(self, Kind::Circle | Kind::Sphere)
+    }
 }
 
+/// A shape in `D` dimensions: what the rasteriser marks.
 #[derive(Debug, Clone, PartialEq)]
-struct Shape {
-    id: String,
-    kind: Kind,
-    numbers: Vec<f64>,
+enum Geometry<const D: usize> {
+    Ball { centre: [f64; D], radius: f64 },
+    Aabb { corner: [f64; D], extent: [f64; D] },
 }
 
-impl Shape {
-    /// World-space bounding box.
-    fn aabb(&self) -> (Vec<f64>, Vec<f64>) {
-        let n = &self.numbers;
-        match self.kind {
-            Kind::Circle | Kind::Sphere => {
-                let d = self.kind.dimension();
-                let r = n[d];
-                (
-                    n[..d].iter().map(|c| c - r).collect(),
-                    n[..d].iter().map(|c| c + r).collect(),
-                )
+impl<const D: usize> Geometry<D> {
+    /// From a kind's numbers (`numbers.len()` is the kind's arity and the
+    /// kind is of dimension `D`: checked by the callers).
+    fn of(kind: Kind, numbers: &[f64]) -> Self {
+        let mut a = [0.0; D];
+        a.copy_from_slice(&numbers[..D]);
+        if kind.is_ball() {
+            Geometry::Ball {
+                centre: a,
+                radius: numbers[D],
             }
-            Kind::Rectangle | Kind::Cuboid => {
-                let d = self.kind.dimension();
-                (
-                    n[..d].to_vec(),
-                    n[..d].iter().zip(&n[d..]).map(|(c, e)| c + e).collect(),
-                )
+        } else {
+            let mut extent = [0.0; D];
+            extent.copy_from_slice(&numbers[D..2 * D]);
+            Geometry::Aabb { corner: a, extent }
+        }
+    }
+
+    /// World-space bounding box.
+    fn aabb(&self) -> ([f64; D], [f64; D]) {
+        match self {
+            Geometry::Ball { centre, radius } => {
+                (centre.map(|c| c - radius), centre.map(|c| c + radius))
+            }
+            Geometry::Aabb { corner, extent } => {
+                let mut hi = *corner;
+                for (h, e) in hi.iter_mut().zip(extent) {
+                    *h += e;
+                }
+                (*corner, hi)
             }
         }
     }
 }
 
-/// The current obstacle set of a geometric session.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ObstacleSet {
-    bounds: Vec<Vec<f64>>,
-    resolution: f64,
-    shapes: Vec<Shape>,
+struct Shape<const D: usize> {
+    id: String,
+    geometry: Geometry<D>,
 }
 
-impl ObstacleSet {
+/// The current obstacle set of a geometric session on a `D`-dimensional
+/// map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleSet<const D: usize> {
+    bounds: ([f64; D], [f64; D]),
+    resolution: f64,
+    shapes: Vec<Shape<D>>,
+}
+
+impl<const D: usize> ObstacleSet<D> {
     /// The set of an `obstacles` map, ids by list and index.
-    pub fn from_spec(spec: &ObstaclesSpec) -> Self {
+    ///
+    /// # Errors
+    /// [`MapError::Invalid`] when the bounds or a shape do not have the
+    /// numbers a `D`-dimensional map needs (not expected once the same
+    /// spec has built the initial map).
+    pub fn from_spec(spec: &ObstaclesSpec) -> Result<Self, MapError> {
+        let corner = |v: Option<&Vec<f64>>| -> Result<[f64; D], MapError> {
+            v.and_then(|v| <[f64; D]>::try_from(v.as_slice()).ok())
+                .ok_or_else(|| {
+                    MapError::Invalid(format!("obstacles bounds must be two {D}D corners"))
+                })
+        };
+        let bounds = (corner(spec.bounds.first())?, corner(spec.bounds.get(1))?);
         let mut shapes = Vec::new();
         for (kind, list) in [
             (Kind::Circle, &spec.circles),
@@ -126,18 +141,23 @@ impl ObstacleSet {
             (Kind::Cuboid, &spec.boxes),
         ] {
             for (i, numbers) in list.iter().enumerate() {
+                if kind.dimension() != D || numbers.len() != kind.arity() {
+                    return Err(MapError::Invalid(format!(
+                        "{} {i} does not fit a {D}D obstacles map",
+                        kind.name()
+                    )));
+                }
                 shapes.push(Shape {
                     id: format!("{}/{i}", kind.list()),
-                    kind,
-                    numbers: numbers.clone(),
+                    geometry: Geometry::of(kind, numbers),
                 });
             }
         }
-        Self {
-            bounds: spec.bounds.clone(),
+        Ok(Self {
+            bounds,
             resolution: spec.resolution,
             shapes,
-        }
+        })
     }
 
     /// Number of shapes.
@@ -154,13 +174,13 @@ impl ObstacleSet {
     ///
     /// # Errors
     /// A message when no shape has that id.
-    pub fn remove(&mut self, id: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    pub fn remove(&mut self, id: &str) -> Result<([f64; D], [f64; D]), String> {
         let at = self
             .shapes
             .iter()
             .position(|s| s.id == id)
             .ok_or_else(|| format!("no obstacle with id {id:?}"))?;
-        Ok(self.shapes.remove(at).aabb())
+        Ok(self.shapes.remove(at).geometry.aabb())
     }
 
     /// Adds `o` and returns its bounding box.
@@ -169,7 +189,7 @@ impl ObstacleSet {
     /// A message for a duplicate id, not exactly one shape, a shape of the
     /// other dimension, the wrong count of numbers, a non-finite number or
     /// a size that is not positive.
-    pub fn add(&mut self, o: &NamedObstacle, dim: usize) -> Result<(Vec<f64>, Vec<f64>), String> {
+    pub fn add(&mut self, o: &NamedObstacle) -> Result<([f64; D], [f64; D]), String> {
         if o.id.is_empty() {
             return Err("obstacle id must not be empty".into());
         }
@@ -191,9 +211,9 @@ impl ObstacleSet {
                 o.id
             ));
         };
-        if kind.dimension() != dim {
+        if kind.dimension() != D {
             return Err(format!(
-                "obstacle {:?}: a {} is for {}D maps, this map is {dim}D",
+                "obstacle {:?}: a {} is for {}D maps, this map is {D}D",
                 o.id,
                 kind.name(),
                 kind.dimension()
@@ -210,7 +230,7 @@ impl ObstacleSet {
         if numbers.iter().any(|v| !v.is_finite()) {
             return Err(format!("obstacle {:?} numbers must be finite", o.id));
         }
-        if numbers[dim..].iter().any(|v| *v <= 0.0) {
+        if numbers[D..].iter().any(|v| *v <= 0.0) {
             return Err(format!(
                 "obstacle {:?} sizes (radius or extents) must be > 0",
                 o.id
@@ -218,38 +238,29 @@ impl ObstacleSet {
         }
         let shape = Shape {
             id: o.id.clone(),
-            kind: *kind,
-            numbers: numbers.to_vec(),
+            geometry: Geometry::of(*kind, numbers),
         };
-        let aabb = shape.aabb();
+        let aabb = shape.geometry.aabb();
         self.shapes.push(shape);
         Ok(aabb)
     }
 
-    /// The obstacle map of the current set (no inflation: `opts` should
-    /// have `robot_radius` 0), built like the initial `obstacles` map.
+    /// The obstacle map of the current set, not inflated, built like the
+    /// initial `obstacles` map.
     ///
     /// # Errors
-    /// As [`MapSpec::to_grid`] (not expected: every shape was checked).
-    pub fn rasterize(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
-        let mut spec = ObstaclesSpec {
-            bounds: self.bounds.clone(),
-            resolution: self.resolution,
-            circles: Vec::new(),
-            rectangles: Vec::new(),
-            spheres: Vec::new(),
-            boxes: Vec::new(),
-        };
+    /// As [`rasterize`] (not expected: the bounds built the initial map and
+    /// every shape was checked).
+    pub fn rasterize(&self, limits: &MapLimits) -> Result<Grid<D>, MapError> {
+        let mut balls = Vec::new();
+        let mut boxes = Vec::new();
         for s in &self.shapes {
-            let list = match s.kind {
-                Kind::Circle => &mut spec.circles,
-                Kind::Rectangle => &mut spec.rectangles,
-                Kind::Sphere => &mut spec.spheres,
-                Kind::Cuboid => &mut spec.boxes,
-            };
-            list.push(s.numbers.clone());
+            match s.geometry {
+                Geometry::Ball { centre, radius } => balls.push((centre, radius)),
+                Geometry::Aabb { corner, extent } => boxes.push((corner, extent)),
+            }
         }
-        MapSpec::Obstacles(spec).to_grid(opts, limits)
+        rasterize(self.bounds, self.resolution, &balls, &boxes, limits)
     }
 }
 
@@ -257,7 +268,7 @@ impl ObstacleSet {
 mod tests {
     use super::*;
 
-    fn set() -> ObstacleSet {
+    fn set() -> ObstacleSet<2> {
         ObstacleSet::from_spec(&ObstaclesSpec {
             bounds: vec![vec![0.0, 0.0], vec![10.0, 10.0]],
             resolution: 1.0,
@@ -266,6 +277,7 @@ mod tests {
             spheres: Vec::new(),
             boxes: Vec::new(),
         })
+        .unwrap()
     }
 
     fn named(id: &str) -> NamedObstacle {
@@ -281,16 +293,24 @@ mod tests {
     #[test]
     fn initial_ids_and_bounding_boxes() {
         let mut s = set();
-        assert_eq!(
-            s.remove("rectangles/0").unwrap(),
-            (vec![5.0, 5.0], vec![7.0, 8.0])
-        );
-        assert_eq!(
-            s.remove("circles/0").unwrap(),
-            (vec![1.0, 1.0], vec![3.0, 3.0])
-        );
+        assert_eq!(s.remove("rectangles/0").unwrap(), ([5.0, 5.0], [7.0, 8.0]));
+        assert_eq!(s.remove("circles/0").unwrap(), ([1.0, 1.0], [3.0, 3.0]));
         assert!(s.is_empty());
         assert!(s.remove("circles/0").is_err());
+    }
+
+    #[test]
+    fn a_spec_of_the_other_dimension_is_refused() {
+        let spec = ObstaclesSpec {
+            bounds: vec![vec![0.0, 0.0], vec![10.0, 10.0]],
+            resolution: 1.0,
+            circles: vec![vec![2.0, 2.0, 1.0]],
+            rectangles: Vec::new(),
+            spheres: Vec::new(),
+            boxes: Vec::new(),
+        };
+        assert!(ObstacleSet::<3>::from_spec(&spec).is_err());
+        assert_eq!(ObstacleSet::<2>::from_spec(&spec).unwrap().len(), 1);
     }
 
     #[test]
@@ -300,8 +320,8 @@ mod tests {
             circle: Some(vec![8.0, 2.0, 0.5]),
             ..named("mover")
         };
-        assert_eq!(s.add(&ok, 2).unwrap(), (vec![7.5, 1.5], vec![8.5, 2.5]));
-        assert!(s.add(&ok, 2).unwrap_err().contains("already exists"));
+        assert_eq!(s.add(&ok).unwrap(), ([7.5, 1.5], [8.5, 2.5]));
+        assert!(s.add(&ok).unwrap_err().contains("already exists"));
         for (bad, why) in [
             (named("a"), "exactly one"),
             (
@@ -348,7 +368,7 @@ mod tests {
                 "empty",
             ),
         ] {
-            let e = s.add(&bad, 2).unwrap_err();
+            let e = s.add(&bad).unwrap_err();
             assert!(e.contains(why), "{e}");
         }
         assert_eq!(s.len(), 3, "rejected shapes were not added");
@@ -357,27 +377,42 @@ mod tests {
     #[test]
     fn rasterize_reflects_the_edits() {
         let mut s = set();
-        let opts = MapOptions {
-            robot_radius: 0.0,
-            ..MapOptions::default()
-        };
-        let AnyGrid::D2(before) = s.rasterize(&opts, &MapLimits::default()).unwrap() else {
-            panic!("2D")
-        };
+        let before = s.rasterize(&MapLimits::default()).unwrap();
         assert!(before.is_blocked([5, 6]) && before.is_blocked([2, 2]));
         s.remove("rectangles/0").unwrap();
-        s.add(
-            &NamedObstacle {
-                rectangle: Some(vec![0.0, 8.0, 3.0, 1.0]),
-                ..named("shelf")
-            },
-            2,
-        )
+        s.add(&NamedObstacle {
+            rectangle: Some(vec![0.0, 8.0, 3.0, 1.0]),
+            ..named("shelf")
+        })
         .unwrap();
-        let AnyGrid::D2(after) = s.rasterize(&opts, &MapLimits::default()).unwrap() else {
-            panic!("2D")
-        };
+        let after = s.rasterize(&MapLimits::default()).unwrap();
         assert!(!after.is_blocked([5, 6]));
         assert!(after.is_blocked([2, 2]) && after.is_blocked([1, 8]));
+    }
+
+    #[test]
+    fn rasterize_builds_the_initial_map_again() {
+        use crate::api::map_spec::MapSpec;
+        use crate::map::{AnyGrid, MapOptions};
+        let spec = ObstaclesSpec {
+            bounds: vec![vec![0.0, 0.0, 0.0], vec![6.0, 5.0, 4.0]],
+            resolution: 0.5,
+            circles: Vec::new(),
+            rectangles: Vec::new(),
+            spheres: vec![vec![2.0, 2.0, 2.0, 1.2]],
+            boxes: vec![vec![4.0, 0.5, 0.0, 1.0, 3.0, 2.5]],
+        };
+        let AnyGrid::D3(initial) = MapSpec::Obstacles(spec.clone())
+            .to_grid(&MapOptions::default(), &MapLimits::default())
+            .unwrap()
+        else {
+            panic!("3D")
+        };
+        let again = ObstacleSet::<3>::from_spec(&spec)
+            .unwrap()
+            .rasterize(&MapLimits::default())
+            .unwrap();
+        assert_eq!(again.size(), initial.size());
+        assert_eq!(again.blocked_cells(), initial.blocked_cells());
     }
 }

@@ -2,6 +2,8 @@
 //! tree reuse, improvements, and obstacle sessions.
 
 use super::*;
+use crate::api::session::NamedObstacle;
+use crate::planning::StopReason;
 use serde_json::json;
 
 fn request() -> PlanRequest {
@@ -37,41 +39,51 @@ fn robot(x: f64, y: f64) -> Update {
     }
 }
 
-fn apply(s: &mut Session, updates: &[Update]) -> Result<Applied, ApiError> {
+fn open(req: &PlanRequest, replan_time_ms: Option<f64>) -> Session<2> {
+    match AnySession::open(req, replan_time_ms, &PlanContext::default()).unwrap() {
+        AnySession::D2(s) => s,
+        AnySession::D3(_) => panic!("2D"),
+    }
+}
+
+fn apply<const D: usize>(s: &mut Session<D>, updates: &[Update]) -> Result<Applied, SessionError> {
     s.apply(updates, &UpdateLimits::default(), &PlanContext::default())
 }
 
 /// The plan checked by the independent validator on the session's map,
 /// from the robot to the goal.
-fn assert_plan_valid(s: &Session) {
-    let AnyGrid::D2(g) = s.grid() else {
-        panic!("2D")
-    };
+fn assert_plan_valid<const D: usize>(s: &Session<D>) {
     let plan = s.plan();
-    assert_eq!(plan.status, PlanStatus::Solved);
-    assert!(path_free(&g, plan));
-    assert_eq!(plan.path[0], s.robot());
-    assert_eq!(plan.path.last().unwrap(), s.goal());
+    assert!(plan.solved());
+    assert!(path_free(s.grid(), plan));
+    assert_eq!(plan.path()[0], s.robot());
+    assert_eq!(*plan.path().last().unwrap(), s.goal());
+}
+
+/// Whether `e` is an invalid update (at `index`, when given).
+fn is_invalid_update(e: &SessionError, index: Option<usize>) -> bool {
+    matches!(e, SessionError::InvalidUpdate { index: i, .. } if index.is_none_or(|x| x == *i))
 }
 
 #[test]
 fn a_blocking_patch_replans_around_it_from_the_repaired_tree() {
-    let limits = PlanContext::default();
-    let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
-    assert_eq!(s.plan().status, PlanStatus::Solved);
+    let mut s = open(&request(), Some(50.0));
+    assert!(s.plan().solved());
     let a = apply(&mut s, &[wall(10)]).unwrap();
     assert_eq!((a.map_version, a.reason), (1, Some(ReplanReason::Blocked)));
-    let AnyGrid::D2(g) = s.grid() else { panic!() };
-    assert!(g.is_blocked([10, 4]));
+    assert!(s.grid().is_blocked([10, 4]));
     assert_plan_valid(&s);
-    let stats = &s.plan().stats;
-    assert!(stats.reused_nodes.unwrap() > 10, "{stats:?}");
-    assert_eq!(stats.stop_reason, "first_solution");
+    let run = s.plan().run().unwrap();
+    assert!(run.reused_nodes.unwrap() > 10, "{:?}", run.reused_nodes);
+    assert_eq!(
+        s.plan().stop(),
+        PlanStop::Planner(StopReason::FirstSolution)
+    );
     // A patch far from the new path keeps it.
-    let before = s.plan().clone();
+    let before = s.plan().path().to_vec();
     let a = apply(&mut s, &[patch(0, 0, 1, 1, 100)]).unwrap();
     assert_eq!((a.map_version, a.reason, a.plan_changed), (2, None, false));
-    assert_eq!(s.plan(), &before);
+    assert_eq!(s.plan().path(), before);
     // Rewriting cells with the values they have is no change at all.
     let a = apply(&mut s, &[patch(0, 0, 1, 1, 100)]).unwrap();
     assert_eq!(a.map_version, 2);
@@ -83,8 +95,7 @@ fn changes_that_did_not_block_the_path_are_still_repaired_later() {
     // blocks the path. The re-plan must re-check the region of patch 1
     // too, or a stale tree edge would cross it (and the validator would
     // turn the plan into an INTERNAL error).
-    let limits = PlanContext::default();
-    let mut s = Session::open(&request(), Some(50.0), &limits).unwrap();
+    let mut s = open(&request(), Some(50.0));
     let a = apply(&mut s, &[patch(4, 0, 12, 4, 100)]).unwrap();
     if a.reason.is_some() {
         return; // the first path happened to run through patch 1
@@ -96,9 +107,8 @@ fn changes_that_did_not_block_the_path_are_still_repaired_later() {
 
 #[test]
 fn a_bad_update_in_a_batch_changes_nothing() {
-    let limits = PlanContext::default();
-    let mut s = Session::open(&request(), None, &limits).unwrap();
-    let before = s.plan().clone();
+    let mut s = open(&request(), None);
+    let before = s.plan().path().to_vec();
     let bad = Update::MapPatch {
         x: 19,
         y: 0,
@@ -109,13 +119,12 @@ fn a_bad_update_in_a_batch_changes_nothing() {
         data: vec![100, 100],
     };
     let e = apply(&mut s, &[wall(10), bad]).unwrap_err();
-    assert_eq!(e.code, ErrorCode::InvalidUpdate);
-    assert!(e.detail.starts_with("updates[1]:"), "{}", e.detail);
+    assert!(is_invalid_update(&e, Some(1)), "{e:?}");
+    assert!(e.to_string().starts_with("updates[1]:"), "{e}");
     assert_eq!(s.map_version(), 0);
-    assert_eq!(s.plan(), &before);
-    let AnyGrid::D2(g) = s.grid() else { panic!() };
+    assert_eq!(s.plan().path(), before);
     assert!(
-        !g.is_blocked([10, 4]),
+        !s.grid().is_blocked([10, 4]),
         "the valid first update was not applied"
     );
     for bad in [
@@ -148,26 +157,32 @@ fn a_bad_update_in_a_batch_changes_nothing() {
         },
     ] {
         let e = apply(&mut s, std::slice::from_ref(&bad)).unwrap_err();
-        assert_eq!(e.code, ErrorCode::InvalidUpdate, "{bad:?}");
+        assert!(is_invalid_update(&e, Some(0)), "{bad:?}: {e:?}");
     }
+    let many = vec![robot(1.5, 5.5); UpdateLimits::default().max_batch + 1];
+    let e = apply(&mut s, &many).unwrap_err();
+    assert!(matches!(e, SessionError::BatchTooLarge { .. }), "{e:?}");
     assert_eq!(s.updates_applied(), 0);
 }
 
 #[test]
 fn a_robot_on_its_path_trims_it_and_a_robot_off_it_replans() {
-    let limits = PlanContext::default();
-    let mut s = Session::open(&request(), None, &limits).unwrap();
+    let mut s = open(&request(), None);
     let before = s.plan().clone();
     // A point of the current path, a little way along.
-    let p0 = &before.path[0];
-    let p1 = &before.path[1];
+    let p0 = before.path()[0];
+    let p1 = before.path()[1];
     let (x, y) = (p0[0] + 0.5 * (p1[0] - p0[0]), p0[1] + 0.5 * (p1[1] - p0[1]));
     let a = apply(&mut s, &[robot(x, y)]).unwrap();
     assert_eq!((a.reason, a.plan_changed), (None, true));
     assert_eq!(s.replans(), 0);
     assert_plan_valid(&s);
-    assert_eq!(s.plan().path[1..], before.path[1..]);
-    assert!(s.plan().cost.unwrap() < before.cost.unwrap());
+    assert_eq!(s.plan().path()[1..], before.path()[1..]);
+    assert!(s.plan().cost().unwrap() < before.cost().unwrap());
+    // A trim changes the path only: the run's figures stay.
+    let (now, was) = (s.plan().run().unwrap(), before.run().unwrap());
+    assert_eq!(now.stats, was.stats);
+    assert_eq!(now.tree.len(), was.tree.len());
     // Far from the path (more than a step): a re-plan from there.
     let a = apply(&mut s, &[robot(5.5, 0.5)]).unwrap();
     if a.reason.is_some() {
@@ -179,8 +194,7 @@ fn a_robot_on_its_path_trims_it_and_a_robot_off_it_replans() {
 
 #[test]
 fn goal_changes_replan_and_a_covered_goal_waits_for_the_map_to_clear() {
-    let limits = PlanContext::default();
-    let mut s = Session::open(&request(), None, &limits).unwrap();
+    let mut s = open(&request(), None);
     let a = apply(
         &mut s,
         &[Update::Goal {
@@ -191,9 +205,18 @@ fn goal_changes_replan_and_a_covered_goal_waits_for_the_map_to_clear() {
     assert_eq!(a.reason, Some(ReplanReason::GoalChanged));
     assert_plan_valid(&s);
     // The world closes over the goal: no path, and the session lives on.
+    let tree_nodes = s.plan().tree().len();
     let a = apply(&mut s, &[patch(14, 7, 3, 3, 100)]).unwrap();
     assert_eq!(a.reason, Some(ReplanReason::Blocked));
-    assert_eq!(s.plan().status, PlanStatus::NoPath);
+    let blocked = s.plan();
+    assert!(!blocked.solved() && blocked.path().is_empty() && blocked.run().is_none());
+    assert_eq!(blocked.stop(), PlanStop::StartOrGoalBlocked);
+    assert_eq!(
+        (blocked.planner(), blocked.seed()),
+        (PlannerKind::RrtStar, 3)
+    );
+    assert_eq!(blocked.tree().len(), tree_nodes, "the tree is kept");
+    assert!(s.improvement().is_none());
     let a = apply(&mut s, &[patch(14, 7, 3, 3, 0)]).unwrap();
     // No path is never "still free": the next map change tries again.
     assert_eq!(a.reason, Some(ReplanReason::Blocked));
@@ -204,17 +227,17 @@ fn goal_changes_replan_and_a_covered_goal_waits_for_the_map_to_clear() {
 #[test]
 fn an_improvement_lowers_the_cost_unless_the_session_moved_on() {
     let limits = PlanContext::default();
-    let mut s = Session::open(&request(), Some(30.0), &limits).unwrap();
+    let mut s = open(&request(), Some(30.0));
     apply(&mut s, &[wall(10)]).unwrap();
-    let first = s.plan().cost.unwrap();
+    let first = s.plan().cost().unwrap();
     let job = s.improvement().expect("a solved plan with a tree");
     let done = job.run(&limits).expect("the improvement ran");
     if s.finish_improvement(done) {
-        assert!(s.plan().cost.unwrap() < first);
+        assert!(s.plan().cost().unwrap() < first);
         assert_eq!(s.improvements(), 1);
         // The next robot update on the path pushes the improved plan again,
         // starting at the robot: clients that had moved on follow it too.
-        let (p0, p1) = (s.plan().path[0].clone(), s.plan().path[1].clone());
+        let (p0, p1) = (s.plan().path()[0], s.plan().path()[1]);
         let on_path = robot(0.5 * (p0[0] + p1[0]), 0.5 * (p0[1] + p1[1]));
         let a = apply(&mut s, std::slice::from_ref(&on_path)).unwrap();
         assert_eq!(a.reason, Some(ReplanReason::Improved));
@@ -227,9 +250,9 @@ fn an_improvement_lowers_the_cost_unless_the_session_moved_on() {
     let job = s.improvement().unwrap();
     let done = job.run(&limits).unwrap();
     apply(&mut s, &[patch(0, 0, 1, 1, 100)]).unwrap();
-    let before = s.plan().clone();
+    let before = s.plan().path().to_vec();
     assert!(!s.finish_improvement(done));
-    assert_eq!(s.plan(), &before);
+    assert_eq!(s.plan().path(), before);
 }
 
 fn obstacles_request() -> PlanRequest {
@@ -244,8 +267,7 @@ fn obstacles_request() -> PlanRequest {
 
 #[test]
 fn obstacle_sessions_add_and_remove_shapes_by_id() {
-    let limits = PlanContext::default();
-    let mut s = Session::open(&obstacles_request(), None, &limits).unwrap();
+    let mut s = open(&obstacles_request(), None);
     // A box across the whole corridor above the rectangle: no way through.
     let add = Update::Obstacles {
         remove: Vec::new(),
@@ -259,7 +281,7 @@ fn obstacle_sessions_add_and_remove_shapes_by_id() {
     };
     let a = apply(&mut s, std::slice::from_ref(&add)).unwrap();
     assert_eq!((a.map_version, a.reason), (1, Some(ReplanReason::Blocked)));
-    assert_eq!(s.plan().status, PlanStatus::NoPath);
+    assert!(!s.plan().solved());
     // The same id twice, an unknown id, a patch: rejected, nothing changes.
     for bad in [
         add.clone(),
@@ -270,7 +292,7 @@ fn obstacle_sessions_add_and_remove_shapes_by_id() {
         patch(0, 0, 1, 1, 100),
     ] {
         let e = apply(&mut s, &[bad]).unwrap_err();
-        assert_eq!(e.code, ErrorCode::InvalidUpdate);
+        assert!(is_invalid_update(&e, Some(0)), "{e:?}");
     }
     assert_eq!(s.map_version(), 1);
     // Removing the initial rectangle opens the bottom.
@@ -286,21 +308,23 @@ fn obstacle_sessions_add_and_remove_shapes_by_id() {
     assert_plan_valid(&s);
     assert!(s
         .plan()
-        .path
+        .path()
         .iter()
         .all(|p| p[1] < 4.0 || !(9.0..=11.0).contains(&p[0])));
 }
 
 #[test]
 fn a_3d_session_replans_around_a_blocking_box_patch() {
-    let limits = PlanContext::default();
     let req: PlanRequest = serde_json::from_value(json!({
         "map": {"format": "grid", "size": [16, 8, 8], "resolution": 1.0, "cells": vec![0; 16 * 64]},
         "start": [1.5, 4.5, 4.5], "goal": [14.5, 4.5, 4.5], "planner": "rrt_star",
         "params": {"seed": 9, "max_time_ms": 50}
     }))
     .unwrap();
-    let mut s = Session::open(&req, None, &limits).unwrap();
+    let AnySession::D3(mut s) = AnySession::open(&req, None, &PlanContext::default()).unwrap()
+    else {
+        panic!("3D")
+    };
     // A slab across x = 8 leaving only the top layer open.
     let slab = Update::MapPatch {
         x: 8,
@@ -313,10 +337,33 @@ fn a_3d_session_replans_around_a_blocking_box_patch() {
     };
     let a = apply(&mut s, &[slab]).unwrap();
     assert_eq!((a.map_version, a.reason), (1, Some(ReplanReason::Blocked)));
-    let AnyGrid::D3(g) = s.grid() else {
-        panic!("3D")
-    };
-    assert!(g.is_blocked([8, 3, 3]));
-    assert!(path_free(&g, s.plan()));
-    assert!(s.plan().path.iter().any(|p| p[2] >= 7.0), "over the slab");
+    assert!(s.grid().is_blocked([8, 3, 3]));
+    assert_plan_valid(&s);
+    assert!(s.plan().path().iter().any(|p| p[2] >= 7.0), "over the slab");
+}
+
+#[test]
+fn open_refuses_what_a_plan_request_refuses_with_typed_errors() {
+    let ctx = PlanContext::default();
+    let e = AnySession::open(&request(), Some(0.0), &ctx).unwrap_err();
+    assert_eq!(e, SessionError::InvalidReplanTime(0.0));
+    let mut req = request();
+    req.start = vec![25.0, 5.0];
+    let e = AnySession::open(&req, None, &ctx).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            SessionError::Engine(EngineError::OutsideMap {
+                end: crate::engine::End::Start,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    req.start = vec![1.5];
+    let e = AnySession::open(&req, None, &ctx).unwrap_err();
+    assert!(
+        matches!(&e, SessionError::Engine(EngineError::Rejected(api)) if api.detail.contains("coordinates")),
+        "{e:?}"
+    );
 }

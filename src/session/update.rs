@@ -1,68 +1,14 @@
-//! Session updates: the wire types and how one update changes a session's
-//! world (its un-inflated map, obstacle set, robot and goal). Every check
-//! happens here, on a copy of the world, so that a rejected batch leaves the
-//! session as it was.
+//! Session updates: how one [`Update`] (the wire type, parsed here) changes
+//! a session's world (its un-inflated map, obstacle set, robot and goal).
+//! Every check happens here, on a copy of the world, so that a rejected
+//! batch leaves the session as it was.
 
-use serde::{Deserialize, Serialize};
-
-use super::obstacles::{NamedObstacle, ObstacleSet};
-use crate::api::problem::{ApiError, ErrorCode};
+use super::error::{invalid_update, SessionError};
+use super::obstacles::ObstacleSet;
+use crate::api::session::Update;
 use crate::map::values::value_is_blocked;
 use crate::map::{Grid, MapOptions};
 use crate::planning::Bounds;
-
-/// One incremental change, as sent to `POST /v1/sessions/{id}/updates` or
-/// over the stream.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Update {
-    /// Cells replaced in a rectangle (box in 3D), with ROS
-    /// `map_msgs/OccupancyGridUpdate` semantics: `x`, `y` (`z`) is the
-    /// lower corner in cells, `data` the new ROS values (−1, 0–100),
-    /// row-major with x fastest; the map's value rules and robot-radius
-    /// inflation apply as for the initial map. Not for sessions created
-    /// from an `obstacles` map (use `obstacles`).
-    MapPatch {
-        /// First cell column.
-        x: usize,
-        /// First cell row.
-        y: usize,
-        /// First cell layer (3D maps only).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        z: Option<usize>,
-        /// Columns.
-        width: usize,
-        /// Rows.
-        height: usize,
-        /// Layers (3D maps only).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        depth: Option<usize>,
-        /// `width × height (× depth)` ROS values.
-        data: Vec<i8>,
-    },
-    /// Shapes removed and added, for sessions created from an `obstacles`
-    /// map. `remove` is applied first, so moving an obstacle is a remove
-    /// and an add of the same id. The create request's shapes have the ids
-    /// `circles/0`, `rectangles/1`, `spheres/0`, `boxes/2`, … .
-    Obstacles {
-        /// Ids to remove.
-        #[serde(default)]
-        remove: Vec<String>,
-        /// Shapes to add, each with a new id.
-        #[serde(default)]
-        add: Vec<NamedObstacle>,
-    },
-    /// The robot's current position (world coordinates): plan from there.
-    Robot {
-        /// Position, 2 or 3 numbers.
-        position: Vec<f64>,
-    },
-    /// A new goal (world coordinates).
-    Goal {
-        /// Position, 2 or 3 numbers.
-        position: Vec<f64>,
-    },
-}
 
 /// Limits on updates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,9 +40,11 @@ pub(super) struct World<const D: usize> {
     pub grid: Grid<D>,
     /// For sessions from an `obstacles` map: the shapes `base` is built
     /// from.
-    pub obstacles: Option<ObstacleSet>,
-    pub robot: Vec<f64>,
-    pub goal: Vec<f64>,
+    pub obstacles: Option<ObstacleSet<D>>,
+    /// The robot's last known position, world coordinates.
+    pub robot: [f64; D],
+    /// The goal, world coordinates.
+    pub goal: [f64; D],
 }
 
 /// What a batch changed.
@@ -118,30 +66,23 @@ impl<const D: usize> Changes<D> {
     }
 }
 
-pub(super) fn invalid_update(index: usize, detail: impl std::fmt::Display) -> ApiError {
-    ApiError::new(
-        ErrorCode::InvalidUpdate,
-        format!("updates[{index}]: {detail}"),
-    )
-}
-
+/// A position update's coordinates, typed: `D` finite numbers strictly
+/// inside the map.
 fn position<const D: usize>(
     grid: &Grid<D>,
     index: usize,
     what: &str,
     p: &[f64],
-) -> Result<Vec<f64>, ApiError> {
-    if p.len() != D {
+) -> Result<[f64; D], SessionError> {
+    let Ok(a) = <[f64; D]>::try_from(p) else {
         return Err(invalid_update(
             index,
             format!("{what} has {} coordinates but the map is {D}D", p.len()),
         ));
-    }
-    if p.iter().any(|v| !v.is_finite()) {
+    };
+    if a.iter().any(|v| !v.is_finite()) {
         return Err(invalid_update(index, format!("{what} must be finite")));
     }
-    let mut a = [0.0; D];
-    a.copy_from_slice(p);
     let c = grid.world_to_cell(a);
     let size = grid.size();
     if !(0..D).all(|i| c[i] > 0.0 && c[i] < size[i] as f64) {
@@ -150,16 +91,7 @@ fn position<const D: usize>(
             format!("{what} {p:?} is not inside the map"),
         ));
     }
-    Ok(p.to_vec())
-}
-
-fn world_box<const D: usize>(lo: &[f64], hi: &[f64]) -> Bounds<D> {
-    let mut b = Bounds::new([0.0; D], [0.0; D]);
-    for a in 0..D {
-        b.lo[a] = lo[a];
-        b.hi[a] = hi[a];
-    }
-    b
+    Ok(a)
 }
 
 /// Applies update `index` of a batch to `w` (see [`Update`]).
@@ -170,7 +102,7 @@ pub(super) fn apply_one<const D: usize>(
     options: &MapOptions,
     limits: &UpdateLimits,
     changes: &mut Changes<D>,
-) -> Result<(), ApiError> {
+) -> Result<(), SessionError> {
     match update {
         // A position that did not change is no change (a waiting robot
         // reports the same position every tick).
@@ -204,11 +136,11 @@ pub(super) fn apply_one<const D: usize>(
             }
             for id in remove {
                 let (lo, hi) = set.remove(id).map_err(|e| invalid_update(index, e))?;
-                changes.regions.push(world_box(&lo, &hi));
+                changes.regions.push(Bounds::new(lo, hi));
             }
             for o in add {
-                let (lo, hi) = set.add(o, D).map_err(|e| invalid_update(index, e))?;
-                changes.regions.push(world_box(&lo, &hi));
+                let (lo, hi) = set.add(o).map_err(|e| invalid_update(index, e))?;
+                changes.regions.push(Bounds::new(lo, hi));
             }
             changes.obstacles = true;
         }
@@ -296,11 +228,10 @@ pub(super) fn apply_one<const D: usize>(
             if changed {
                 let res = w.base.resolution();
                 let o = w.base.origin();
-                let lo: Vec<f64> = (0..D).map(|a| o[a] + origin[a] as f64 * res).collect();
-                let hi: Vec<f64> = (0..D)
-                    .map(|a| o[a] + (origin[a] + extent[a]) as f64 * res)
-                    .collect();
-                changes.regions.push(world_box(&lo, &hi));
+                let lo: [f64; D] = std::array::from_fn(|a| o[a] + origin[a] as f64 * res);
+                let hi: [f64; D] =
+                    std::array::from_fn(|a| o[a] + (origin[a] + extent[a]) as f64 * res);
+                changes.regions.push(Bounds::new(lo, hi));
                 changes.cells = true;
             }
         }

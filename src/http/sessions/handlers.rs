@@ -1,0 +1,223 @@
+//! The thin handlers of `/v1/sessions`: create, read, delete and update,
+//! and [`apply_updates`], the one path by which the HTTP route and the
+//! stream change a session.
+
+use std::sync::atomic::Ordering;
+
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+
+use super::dto;
+use super::improve::spawn_improvement;
+use super::store::{owner_of, SessionHandle};
+use crate::api::problem::{ApiError, ErrorCode};
+use crate::api::request::PlanRequest;
+use crate::api::session::{SessionCreated, SessionInfo, Update, UpdateBatch, UpdateResult};
+use crate::http::extract::JsonBody;
+use crate::http::responses::{
+    BadRequest, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests, Unauthorized,
+    Unprocessable, UnsupportedMediaType,
+};
+use crate::http::AppState;
+use crate::session::{AnySession, ReplanReason, UpdateLimits};
+
+/// `POST /v1/sessions`.
+#[utoipa::path(
+    post,
+    path = "/v1/sessions",
+    tag = "sessions",
+    operation_id = "create_session",
+    summary = "Open a planning session",
+    description = "Same body as `POST /v1/plan` (plus `params.replan_time_ms`, the budget of \
+                   each re-plan, default 50 ms). Plans once and keeps the map, robot, goal and \
+                   plan in this process's memory until the session is deleted or idle for \
+                   `session_ttl_s`.",
+    request_body(content = PlanRequest, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Created, with the first plan.", body = SessionCreated),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+        (status = 500, response = Internal),
+        (status = 503, response = Overloaded),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn create(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    JsonBody(req): JsonBody<PlanRequest>,
+) -> Result<Response, ApiError> {
+    let limits = state.execution_limits(None);
+    let session = state
+        .on_worker(move || Ok(AnySession::open(&req, req.params.replan_time_ms, &limits)?))
+        .await?;
+    let plan = dto::plan_of(&session);
+    let id = state.sessions.insert(owner_of(&state, &headers), session)?;
+    let body = SessionCreated {
+        id: id.to_string(),
+        map_version: 0,
+        plan,
+    };
+    Ok((StatusCode::CREATED, Json(body)).into_response())
+}
+
+/// `GET /v1/sessions/{id}`.
+#[utoipa::path(
+    get,
+    path = "/v1/sessions/{id}",
+    tag = "sessions",
+    operation_id = "get_session",
+    summary = "A session's state",
+    params(("id" = String, Path, description = "The session id")),
+    responses(
+        (status = 200, description = "The session.", body = SessionInfo),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn get(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<Json<SessionInfo>, ApiError> {
+    let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    Ok(Json((*handle.info()).clone()))
+}
+
+/// `DELETE /v1/sessions/{id}`.
+#[utoipa::path(
+    delete,
+    path = "/v1/sessions/{id}",
+    tag = "sessions",
+    operation_id = "delete_session",
+    summary = "Close a session",
+    params(("id" = String, Path, description = "The session id")),
+    responses(
+        (status = 204, description = "Deleted."),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn delete(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<StatusCode, ApiError> {
+    state.sessions.remove(&id, &owner_of(&state, &headers))?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// `POST /v1/sessions/{id}/updates`.
+#[utoipa::path(
+    post,
+    path = "/v1/sessions/{id}/updates",
+    tag = "sessions",
+    operation_id = "update_session",
+    summary = "Apply map, robot or goal updates",
+    description = "One update or an array, applied in order and atomically: if any is \
+                   invalid, none is applied and the answer is `INVALID_UPDATE` naming its \
+                   index. Then the plan is kept if it is still free on the new map (a \
+                   robot position on the path trims it to start there), or re-planned from \
+                   the robot's position by repairing the previous tree, to the first \
+                   solution within `replan_time_ms` (`reason`: `blocked`, `robot_moved`, \
+                   `goal_changed`); a better path found afterwards is pushed to the stream \
+                   with `reason: improved`. At most `max_update_rate` messages per second \
+                   per session (429 `RATE_LIMITED`).",
+    params(("id" = String, Path, description = "The session id")),
+    request_body(content = UpdateBatch, content_type = "application/json"),
+    responses(
+        (status = 200, description = "Applied.", body = UpdateResult),
+        (status = 400, response = BadRequest),
+        (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+        (status = 413, response = PayloadTooLarge),
+        (status = 415, response = UnsupportedMediaType),
+        (status = 422, response = Unprocessable),
+        (status = 429, response = TooManyRequests),
+        (status = 500, response = Internal),
+        (status = 503, response = Overloaded),
+    ),
+    security((), ("api_key" = [])),
+)]
+pub async fn update(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+    JsonBody(batch): JsonBody<UpdateBatch>,
+) -> Result<Json<UpdateResult>, ApiError> {
+    let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let updates = match batch {
+        UpdateBatch::One(u) => vec![u],
+        UpdateBatch::Many(v) => v,
+    };
+    apply_updates(&state, handle, updates).await.map(Json)
+}
+
+/// Applies `updates` to a session on a planning worker and publishes a new
+/// plan to its streams when it changed (shared by the HTTP route and the
+/// stream); after a re-plan, schedules an improvement.
+///
+/// # Errors
+/// `RATE_LIMITED` beyond `max_update_rate`, the session's own errors
+/// (nothing applied), and the worker pool's.
+pub(super) async fn apply_updates(
+    state: &AppState,
+    handle: SessionHandle,
+    updates: Vec<Update>,
+) -> Result<UpdateResult, ApiError> {
+    let admitted = handle
+        .rate
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .try_take();
+    if !admitted {
+        return Err(ApiError::new(
+            ErrorCode::RateLimited,
+            format!(
+                "this session accepts at most {} update messages per second; slow down \
+                 (batch several updates into one message)",
+                state.config.max_update_rate
+            ),
+        ));
+    }
+    let limits = state.execution_limits(None);
+    let update_limits = UpdateLimits {
+        max_patch_cells: state.config.max_patch_cells,
+        ..UpdateLimits::default()
+    };
+    let h = handle.clone();
+    let (reason, result) = state
+        .on_worker(move || {
+            let mut s = h.lock();
+            let before = s.map_version();
+            let applied = s.apply(&updates, &update_limits, &limits)?;
+            if applied.reason.is_some() || applied.map_version != before {
+                // A running improvement works on an outdated map or plan.
+                h.improve_cancel.store(true, Ordering::SeqCst);
+            }
+            h.publish(
+                &s,
+                applied.reason,
+                applied.plan_changed || applied.map_version != before,
+            );
+            let result = UpdateResult {
+                map_version: applied.map_version,
+                replanned: applied.reason.is_some(),
+                reason: applied.reason.map(Into::into),
+                plan: dto::plan_of(&s),
+            };
+            Ok((applied.reason, result))
+        })
+        .await?;
+    if reason.is_some_and(|r| r != ReplanReason::Improved) {
+        spawn_improvement(state, handle);
+    }
+    Ok(result)
+}

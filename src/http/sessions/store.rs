@@ -1,0 +1,336 @@
+//! The in-memory session store: random ids, owners (a hash of the API key),
+//! idle expiry, the session limit, and per session the lock, the plan
+//! channel every stream watches (pub/sub), the cached `GET` view and the
+//! update-rate token bucket.
+
+use std::collections::HashMap;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex, MutexGuard, RwLock};
+use std::time::{Duration, Instant};
+
+use axum::http::HeaderMap;
+use sha2::{Digest, Sha256};
+use tokio::sync::watch;
+use uuid::Uuid;
+
+use super::dto;
+use crate::api::problem::{ApiError, ErrorCode};
+use crate::api::session::{PlanEvent, SessionInfo};
+use crate::http::AppState;
+use crate::session::{AnySession, ReplanReason};
+
+/// A hash of the API key that created a session (`None` with auth off).
+pub type Owner = Option<[u8; 32]>;
+
+/// The owner of a request: a hash of its bearer key when auth is on (the
+/// auth middleware has already checked the key). Only the hash is kept, so
+/// the store never holds a key.
+pub(super) fn owner_of(state: &AppState, headers: &HeaderMap) -> Owner {
+    if state.config.api_keys.is_empty() {
+        return None;
+    }
+    let token = crate::http::middleware::bearer_token(headers).unwrap_or_default();
+    Some(Sha256::digest(token.as_bytes()).into())
+}
+
+struct Entry {
+    owner: Owner,
+    last_used: Instant,
+    handle: SessionHandle,
+}
+
+/// A session and the channel its plans are published on.
+#[derive(Clone)]
+pub struct SessionHandle {
+    /// The session (locked only by planning workers, never on the async
+    /// runtime: a re-plan may hold it for `replan_time_ms`).
+    pub session: Arc<Mutex<AnySession>>,
+    /// The latest plan event; every stream watches it. A watch channel keeps
+    /// only the newest value, so a slow reader skips intermediate plans
+    /// (latest wins) instead of buffering them.
+    pub events: Arc<watch::Sender<Arc<PlanEvent>>>,
+    /// What `GET /v1/sessions/{id}` answers, replaced after every change
+    /// (the lock is held only to swap the pointer).
+    view: Arc<RwLock<Arc<SessionInfo>>>,
+    /// Admission of update messages (`max_update_rate`).
+    pub(super) rate: Arc<Mutex<TokenBucket>>,
+    /// An improvement is queued or running.
+    pub(super) improving: Arc<AtomicBool>,
+    /// Raised to stop a running improvement that a change made moot.
+    pub(super) improve_cancel: Arc<AtomicBool>,
+}
+
+impl SessionHandle {
+    /// The session, locked (a panicked holder left it consistent: every
+    /// change is staged and committed at once).
+    pub(super) fn lock(&self) -> MutexGuard<'_, AnySession> {
+        self.session.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// What `GET /v1/sessions/{id}` answers now.
+    pub(super) fn info(&self) -> Arc<SessionInfo> {
+        self.view.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Publishes `s` after a change: a re-plan (or improvement) is pushed
+    /// to every stream; a trimmed or kept plan on a new map version
+    /// replaces the latest event silently, so that a stream opened later
+    /// starts from it.
+    pub(super) fn publish(
+        &self,
+        s: &AnySession,
+        reason: Option<ReplanReason>,
+        silent_change: bool,
+    ) {
+        let id = self.info().id.clone();
+        let plan = dto::plan_of(s);
+        *self.view.write().unwrap_or_else(|e| e.into_inner()) =
+            Arc::new(dto::info_of(id, s, plan.clone()));
+        let event = |reason| {
+            Arc::new(PlanEvent {
+                map_version: s.map_version(),
+                reason,
+                plan: plan.clone(),
+            })
+        };
+        if let Some(r) = reason {
+            self.events.send_replace(event(Some(r.into())));
+        } else if silent_change {
+            self.events.send_if_modified(|e| {
+                *e = event(e.reason);
+                false
+            });
+        }
+    }
+}
+
+/// A token bucket: `rate` tokens per second, holding at most `burst`.
+#[derive(Debug)]
+pub(super) struct TokenBucket {
+    tokens: f64,
+    burst: f64,
+    rate: f64,
+    last: Instant,
+}
+
+impl TokenBucket {
+    fn new(rate: f64) -> Self {
+        let burst = rate.max(1.0);
+        Self {
+            tokens: burst,
+            burst,
+            rate,
+            last: Instant::now(),
+        }
+    }
+
+    /// Takes a token if one is there.
+    pub(super) fn try_take(&mut self) -> bool {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last).as_secs_f64();
+        self.last = now;
+        self.tokens = (self.tokens + dt * self.rate).min(self.burst);
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// The sessions of this process.
+pub struct SessionStore {
+    entries: Mutex<HashMap<Uuid, Entry>>,
+    max_sessions: usize,
+    ttl: Duration,
+    max_update_rate: f64,
+}
+
+fn not_found(id: &str) -> ApiError {
+    ApiError::new(
+        ErrorCode::NotFound,
+        format!("no session {id} (it may have expired after its idle TTL; create a new one)"),
+    )
+}
+
+impl SessionStore {
+    /// A store holding at most `max_sessions`, each removed after `ttl`
+    /// without a request, each taking at most `max_update_rate` update
+    /// messages per second.
+    pub fn new(max_sessions: usize, ttl: Duration, max_update_rate: f64) -> Self {
+        Self {
+            entries: Mutex::new(HashMap::new()),
+            max_sessions,
+            ttl,
+            max_update_rate,
+        }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, HashMap<Uuid, Entry>> {
+        self.entries.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn sweep(&self, entries: &mut HashMap<Uuid, Entry>) {
+        let ttl = self.ttl;
+        entries.retain(|_, e| e.last_used.elapsed() < ttl);
+    }
+
+    /// Adds a session and returns its new (random, v4) id.
+    ///
+    /// # Errors
+    /// `TOO_MANY_SESSIONS` at the limit (after removing expired ones).
+    pub fn insert(&self, owner: Owner, session: AnySession) -> Result<Uuid, ApiError> {
+        let mut entries = self.lock();
+        self.sweep(&mut entries);
+        if entries.len() >= self.max_sessions {
+            return Err(ApiError::new(
+                ErrorCode::TooManySessions,
+                format!(
+                    "the service holds its maximum of {} sessions; delete one or retry later",
+                    self.max_sessions
+                ),
+            ));
+        }
+        let id = Uuid::new_v4();
+        let plan = dto::plan_of(&session);
+        let first = PlanEvent {
+            map_version: session.map_version(),
+            reason: None,
+            plan: plan.clone(),
+        };
+        let (events, _) = watch::channel(Arc::new(first));
+        let view = dto::info_of(id.to_string(), &session, plan);
+        entries.insert(
+            id,
+            Entry {
+                owner,
+                last_used: Instant::now(),
+                handle: SessionHandle {
+                    session: Arc::new(Mutex::new(session)),
+                    events: Arc::new(events),
+                    view: Arc::new(RwLock::new(Arc::new(view))),
+                    rate: Arc::new(Mutex::new(TokenBucket::new(self.max_update_rate))),
+                    improving: Arc::new(AtomicBool::new(false)),
+                    improve_cancel: Arc::new(AtomicBool::new(false)),
+                },
+            },
+        );
+        Ok(id)
+    }
+
+    /// The session `id` if it exists, has not expired and belongs to
+    /// `owner`; touching it restarts its idle TTL.
+    ///
+    /// # Errors
+    /// `NOT_FOUND` otherwise.
+    pub fn get(&self, id: &str, owner: &Owner) -> Result<SessionHandle, ApiError> {
+        let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
+        let mut entries = self.lock();
+        self.sweep(&mut entries);
+        match entries.get_mut(&uuid) {
+            Some(e) if &e.owner == owner => {
+                e.last_used = Instant::now();
+                Ok(e.handle.clone())
+            }
+            _ => Err(not_found(id)),
+        }
+    }
+
+    /// Removes the session `id` of `owner`.
+    ///
+    /// # Errors
+    /// `NOT_FOUND` as for [`SessionStore::get`].
+    pub fn remove(&self, id: &str, owner: &Owner) -> Result<(), ApiError> {
+        let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
+        let mut entries = self.lock();
+        self.sweep(&mut entries);
+        match entries.get(&uuid) {
+            Some(e) if &e.owner == owner => {
+                entries.remove(&uuid);
+                Ok(())
+            }
+            _ => Err(not_found(id)),
+        }
+    }
+
+    /// Sessions held now (expired ones included until the next sweep).
+    pub fn len(&self) -> usize {
+        self.lock().len()
+    }
+
+    /// Whether no session is held.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::request::PlanRequest;
+    use crate::api::session::Update;
+    use crate::engine::PlanContext;
+    use crate::session::UpdateLimits;
+    use serde_json::json;
+
+    fn session() -> AnySession {
+        let req: PlanRequest = serde_json::from_value(json!({
+            "map": {"format": "grid", "size": [20, 10], "resolution": 1.0, "cells": vec![0; 200]},
+            "start": [1.5, 5.5], "goal": [18.5, 5.5], "planner": "rrt_star",
+            "params": {"seed": 3, "max_time_ms": 20}
+        }))
+        .unwrap();
+        AnySession::open(&req, None, &PlanContext::default()).unwrap()
+    }
+
+    fn patch(x: usize, v: i8) -> Update {
+        serde_json::from_value(
+            json!({"type": "map_patch", "x": x, "y": 0, "width": 1, "height": 9, "data": vec![v; 9]}),
+        )
+        .unwrap()
+    }
+
+    #[tokio::test]
+    async fn a_slow_watcher_gets_the_latest_plan_not_every_one() {
+        let store = SessionStore::new(10, Duration::from_secs(60), 100.0);
+        let id = store.insert(None, session()).unwrap();
+        let handle = store.get(&id.to_string(), &None).unwrap();
+        let mut watcher = handle.events.subscribe();
+        watcher.borrow_and_update();
+        // Three re-plans while the watcher does not read.
+        let limits = PlanContext::default();
+        for (x, v) in [(10, 100), (10, 0), (12, 100)] {
+            let mut s = handle.lock();
+            let a = s
+                .apply(&[patch(x, v)], &UpdateLimits::default(), &limits)
+                .unwrap();
+            handle.publish(&s, a.reason.or(Some(ReplanReason::Blocked)), false);
+        }
+        watcher.changed().await.unwrap();
+        let seen = watcher.borrow_and_update().clone();
+        assert_eq!(seen.map_version, 3, "the newest plan, not the first");
+        assert!(!watcher.has_changed().unwrap(), "nothing else is queued");
+        // A silent change (a trimmed or kept plan) is not pushed, but a
+        // stream opened later starts from it; GET reflects it at once.
+        let far = patch(0, 100);
+        {
+            let mut s = handle.lock();
+            s.apply(&[far], &UpdateLimits::default(), &limits).unwrap();
+            handle.publish(&s, None, true);
+        }
+        assert!(!watcher.has_changed().unwrap());
+        assert_eq!(handle.events.subscribe().borrow().map_version, 4);
+        assert_eq!(handle.info().map_version, 4);
+    }
+
+    #[test]
+    fn the_token_bucket_admits_a_burst_then_the_rate() {
+        let mut b = TokenBucket::new(2.0);
+        assert!(b.try_take() && b.try_take());
+        assert!(!b.try_take());
+        b.last -= Duration::from_millis(600);
+        assert!(b.try_take(), "1.2 tokens came back");
+        assert!(!b.try_take());
+    }
+}
