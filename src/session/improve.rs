@@ -51,7 +51,7 @@ impl<const D: usize> Improvement<D> {
         match run.ok()? {
             Run::Planned(plan) => Some(Improved {
                 epoch: self.epoch,
-                plan,
+                plan: *plan,
             }),
             Run::Blocked(_) => None,
         }

@@ -37,8 +37,8 @@
 //! - [`update`]: one update applied to the world;
 //! - [`obstacles`]: the named shapes of an `obstacles` session;
 //! - [`run`]: planner runs (first plan, re-plan on a repaired tree);
-//! - [`improve`]: improvements;
-//! - [`error`]: [`SessionError`].
+//! - [`improve`]: the improvements after a re-plan;
+//! - [`error`]: the typed [`SessionError`].
 
 mod error;
 mod improve;
@@ -395,7 +395,7 @@ impl<const D: usize> Session<D> {
                 (None, true)
             }
             Change::Replanned(reason, Run::Planned(p)) => {
-                self.plan = SessionPlan::new(p);
+                self.plan = SessionPlan::new(*p);
                 self.stale = Changed::Nothing;
                 (Some(reason), true)
             }

@@ -18,7 +18,7 @@ const MAX_STALE_REGIONS: usize = 64;
 #[derive(Debug)]
 pub(super) enum Run<const D: usize> {
     /// A plan (solved or not), its tree thinned.
-    Planned(Plan<D>),
+    Planned(Box<Plan<D>>),
     /// The robot or the goal is inside an obstacle: nothing ran.
     Blocked(Blocked),
 }
@@ -55,7 +55,7 @@ pub(super) fn run_planner<const D: usize>(
     let inflated = params.robot_radius.unwrap_or(0.0) > 0.0;
     let job = PlanJob::new(&world.grid, start, world.goal, kind, resolved, inflated);
     match job.and_then(|job| plan_kept(&job, ctx, warm)) {
-        Ok(run) => Ok(Run::Planned(run)),
+        Ok(run) => Ok(Run::Planned(Box::new(run))),
         // The world moved onto the robot or the goal: no path for now.
         Err(EngineError::Blocked { .. }) => Ok(Run::Blocked(Blocked {
             kind,
