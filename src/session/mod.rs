@@ -21,7 +21,7 @@
 //! A re-plan repairs the previous tree rather than starting over: nodes and
 //! edges inside the changed regions are re-checked and dropped when
 //! blocked, the rest is kept, and the tree is re-rooted at the robot
-//! ([`crate::planning::repair`]). It then grows with the session's planner
+//! ([`crate::planning::repair()`]). It then grows with the session's planner
 //! (the learned sampler re-encodes the changed map) until the first
 //! solution, within `replan_time_ms`, so a blocked robot gets a new path
 //! quickly. [`Session::improvement`] then continues from that tree for
@@ -33,12 +33,12 @@
 //!
 //! Nothing here knows about HTTP or the response DTOs: the service converts
 //! at its edge (`http::sessions`). Layout:
-//! - [`plan`]: [`SessionPlan`], and the free-path and trim checks;
-//! - [`update`]: one update applied to the world;
-//! - [`obstacles`]: the named shapes of an `obstacles` session;
-//! - [`run`]: planner runs (first plan, re-plan on a repaired tree);
-//! - [`improve`]: the improvements after a re-plan;
-//! - [`error`]: the typed [`SessionError`].
+//! - `plan`: [`SessionPlan`], and the free-path and trim checks;
+//! - `update`: one update applied to the world;
+//! - `obstacles`: the named shapes of an `obstacles` session;
+//! - `run`: planner runs (first plan, re-plan on a repaired tree);
+//! - `improve`: the improvements after a re-plan;
+//! - `error`: the typed [`SessionError`].
 
 mod error;
 mod improve;

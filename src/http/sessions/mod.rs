@@ -1,11 +1,11 @@
 //! Planning sessions over HTTP: the edge between [`crate::session`] and the
 //! wire.
 //!
-//! - [`store`]: the in-memory store (ids, owners, idle expiry, the session
+//! - `store`: the in-memory store (ids, owners, idle expiry, the session
 //!   and update-rate limits) and the per-session plan channel;
-//! - [`handlers`]: the thin handlers of `/v1/sessions`;
-//! - [`stream`]: the WebSocket loop of `/v1/sessions/{id}/stream`;
-//! - [`improve`]: the background improvements after a re-plan;
+//! - `handlers`: the thin handlers of `/v1/sessions`;
+//! - `stream`: the WebSocket loop of `/v1/sessions/{id}/stream`;
+//! - `improve`: the background improvements after a re-plan;
 //! - [`dto`]: domain plans and errors to the wire types of
 //!   [`crate::api::session`].
 //!
