@@ -29,8 +29,8 @@ impl PlannerKind {
     /// benchmark suite (`rrtformer bench --suite`, docs/benchmarks.md) the
     /// bundled models, engaged after 500 iterations, were as fast as
     /// `rrt_star` where it rarely engages and 0.47 × its first-solution time
-    /// on `large2d`, but 1.3–3.5 × slower on five of the eight hard families
-    /// (gaps, rooms, warehouse, mazes, 3D gaps); `informed_rrt_star` ties
+    /// on `large2d`, but 1.3–3.5 × slower on the six other hard families
+    /// (gaps, trap around the goal, rooms, warehouse, mazes, 3D gaps); `informed_rrt_star` ties
     /// with `rrt_star` to the first solution (it is the same search until
     /// then). Name `rrt_star_former` to use the learned sampler.
     pub const DEFAULT: PlannerKind = PlannerKind::RrtStar;
