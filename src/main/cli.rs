@@ -117,7 +117,9 @@ pub struct PlanArgs {
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Scene family: paper2d, paper2d-fixed, paper3d, nav2-real.
+    /// Scene family: paper2d, paper2d-fixed, paper3d, nav2-real, gaps2d,
+    /// trap-start2d, trap-goal2d, rooms2d, warehouse2d, maze2d, large2d,
+    /// gaps3d.
     #[arg(long, default_value = "paper2d")]
     pub family: Family,
     /// Number of scenes (evaluation seeds first-seed..first-seed+N).
@@ -127,8 +129,10 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 0)]
     pub first_seed: u64,
     /// Comma-separated planners: rrt_star, informed_rrt_star,
-    /// rrt_star_former (α = 0.5) or rrt_star_former@A (α = A), astar,
-    /// theta_star, ompl_rrt_star, ompl_informed_rrt_star.
+    /// rrt_star_former (α = 0.5, engaged after 500 iterations),
+    /// rrt_star_former@A (α = A), rrt_star_former#N (engaged after N;
+    /// both: rrt_star_former@A#N), astar, theta_star, ompl_rrt_star,
+    /// ompl_informed_rrt_star.
     #[arg(
         long,
         value_delimiter = ',',
