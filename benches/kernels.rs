@@ -1,0 +1,123 @@
+//! Criterion benches of the planner's kernels, so that every change to them
+//! is measured: nearest neighbour, segment check, one RRT* iteration (as a
+//! 1000-iteration run), the map resampling for the model, the encoder and
+//! one sampler call (2D and 3D).
+//!
+//! `cargo bench --bench kernels` (the learned kernels need the ONNX Runtime
+//! library: `bash scripts/fetch_onnxruntime.sh`; they are skipped without it).
+
+#[path = "../src/main/onnxruntime.rs"]
+mod onnxruntime;
+
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use rand::{Rng, SeedableRng};
+use rrtformer::engine::free_volume;
+use rrtformer::learned::{resample_occupancy, LearnedModel};
+use rrtformer::planning::nn::GridIndex;
+use rrtformer::planning::{
+    plan, Bounds, GoalBiased, GridChecker, MotionValidator, PlannerRng, Point, Problem,
+    RrtStarConfig, Termination, UniformSampler,
+};
+use rrtformer::scenes::{gaps2d, large2d, paper2d};
+
+fn nearest_neighbour(c: &mut Criterion) {
+    let mut rng = PlannerRng::seed_from_u64(1);
+    let mut index = GridIndex::<2>::new([0.0, 0.0], [100.0, 100.0], 4.0);
+    for id in 0..5000u32 {
+        index.insert(
+            id,
+            &Point::<2>::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)),
+        );
+    }
+    c.bench_function("nearest of 5000 nodes (2D)", |b| {
+        b.iter_batched(
+            || Point::<2>::new(rng.random_range(0.0..100.0), rng.random_range(0.0..100.0)),
+            |q| index.nearest(&q),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+fn segment_check(c: &mut Criterion) {
+    let scene = paper2d(3);
+    let checker = GridChecker::new(&scene.grid);
+    let mut rng = PlannerRng::seed_from_u64(2);
+    c.bench_function("segment check, 4-cell step (paper2d)", |b| {
+        b.iter_batched(
+            || {
+                let a = Point::<2>::new(rng.random_range(5.0..95.0), rng.random_range(5.0..95.0));
+                let t: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+                (a, a + Point::<2>::new(4.0 * t.cos(), 4.0 * t.sin()))
+            },
+            |(a, b)| checker.is_motion_valid(&a, &b),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+fn rrt_star_iterations(c: &mut Criterion) {
+    let scene = gaps2d(0);
+    let checker = GridChecker::new(&scene.grid);
+    let (lo, hi) = scene.grid.world_bounds();
+    let problem = Problem {
+        start: Point::<2>::from(scene.start),
+        goal: Point::<2>::from(scene.goal),
+        bounds: Bounds::new(lo, hi),
+        free_volume: free_volume(&scene.grid),
+    };
+    let config = RrtStarConfig::new(4.0);
+    let term = Termination::default().with_max_iterations(Some(1000));
+    c.bench_function("rrt_star, 1000 iterations (gaps2d seed 0)", |b| {
+        b.iter(|| {
+            let mut rng = PlannerRng::seed_from_u64(7);
+            let mut sampler = GoalBiased {
+                inner: UniformSampler,
+                bias: 0.05,
+            };
+            plan(&problem, &checker, &mut sampler, &config, &term, &mut rng)
+        })
+    });
+}
+
+fn learned_kernels(c: &mut Criterion) {
+    let large = large2d(0);
+    c.bench_function("resample 1200x1200 to 100x100", |b| {
+        b.iter(|| resample_occupancy(&large.grid, &[100, 100]))
+    });
+    if onnxruntime::load_or_fetch().is_err() {
+        eprintln!("ONNX Runtime not available: skipping the encoder and sampler benches");
+        return;
+    }
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    for (name, side, d) in [("rrtformer2d", 100usize, 2usize), ("rrtformer3d", 50, 3)] {
+        let model = LearnedModel::load(&models, name).expect("bundled model");
+        let occupancy = vec![0.0f32; side.pow(d as u32)];
+        c.bench_function(&format!("encoder ({name})"), |b| {
+            b.iter(|| model.encode(&occupancy).unwrap())
+        });
+        let features = model.encode(&occupancy).unwrap();
+        for len in [8usize, 16] {
+            let tokens: Vec<f32> = (0..len * d).map(|i| 0.1 + 0.02 * i as f32).collect();
+            let mask = vec![1.0f32; len];
+            let (start, goal) = (vec![0.1f32; d], vec![0.9f32; d]);
+            c.bench_function(&format!("sampler call, L = {len} ({name})"), |b| {
+                b.iter(|| {
+                    model
+                        .sample_params(&features, &tokens, &mask, &start, &goal)
+                        .unwrap()
+                })
+            });
+        }
+    }
+}
+
+criterion_group!(
+    kernels,
+    nearest_neighbour,
+    segment_check,
+    rrt_star_iterations,
+    learned_kernels
+);
+criterion_main!(kernels);
