@@ -203,6 +203,7 @@ pub struct ImageSpec {
     pub origin: Option<Vec<f64>>,
     /// 0/1 or false/true; default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<NegateFlagSchema>)]
     pub negate: Option<NegateFlag>,
     /// Default 0.65.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -214,7 +215,36 @@ pub struct ImageSpec {
     pub free_thresh: Option<f64>,
     /// Default trinary.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<MapModeSchema>)]
     pub mode: Option<MapMode>,
+}
+
+// The wire schema of `map::image::MapMode` (the map module has no OpenAPI
+// derives); never built or deserialised itself. Its doc is the schema's
+// description.
+/// How pixel shades become occupancy values (map_server's `mode`).
+#[derive(utoipa::ToSchema)]
+#[schema(as = MapMode)]
+#[serde(rename_all = "lowercase")]
+pub enum MapModeSchema {
+    /// Occupied (100), free (0) or unknown (−1) by the two thresholds.
+    Trinary,
+    /// Like trinary at the ends, linear 0–100 in between; non-opaque → −1.
+    Scale,
+    /// The pixel value itself (0–100), −1 above 100.
+    Raw,
+}
+
+// The wire schema of `map::image::NegateFlag`, as above.
+/// map_server's `negate`, written either as 0/1 or as false/true.
+#[derive(utoipa::ToSchema)]
+#[schema(as = NegateFlag)]
+#[serde(untagged)]
+pub enum NegateFlagSchema {
+    /// `true` / `false`.
+    Bool(bool),
+    /// `0` / `1`.
+    Int(i64),
 }
 
 /// `{"format":"obstacles", …}`: shapes rasterised onto a grid. `bounds` fixes

@@ -44,8 +44,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{inflate::inflate, values::grid_from_values, Grid, MapError, MapLimits, MapOptions};
 
-/// How pixel shades become occupancy values (map_server's `mode`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
+/// How pixel shades become occupancy values (map_server's `mode`). Its
+/// OpenAPI schema is `api::map_spec::MapModeSchema`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MapMode {
     /// Occupied (100), free (0) or unknown (−1) by the two thresholds.
@@ -57,8 +58,9 @@ pub enum MapMode {
     Raw,
 }
 
-/// map_server's `negate`, written either as 0/1 or as false/true.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+/// map_server's `negate`, written either as 0/1 or as false/true. Its
+/// OpenAPI schema is `api::map_spec::NegateFlagSchema`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum NegateFlag {
     /// `true` / `false`.
