@@ -9,9 +9,18 @@
 //!   planner's collision checker; every path counts only after it passes.
 //! - [`scenes`]: deterministic benchmark scene generators and reference
 //!   planners (A*, Theta*).
-//! - [`api`]: the JSON request/response contract (shared by the CLI and the
-//!   HTTP service) and the problem (error) objects with stable codes.
-//! - [`bench`]: the benchmark runner and its reports.
+//! - [`api`]: the wire types — the JSON request/response contract (shared by
+//!   the CLI and the HTTP service), session DTOs, and the problem (error)
+//!   objects with stable codes. No logic beyond parsing them.
+//! - [`engine`]: the application layer — where a plan is put together
+//!   (parse once, plan, validate, respond); the CLI, the service, sessions
+//!   and the benchmark all plan through it.
+//! - [`session`]: planning sessions on domain types (map, robot, goal,
+//!   atomic updates, re-planning with tree repair); no HTTP.
+//! - [`http`]: the service (router, worker pool, sessions' store and
+//!   stream, OpenAPI/AsyncAPI documents, `serve`).
+//! - [`bench`]: the benchmark runner, the suite over every family, reports.
+//! - [`datagen`]: training sets for the learned sampler.
 //! - [`sim`]: `rrtformer sim`, a client that drives a planning session over
 //!   its WebSocket with moving obstacles and a moving robot (test, benchmark,
 //!   load generator).
@@ -20,9 +29,20 @@
 //! - [`learned`]: the learned (RRT*former) sampler — ONNX Runtime loading,
 //!   the exported encoder/sampler graphs, and a [`planning::Sampler`] on top.
 //!
-//! Dependency direction: `api`/`bench` → `learned` → `planning` → `map`.
-//! Nothing in `planning` or `map` knows about HTTP, async or ONNX; ONNX lives
+//! Dependency direction: `http` → `session` → `engine` → (`api`, `learned`)
+//! → `planning` → `map`; `bench` → `engine`. `api` names only `map` types;
+//! nothing in `planning` or `map` knows about HTTP, async or ONNX; ONNX lives
 //! only in `learned`.
+//!
+//! # How a request flows
+//! `POST /v1/plan` → `http::routes::plan` (on a worker thread) →
+//! [`engine::execute`]: planner name checked, map decoded and inflated
+//! (`api::map_spec::MapSpec::to_grid`), [`engine::planner_for`],
+//! [`engine::PlanJob::from_request_parts`] (typed ends, resolved
+//! parameters, ends checked), [`engine::plan()`] ([`engine::solve`] →
+//! `planning::plan_from`, smoothing, [`validate::validate_path`]),
+//! [`engine::plan_response`] → JSON. A failure on the way is an
+//! [`engine::EngineError`], mapped once onto the wire's problem codes.
 //!
 //! # Example
 //!
