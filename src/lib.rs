@@ -19,7 +19,7 @@
 //!   atomic updates, re-planning with tree repair); no HTTP.
 //! - [`http`]: the service (router, worker pool, sessions' store and
 //!   stream, OpenAPI/AsyncAPI documents, `serve`).
-//! - [`bench`]: the benchmark runner, the suite over every family, reports.
+//! - [`bench`](mod@bench): the benchmark runner, the suite over every family, reports.
 //! - [`datagen`]: training sets for the learned sampler.
 //! - [`sim`]: `rrtformer sim`, a client that drives a planning session over
 //!   its WebSocket with moving obstacles and a moving robot (test, benchmark,
@@ -39,7 +39,7 @@
 //! [`engine::execute`]: planner name checked, map decoded and inflated
 //! (`api::map_spec::MapSpec::to_grid`), [`engine::planner_for`],
 //! [`engine::PlanJob::from_request_parts`] (typed ends, resolved
-//! parameters, ends checked), [`engine::plan()`] ([`engine::solve`] →
+//! parameters, ends checked), [`engine::plan()`] ([`engine::solve()`] →
 //! `planning::plan_from`, smoothing, [`validate::validate_path`]),
 //! [`engine::plan_response`] → JSON. A failure on the way is an
 //! [`engine::EngineError`], mapped once onto the wire's problem codes.

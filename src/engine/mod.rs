@@ -7,7 +7,7 @@
 //!   cancellation).
 //! - [`job`]: [`PlanJob`], one query parsed once (grid, typed start and
 //!   goal, planner, resolved parameters).
-//! - [`solve`]: planner assembly; the learned sampler is chosen and set up
+//! - [`solve`](mod@solve): planner assembly; the learned sampler is chosen and set up
 //!   there only.
 //! - [`plan()`]: solve, smooth, and the independent validation.
 //! - [`respond`]: a [`Plan`] to its response body.
@@ -20,7 +20,7 @@
 //! 2. [`planner_for`] picks the planner for the map's dimension;
 //! 3. [`PlanJob::from_request_parts`] types start and goal, resolves the
 //!    parameters and checks both ends against the grid;
-//! 4. [`plan()`] runs [`solve`] (problem, termination, sampler,
+//! 4. [`plan()`] runs [`solve()`] (problem, termination, sampler,
 //!    `planning::plan_from`), smooths, and validates with
 //!    [`crate::validate::validate_path`];
 //! 5. [`plan_response`] turns the [`Plan`] into the response body.

@@ -61,7 +61,7 @@ pub(crate) fn ms(d: Duration) -> f64 {
 
 /// Runs the job's planner, growing `warm` (a repaired tree rooted at the
 /// start) when given. The path is the planner's own: not smoothed, not yet
-/// validated (see [`super::plan`]).
+/// validated (see [`super::plan()`]).
 ///
 /// For `rrt_star_former` every model cost (resampling the map to the
 /// model's size, the encoder or a cache lookup, each inference) happens
