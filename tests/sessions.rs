@@ -43,15 +43,28 @@ fn request(method: Method, uri: &str, body: Option<&Value>, key: Option<&str>) -
 }
 
 async fn send(app: &Router, req: Request<Body>) -> (StatusCode, Value) {
+    let (status, _, v) = send_and_retry_after(app, req).await;
+    (status, v)
+}
+
+/// As [`send`], with the response's `Retry-After` header.
+async fn send_and_retry_after(
+    app: &Router,
+    req: Request<Body>,
+) -> (StatusCode, Option<String>, Value) {
     let resp: Response<Body> = app.clone().oneshot(req).await.unwrap();
     let status = resp.status();
+    let retry_after = resp
+        .headers()
+        .get(header::RETRY_AFTER)
+        .map(|v| v.to_str().unwrap().to_string());
     let bytes = resp.into_body().collect().await.unwrap().to_bytes();
     let v = if bytes.is_empty() {
         Value::Null
     } else {
         serde_json::from_slice(&bytes).unwrap()
     };
-    (status, v)
+    (status, retry_after, v)
 }
 
 const W: usize = 30;
@@ -205,16 +218,19 @@ async fn delete_expiry_limit_and_unknown_ids() {
     let app = router(Config {
         max_sessions: 1,
         session_ttl_s: 0.3,
+        retry_after_s: 7,
         ..config()
     });
     let (id, _) = create(&app, None).await;
-    let (status, v) = send(
+    let (status, retry_after, v) = send_and_retry_after(
         &app,
         request(Method::POST, "/v1/sessions", Some(&body()), None),
     )
     .await;
     assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
     assert_eq!(v["code"], "TOO_MANY_SESSIONS");
+    // It says when to come back, with the configured retry_after_s.
+    assert_eq!(retry_after.as_deref(), Some("7"));
     let (status, _) = send(
         &app,
         request(Method::DELETE, &format!("/v1/sessions/{id}"), None, None),
@@ -289,6 +305,7 @@ async fn a_session_is_visible_only_to_the_key_that_created_it() {
 async fn updates_beyond_the_rate_limit_are_refused_and_change_nothing() {
     let app = router(Config {
         max_update_rate: 3.0,
+        retry_after_s: 7,
         ..config()
     });
     let (id, _) = create(&app, None).await;
@@ -301,11 +318,13 @@ async fn updates_beyond_the_rate_limit_are_refused_and_change_nothing() {
     }
     // ...the next one is not, and is not applied.
     let wall = wall();
-    let (status, v) = send(&app, request(Method::POST, &uri, Some(&wall), None)).await;
+    let (status, retry_after, v) =
+        send_and_retry_after(&app, request(Method::POST, &uri, Some(&wall), None)).await;
     assert_eq!(
         (status, v["code"].clone()),
         (StatusCode::TOO_MANY_REQUESTS, json!("RATE_LIMITED"))
     );
+    assert_eq!(retry_after.as_deref(), Some("7"));
     let (_, info) = send(
         &app,
         request(Method::GET, &format!("/v1/sessions/{id}"), None, None),

@@ -44,7 +44,8 @@ pub struct Config {
     pub log_format: LogFormat,
     /// How long shutdown waits for in-flight requests, ms.
     pub shutdown_grace_ms: u64,
-    /// `Retry-After` seconds sent with `OVERLOADED`.
+    /// `Retry-After` seconds sent with `OVERLOADED`, `TOO_MANY_SESSIONS` and
+    /// `RATE_LIMITED`.
     pub retry_after_s: u64,
     /// The learned models' `manifest.json` (relative to the working
     /// directory), loaded at start-up; empty = run without learned models

@@ -11,8 +11,9 @@ use crate::api::problem::{ApiError, ErrorCode};
 /// The problem media type.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
-/// `Retry-After` sent with `OVERLOADED`; the service's middleware replaces
-/// it with the configured `retry_after_s`.
+/// `Retry-After` sent with `OVERLOADED`, `TOO_MANY_SESSIONS` and
+/// `RATE_LIMITED`; the service's middleware replaces it with the configured
+/// `retry_after_s`.
 pub const DEFAULT_RETRY_AFTER_S: u64 = 1;
 
 /// What a client may see of `err`, over HTTP or a stream: an `INTERNAL`
@@ -39,7 +40,9 @@ impl IntoResponse for ApiError {
         resp.headers_mut()
             .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
         match err.code {
-            ErrorCode::Overloaded => {
+            // Every "not now" answer says when to come back (RFC 9110
+            // §10.2.3); the middleware puts the configured value in.
+            ErrorCode::Overloaded | ErrorCode::TooManySessions | ErrorCode::RateLimited => {
                 resp.headers_mut().insert(
                     header::RETRY_AFTER,
                     HeaderValue::from(DEFAULT_RETRY_AFTER_S),

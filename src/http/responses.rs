@@ -79,7 +79,7 @@ fn problem_response(status: u16, summary: &str) -> Response {
         .description(format!("{summary}. `code` is one of: {list}."))
         .content(PROBLEM_JSON, content.build());
     match status {
-        503 => {
+        503 | 429 => {
             response = response.header(
                 "Retry-After",
                 HeaderBuilder::new()
@@ -89,7 +89,8 @@ fn problem_response(status: u16, summary: &str) -> Response {
                             .minimum(Some(0)),
                     )
                     .description(Some(
-                        "With `OVERLOADED`: seconds to wait before retrying (`retry_after_s`).",
+                        "With `OVERLOADED`, `TOO_MANY_SESSIONS` and `RATE_LIMITED`: seconds \
+                         to wait before retrying (`retry_after_s`).",
                     ))
                     .build(),
             );
