@@ -27,6 +27,44 @@ const PAPER_TABLE_I: [(f64, f64, f64); 3] = [
     (1.0, 275.14, 100.0),
 ];
 
+/// One per-scene figure of a row, for ratios between planners.
+pub(crate) type Metric = fn(&ResultRow) -> Option<f64>;
+
+/// Time, nodes and iterations to the first solution, its cost, the final
+/// cost: the columns of the report's ratio table.
+pub(crate) const RATIO_METRICS: [Metric; 5] = [
+    |r| r.time_to_first_solution_ms,
+    |r| r.nodes_at_first_solution.map(|x| x as f64),
+    |r| r.iterations_to_first_solution.map(|x| x as f64),
+    |r| r.initial_cost,
+    |r| r.final_cost,
+];
+
+/// `candidate ÷ baseline` per scene (same seed, both solved) for each of
+/// `metrics`, as geometric means; also the number of scenes both solved.
+pub(crate) fn ratio_geomeans(
+    candidate: &[&ResultRow],
+    baseline: &[&ResultRow],
+    metrics: &[Metric],
+) -> (usize, Vec<Option<f64>>) {
+    let mut per: Vec<Vec<f64>> = vec![Vec::new(); metrics.len()];
+    let mut scenes = 0;
+    for c in candidate.iter().filter(|r| r.success) {
+        let Some(b) = baseline.iter().find(|b| b.seed == c.seed && b.success) else {
+            continue;
+        };
+        scenes += 1;
+        for (ratios, metric) in per.iter_mut().zip(metrics) {
+            if let (Some(x), Some(y)) = (metric(c), metric(b)) {
+                if y > 0.0 {
+                    ratios.push(x / y);
+                }
+            }
+        }
+    }
+    (scenes, per.iter().map(|r| geo_mean(r)).collect())
+}
+
 pub(crate) fn fmt(v: Option<f64>, digits: usize) -> String {
     match v {
         Some(x) => format!("{x:.digits$}"),
@@ -249,42 +287,15 @@ pub fn markdown(rows: &[ResultRow], prov: &Provenance) -> String {
         let _ = writeln!(s, "|---|---|---|---|---|---|---|");
         let base: Vec<&ResultRow> = by(baseline);
         for name in names.iter().filter(|n| *n != baseline) {
-            let mut ratios: [Vec<f64>; 5] = Default::default();
-            let mut n = 0;
-            for r in by(name).iter().filter(|r| r.success) {
-                let Some(b) = base.iter().find(|b| b.seed == r.seed && b.success) else {
-                    continue;
-                };
-                n += 1;
-                let pairs = [
-                    (r.time_to_first_solution_ms, b.time_to_first_solution_ms),
-                    (
-                        r.nodes_at_first_solution.map(|x| x as f64),
-                        b.nodes_at_first_solution.map(|x| x as f64),
-                    ),
-                    (
-                        r.iterations_to_first_solution.map(|x| x as f64),
-                        b.iterations_to_first_solution.map(|x| x as f64),
-                    ),
-                    (r.initial_cost, b.initial_cost),
-                    (r.final_cost, b.final_cost),
-                ];
-                for (i, (x, y)) in pairs.into_iter().enumerate() {
-                    if let (Some(x), Some(y)) = (x, y) {
-                        if y > 0.0 {
-                            ratios[i].push(x / y);
-                        }
-                    }
-                }
-            }
+            let (n, ratios) = ratio_geomeans(&by(name), &base, &RATIO_METRICS);
             let _ = writeln!(
                 s,
                 "| {name} | {n} | {} | {} | {} | {} | {} |",
-                fmt(geo_mean(&ratios[0]), 3),
-                fmt(geo_mean(&ratios[1]), 3),
-                fmt(geo_mean(&ratios[2]), 3),
-                fmt(geo_mean(&ratios[3]), 4),
-                fmt(geo_mean(&ratios[4]), 4),
+                fmt(ratios[0], 3),
+                fmt(ratios[1], 3),
+                fmt(ratios[2], 3),
+                fmt(ratios[3], 4),
+                fmt(ratios[4], 4),
             );
         }
     }

@@ -14,9 +14,9 @@
 use std::fmt::Write as _;
 
 use super::provenance::Provenance;
-use super::report::fmt;
+use super::report::{fmt, ratio_geomeans, Metric, RATIO_METRICS};
 use super::runner::{run, BenchConfig, BenchError};
-use super::stats::{geo_mean, median, quantile};
+use super::stats::{median, quantile};
 use super::{cost_at, ResultRow};
 use crate::scenes::Family;
 
@@ -160,38 +160,15 @@ pub fn summarise(family: &str, rows: &[ResultRow]) -> FamilySummary {
         .map(|n| planner_summary(n, &by(n)))
         .collect();
     let (uniform, learned) = (by(SUITE_PLANNERS[0]), by(SUITE_PLANNERS[2]));
-    let mut per: [Vec<f64>; 6] = Default::default();
-    let mut scenes = 0;
-    for l in learned.iter().filter(|r| r.success) {
-        let Some(u) = uniform.iter().find(|u| u.seed == l.seed && u.success) else {
-            continue;
-        };
-        scenes += 1;
-        let pairs = [
-            (l.time_to_first_solution_ms, u.time_to_first_solution_ms),
-            (
-                l.nodes_at_first_solution.map(|x| x as f64),
-                u.nodes_at_first_solution.map(|x| x as f64),
-            ),
-            (
-                l.iterations_to_first_solution.map(|x| x as f64),
-                u.iterations_to_first_solution.map(|x| x as f64),
-            ),
-            (l.initial_cost, u.initial_cost),
-            (
-                cost_at(&l.cost_history, DEADLINE_MS),
-                cost_at(&u.cost_history, DEADLINE_MS),
-            ),
-            (l.final_cost, u.final_cost),
-        ];
-        for (i, (x, y)) in pairs.into_iter().enumerate() {
-            if let (Some(x), Some(y)) = (x, y) {
-                if y > 0.0 {
-                    per[i].push(x / y);
-                }
-            }
-        }
-    }
+    let metrics: [Metric; 6] = [
+        RATIO_METRICS[0],
+        RATIO_METRICS[1],
+        RATIO_METRICS[2],
+        RATIO_METRICS[3],
+        |r| cost_at(&r.cost_history, DEADLINE_MS),
+        RATIO_METRICS[4],
+    ];
+    let (scenes, r) = ratio_geomeans(&learned, &uniform, &metrics);
     let p90 = |p: &PlannerSummary| p.first_ms_p90;
     let ratio_p90 = match (p90(&planners[2]), p90(&planners[0])) {
         (Some(a), Some(b)) if b > 0.0 => Some(a / b),
@@ -204,13 +181,13 @@ pub fn summarise(family: &str, rows: &[ResultRow]) -> FamilySummary {
             .is_some_and(|m| m >= HARD_MEDIAN_MS),
         learned_vs_uniform: Ratios {
             scenes,
-            first_time: geo_mean(&per[0]),
+            first_time: r[0],
             first_time_p90: ratio_p90,
-            nodes: geo_mean(&per[1]),
-            iterations: geo_mean(&per[2]),
-            initial_cost: geo_mean(&per[3]),
-            cost_at_deadline: geo_mean(&per[4]),
-            final_cost: geo_mean(&per[5]),
+            nodes: r[1],
+            iterations: r[2],
+            initial_cost: r[3],
+            cost_at_deadline: r[4],
+            final_cost: r[5],
         },
         invalid: rows.iter().filter(|r| r.defect.is_some()).count(),
         planners,
