@@ -32,6 +32,7 @@ use super::hard::{
 };
 use super::reference::line_of_sight;
 use super::{Family, Scene};
+use crate::map::Grid;
 
 /// RNG salt of `rooms2d` (`b"rooms2d\0"`).
 pub const SALT_ROOMS2D: u64 = u64::from_be_bytes(*b"rooms2d\0");
@@ -166,6 +167,46 @@ fn room_of(rooms: &[Rect], c: [f64; 2]) -> Option<usize> {
     rooms.iter().position(|r| r.contains(c))
 }
 
+/// The indoor families' pair test: at least `min_distance` apart, no line
+/// of sight, clearance, and joined by A*.
+fn far_hidden_clear_and_joined(
+    grid: &Grid<2>,
+    start: [f64; 2],
+    goal: [f64; 2],
+    min_distance: f64,
+) -> bool {
+    dist(start, goal) >= min_distance
+        && !line_of_sight(grid, start, goal)
+        && clear_pair(grid, start, goal, INDOOR_CLEARANCE)
+        && solvable(grid, start, goal)
+}
+
+/// Up to [`PAIR_TRIES`] pairs drawn uniformly over the `side`-cell map
+/// (start, then goal, per try) until both lie in different `rooms` and
+/// pass [`far_hidden_clear_and_joined`]; world coordinates.
+fn pair_in_different_rooms(
+    rng: &mut ChaCha8Rng,
+    grid: &Grid<2>,
+    rooms: &[Rect],
+    side: f64,
+    min_distance: f64,
+) -> Option<([f64; 2], [f64; 2])> {
+    for _ in 0..PAIR_TRIES {
+        let s = draw_point(rng, [0.0; 2], [side; 2]);
+        let g = draw_point(rng, [0.0; 2], [side; 2]);
+        let (start, goal) = (grid.cell_to_world(s), grid.cell_to_world(g));
+        let (rs, rg) = (room_of(rooms, s), room_of(rooms, g));
+        if rs.is_some()
+            && rg.is_some()
+            && rs != rg
+            && far_hidden_clear_and_joined(grid, start, goal, min_distance)
+        {
+            return Some((start, goal));
+        }
+    }
+    None
+}
+
 // --------------------------------------------------------------- rooms2d --
 
 /// Side of `rooms2d` (cells).
@@ -201,28 +242,17 @@ pub fn rooms2d_with_rooms(seed: u64) -> (Scene<2>, Vec<Rect>) {
             &mut rooms,
         );
         let grid = canvas.into_grid(res);
-        for _ in 0..PAIR_TRIES {
-            let s = draw_point(&mut rng, [0.0; 2], [sf; 2]);
-            let g = draw_point(&mut rng, [0.0; 2], [sf; 2]);
-            let (start, goal) = (grid.cell_to_world(s), grid.cell_to_world(g));
-            let (rs, rg) = (room_of(&rooms, s), room_of(&rooms, g));
-            if rs.is_some()
-                && rg.is_some()
-                && rs != rg
-                && dist(start, goal) >= min_distance
-                && !line_of_sight(&grid, start, goal)
-                && clear_pair(&grid, start, goal, INDOOR_CLEARANCE)
-                && solvable(&grid, start, goal)
-            {
-                let scene = Scene {
-                    family: Family::Rooms2d,
-                    seed,
-                    grid,
-                    start,
-                    goal,
-                };
-                return (scene, rooms);
-            }
+        if let Some((start, goal)) =
+            pair_in_different_rooms(&mut rng, &grid, &rooms, sf, min_distance)
+        {
+            let scene = Scene {
+                family: Family::Rooms2d,
+                seed,
+                grid,
+                start,
+                goal,
+            };
+            return (scene, rooms);
         }
     }
     let scene = fallback(Family::Rooms2d, seed, [side as usize; 2], res);
@@ -324,12 +354,7 @@ pub fn warehouse2d_with_aisles(seed: u64) -> (Scene<2>, Vec<Rect>) {
             let j = rng.random_range(0..aisles.len());
             let g = point_in(&mut rng, &aisles[j]);
             let (start, goal) = (grid.cell_to_world(s), grid.cell_to_world(g));
-            if i != j
-                && dist(start, goal) >= min_distance
-                && !line_of_sight(&grid, start, goal)
-                && clear_pair(&grid, start, goal, INDOOR_CLEARANCE)
-                && solvable(&grid, start, goal)
-            {
+            if i != j && far_hidden_clear_and_joined(&grid, start, goal, min_distance) {
                 let scene = Scene {
                     family: Family::Warehouse2d,
                     seed,
@@ -555,28 +580,17 @@ pub fn large2d_with_halls(seed: u64) -> (Scene<2>, Vec<Rect>) {
             }
         }
         let grid = canvas.into_grid(res);
-        for _ in 0..PAIR_TRIES {
-            let s = draw_point(&mut rng, [0.0; 2], [sf; 2]);
-            let g = draw_point(&mut rng, [0.0; 2], [sf; 2]);
-            let (start, goal) = (grid.cell_to_world(s), grid.cell_to_world(g));
-            let (hs, hg) = (room_of(&halls, s), room_of(&halls, g));
-            if hs.is_some()
-                && hg.is_some()
-                && hs != hg
-                && dist(start, goal) >= min_distance
-                && !line_of_sight(&grid, start, goal)
-                && clear_pair(&grid, start, goal, INDOOR_CLEARANCE)
-                && solvable(&grid, start, goal)
-            {
-                let scene = Scene {
-                    family: Family::Large2d,
-                    seed,
-                    grid,
-                    start,
-                    goal,
-                };
-                return (scene, halls);
-            }
+        if let Some((start, goal)) =
+            pair_in_different_rooms(&mut rng, &grid, &halls, sf, min_distance)
+        {
+            let scene = Scene {
+                family: Family::Large2d,
+                seed,
+                grid,
+                start,
+                goal,
+            };
+            return (scene, halls);
         }
     }
     let scene = fallback(Family::Large2d, seed, [side as usize; 2], res);
@@ -621,7 +635,6 @@ pub fn large2d(seed: u64) -> Scene<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map::Grid;
     use crate::scenes::reference::{astar, containing_cell, free_components, BLOCKED};
     use crate::scenes::{clearance, line_of_sight};
 
