@@ -175,37 +175,26 @@ pub fn load_nav2_maps(dir: &Path) -> Result<Vec<Grid<2>>, BenchError> {
 }
 
 fn make_scenes(config: &BenchConfig) -> Result<Vec<AnyScene>, BenchError> {
+    use crate::scenes::{
+        gaps2d, gaps3d, large2d, maze2d, rooms2d, trap_goal2d, trap_start2d, warehouse2d,
+    };
     let seeds = config.first_seed..config.first_seed + config.scenes;
+    let d2 =
+        |generate: fn(u64) -> Scene<2>| seeds.clone().map(|s| AnyScene::D2(generate(s))).collect();
+    let d3 =
+        |generate: fn(u64) -> Scene<3>| seeds.clone().map(|s| AnyScene::D3(generate(s))).collect();
     Ok(match config.family {
-        Family::Paper2d => seeds.map(|s| AnyScene::D2(generate::paper2d(s))).collect(),
-        Family::Paper2dFixed => seeds
-            .map(|s| AnyScene::D2(generate::paper2d_fixed(s)))
-            .collect(),
-        Family::Paper3d => seeds.map(|s| AnyScene::D3(generate::paper3d(s))).collect(),
-        Family::Gaps2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::gaps2d(s)))
-            .collect(),
-        Family::TrapStart2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::trap_start2d(s)))
-            .collect(),
-        Family::TrapGoal2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::trap_goal2d(s)))
-            .collect(),
-        Family::Rooms2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::rooms2d(s)))
-            .collect(),
-        Family::Warehouse2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::warehouse2d(s)))
-            .collect(),
-        Family::Maze2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::maze2d(s)))
-            .collect(),
-        Family::Large2d => seeds
-            .map(|s| AnyScene::D2(crate::scenes::large2d(s)))
-            .collect(),
-        Family::Gaps3d => seeds
-            .map(|s| AnyScene::D3(crate::scenes::gaps3d(s)))
-            .collect(),
+        Family::Paper2d => d2(generate::paper2d),
+        Family::Paper2dFixed => d2(generate::paper2d_fixed),
+        Family::Paper3d => d3(generate::paper3d),
+        Family::Gaps2d => d2(gaps2d),
+        Family::TrapStart2d => d2(trap_start2d),
+        Family::TrapGoal2d => d2(trap_goal2d),
+        Family::Rooms2d => d2(rooms2d),
+        Family::Warehouse2d => d2(warehouse2d),
+        Family::Maze2d => d2(maze2d),
+        Family::Large2d => d2(large2d),
+        Family::Gaps3d => d3(gaps3d),
         Family::Nav2Real => {
             let maps = load_nav2_maps(&config.maps_dir)?;
             let mut out = Vec::new();
