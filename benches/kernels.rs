@@ -102,13 +102,19 @@ fn learned_kernels(c: &mut Criterion) {
             let tokens: Vec<f32> = (0..len * d).map(|i| 0.1 + 0.02 * i as f32).collect();
             let mask = vec![1.0f32; len];
             let (start, goal) = (vec![0.1f32; d], vec![0.9f32; d]);
-            c.bench_function(&format!("sampler call, L = {len} ({name})"), |b| {
-                b.iter(|| {
-                    model
-                        .sample_params(&features, &tokens, &mask, &start, &goal)
-                        .unwrap()
-                })
-            });
+            // One call predicts `horizon` waypoints: the cost per predicted
+            // step is this time ÷ horizon.
+            let horizon = model.info().horizon;
+            c.bench_function(
+                &format!("sampler call, L = {len}, horizon {horizon} ({name})"),
+                |b| {
+                    b.iter(|| {
+                        model
+                            .sample_params(&features, &tokens, &mask, &start, &goal)
+                            .unwrap()
+                    })
+                },
+            );
         }
     }
 }

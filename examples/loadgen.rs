@@ -5,8 +5,10 @@
 //!     --rate 20 --duration-s 10 --scenes 50 --concurrency 64
 //! ```
 //!
-//! Sends `paper2d` scenes (100 × 100 grids as `cells_base64`, planner
-//! `rrt_star`, `stop_on_first_solution`, seed = scene seed) to `POST /v1/plan`.
+//! Sends `paper2d` scenes (100 × 100 grids as `cells_base64`,
+//! `stop_on_first_solution`, seed = scene seed) to `POST /v1/plan`, with the
+//! planner of `--planner` (`default` = no `planner` field: the service's
+//! default; `rrt_star` unless told).
 //!
 //! - `--rate R > 0`: open loop. Request `i` is due at `t0 + i / R`; it is
 //!   sent then unless `--concurrency` requests are already in flight (it then
@@ -59,6 +61,9 @@ struct Args {
     /// Hard cap on requests sent.
     #[arg(long, default_value_t = 100_000)]
     max_requests: u64,
+    /// Planner to request; `default` sends none (the service's default).
+    #[arg(long, default_value = "rrt_star")]
+    planner: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,7 +82,7 @@ struct Sample {
 }
 
 /// The request bodies, one per scene.
-fn bodies(first_seed: u64, n: u64, max_time_ms: f64) -> Vec<Vec<u8>> {
+fn bodies(first_seed: u64, n: u64, max_time_ms: f64, planner: &str) -> Vec<Vec<u8>> {
     (first_seed..first_seed + n.max(1))
         .map(|seed| {
             let scene = paper2d(seed);
@@ -88,7 +93,7 @@ fn bodies(first_seed: u64, n: u64, max_time_ms: f64) -> Vec<Vec<u8>> {
                 .iter()
                 .map(|&b| if b { 100u8 } else { 0 })
                 .collect();
-            let body = json!({
+            let mut body = json!({
                 "map": {
                     "format": "grid",
                     "size": [size[0], size[1]],
@@ -98,9 +103,11 @@ fn bodies(first_seed: u64, n: u64, max_time_ms: f64) -> Vec<Vec<u8>> {
                 },
                 "start": scene.start,
                 "goal": scene.goal,
-                "planner": "rrt_star",
                 "params": {"stop_on_first_solution": true, "seed": seed, "max_time_ms": max_time_ms},
             });
+            if planner != "default" {
+                body["planner"] = planner.into();
+            }
             serde_json::to_vec(&body).expect("serialisable")
         })
         .collect()
@@ -293,7 +300,12 @@ async fn main() {
         eprintln!("error: --rate must be in [0, 10000]");
         std::process::exit(2);
     }
-    let bodies = Arc::new(bodies(args.first_seed, args.scenes, args.max_time_ms));
+    let bodies = Arc::new(bodies(
+        args.first_seed,
+        args.scenes,
+        args.max_time_ms,
+        &args.planner,
+    ));
     let url: Arc<str> = format!("http://{}/v1/plan", args.addr).into();
     let client = reqwest::Client::builder()
         .pool_max_idle_per_host(4096)

@@ -10,7 +10,9 @@ Directory layout (format_version 1)::
     meta.json    {"format_version": 1, "dim", "model_size", "count", ...}
 
 Example (n, k) for k in 1..K of path p0..pK: map n, start, goal, prefix
-p0..p(k-1) (its last L nodes, left-aligned, masked) → target offset pk − p(k-1).
+p0..p(k-1) (its last L nodes, left-aligned, masked) → target offsets
+p(k+t) − p(k-1) for t in 0..T-1 (the next T nodes; past the goal, the goal
+again: a trajectory that has arrived stays there).
 This branch-prefix sequence is exactly what the planner feeds at inference
 (the root-to-node branch being extended), avoiding the reference code's
 train/inference mismatch.
@@ -38,7 +40,7 @@ class Batch:
     mask: np.ndarray  # float32 [B, L]
     start: np.ndarray  # float32 [B, D]
     goal: np.ndarray  # float32 [B, D]
-    target: np.ndarray  # float32 [B, D] offset from last real token
+    target: np.ndarray  # float32 [B, T, D] offsets of the next T nodes from the last real token
 
 
 class PathDataset:
@@ -94,6 +96,7 @@ class PathDataset:
         rng: np.random.Generator | None,
         max_per_map: int = 64,
         prefix_noise: float = 0.0,
+        horizon: int = 1,
     ) -> Iterator[Batch]:
         """Yields map-grouped batches; ``rng=None`` → fixed order, all examples.
 
@@ -117,10 +120,10 @@ class PathDataset:
             pending.append((m, ks))
             count += len(ks)
             if count >= batch_size:
-                yield self._assemble(pending, L, d, rng, prefix_noise)
+                yield self._assemble(pending, L, d, rng, prefix_noise, horizon)
                 pending, count = [], 0
         if pending:
-            yield self._assemble(pending, L, d, rng, prefix_noise)
+            yield self._assemble(pending, L, d, rng, prefix_noise, horizon)
 
     def _assemble(
         self,
@@ -129,13 +132,14 @@ class PathDataset:
         d: int,
         rng: np.random.Generator | None = None,
         prefix_noise: float = 0.0,
+        horizon: int = 1,
     ) -> Batch:
         total = sum(len(ks) for _, ks in pending)
         tokens = np.zeros((total, L, d), np.float32)
         mask = np.zeros((total, L), np.float32)
         start = np.empty((total, d), np.float32)
         goal = np.empty((total, d), np.float32)
-        target = np.empty((total, d), np.float32)
+        target = np.empty((total, horizon, d), np.float32)
         map_index = np.empty(total, np.int64)
         maps = np.empty((len(pending), 1) + self.maps.shape[1:], np.float32)
         row = 0
@@ -150,7 +154,8 @@ class PathDataset:
                 if rng is not None and prefix_noise > 0.0 and rng.random() < 0.5:
                     tokens[row, :n] += rng.normal(0.0, prefix_noise, (n, d)).astype(np.float32)
                 mask[row, :n] = 1.0
-                target[row] = path[k] - tokens[row, n - 1]
+                future = np.minimum(np.arange(k, k + horizon), len(path) - 1)
+                target[row] = path[future] - tokens[row, n - 1]
                 start[row], goal[row], map_index[row] = s, gl, g
                 row += 1
         return Batch(maps, map_index, tokens, mask, start, goal, target)

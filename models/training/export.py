@@ -9,8 +9,9 @@ Writes to ``--out``:
   float32, 1 = blocked → ``features [B, C, h, w]`` (``[B, C, d, h, w]``).
 * ``<name>.sampler.onnx`` — ``features``, ``tokens [B, L, D]``,
   ``mask [B, L]`` (float32, 1 = real, left-aligned), ``start [B, D]``,
-  ``goal [B, D]`` → ``logits [B, K]``, ``means [B, K, D]`` (offsets from the
-  last real token), ``log_stds [B, K, D]``. B and L are dynamic.
+  ``goal [B, D]`` → ``logits [B, K]``, ``means [B, K, T, D]`` (offsets of the
+  next T = ``horizon`` nodes from the last real token, one trajectory per
+  component), ``log_stds [B, K, T, D]``. B and L are dynamic.
 * ``golden_<name>.json`` — a small fixed input and the PyTorch outputs, for a
   Rust test to reproduce to 1e-4.
 * ``manifest.json`` — this model's entry merged in (files + sha256, shapes,
@@ -237,10 +238,16 @@ def main() -> None:
             },
             "outputs": {
                 "logits": {"dtype": "float32", "shape": ["B", cfg.n_components]},
-                "means": {"dtype": "float32", "shape": ["B", cfg.n_components, d], "meaning": "offset from the last real token"},
-                "log_stds": {"dtype": "float32", "shape": ["B", cfg.n_components, d]},
+                "means": {
+                    "dtype": "float32",
+                    "shape": ["B", cfg.n_components, cfg.horizon, d],
+                    "meaning": "offsets of the next `horizon` nodes from the last real token (one trajectory per component)",
+                },
+                "log_stds": {"dtype": "float32", "shape": ["B", cfg.n_components, cfg.horizon, d]},
             },
             "max_nodes_trained": cfg.max_nodes,
+            "horizon": cfg.horizon,
+            "region_grid": cfg.region_grid,
         },
         "normalisation": {
             "coords": "cell coordinate / model_size, x first; cell i spans [i, i+1) so its centre is (i+0.5)/model_size",

@@ -9,8 +9,14 @@ Two parts, exported as two ONNX graphs so the service can cache the first:
   milliseconds; the service caches its output by map content hash.
 * :class:`NodeSampler` — a small Transformer encoder over
   ``[start token, goal token, last L nodes of the branch]`` that predicts a
-  K-component diagonal Gaussian mixture over the *offset* from the last real
-  node to the next node.
+  K-component mixture of *trajectories*: each component is the next
+  ``horizon`` nodes, as diagonal Gaussians over their offsets from the last
+  real node (``horizon = 1`` is the paper's single next node). One call
+  then serves ``horizon`` planner samples. With ``region_grid = r > 0`` the
+  node tokens also attend to ``r^D`` region tokens (the map features
+  average-pooled on an ``r^D`` grid, with their centres' positions): a
+  bird's-eye view of the whole map, so the next nodes can head for a gap or
+  a door that is far from every node's own receptive field.
 
 Conventions (shared with the Rust side; see ``README.md``):
 
@@ -47,6 +53,14 @@ class ModelConfig:
     model_size: int = 100
     feat_channels: int = 32
     enc_channels: tuple[int, ...] = (16, 32)
+    # Kernel of the encoder's last (stride-1) conv: 3, or 1 for a cheap
+    # pointwise projection (the 3D model: the 3³ conv at 13³ was 3/4 of the
+    # encoder's cost).
+    enc_last_kernel: int = 3
+    # Kernel of the first (stride-2) conv; 0 = the default (5 in 2D, 3 in
+    # 3D). 2 makes it a non-overlapping patch embedding (the cheap 3D
+    # encoder).
+    enc_first_kernel: int = 0
     d_model: int = 64
     n_layers: int = 3
     n_heads: int = 4
@@ -58,6 +72,10 @@ class ModelConfig:
     # (4 cells / model size). Means and stds are predicted in units of this.
     step: float = 0.04
     dropout: float = 0.0
+    # Future nodes predicted per call (1 = the paper's next node only).
+    horizon: int = 1
+    # Region tokens per axis (0 = none); must divide the feature grid.
+    region_grid: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -79,7 +97,11 @@ class ModelConfig:
             return ModelConfig(
                 dim=3,
                 model_size=model_size or 50,
-                enc_channels=(8, 16),
+                # Patch embedding 2³/2 → 3³/2 → pointwise: 0.45 ms at 50³
+                # on one thread, against 2.1 ms for 3³/2 → 3³/2 → 3³.
+                enc_channels=(4, 16),
+                enc_first_kernel=2,
+                enc_last_kernel=1,
                 feat_channels=32,
                 step=4.0 / (model_size or 50),
             )
@@ -96,12 +118,13 @@ class MapEncoder(nn.Module):
         super().__init__()
         conv = nn.Conv2d if cfg.dim == 2 else nn.Conv3d
         c1, c2 = cfg.enc_channels
+        k1 = cfg.enc_first_kernel or (5 if cfg.dim == 2 else 3)
         self.net = nn.Sequential(
-            conv(1, c1, kernel_size=5 if cfg.dim == 2 else 3, stride=2, padding=2 if cfg.dim == 2 else 1),
+            conv(1, c1, kernel_size=k1, stride=2, padding=(k1 - 1) // 2),
             nn.ReLU(),
             conv(c1, c2, kernel_size=3, stride=2, padding=1),
             nn.ReLU(),
-            conv(c2, cfg.feat_channels, kernel_size=3, stride=1, padding=1),
+            conv(c2, cfg.feat_channels, kernel_size=cfg.enc_last_kernel, stride=1, padding=cfg.enc_last_kernel // 2),
         )
 
     def forward(self, occupancy: Tensor) -> Tensor:
@@ -150,10 +173,20 @@ class EncoderLayer(nn.Module):
         self.ff = nn.Sequential(nn.Linear(d_model, d_ff), nn.GELU(), nn.Linear(d_ff, d_model))
         self.drop = nn.Dropout(dropout)
 
-    def forward(self, x: Tensor, attn_bias: Tensor) -> Tensor:
+    def forward(self, x: Tensor, attn_bias: Tensor, memory: Tensor | None = None) -> Tensor:
+        """``memory [B, M, d]`` (region tokens) is attended to as extra keys and
+        values but not updated: its projections are the only per-call cost."""
         b, s, d = x.shape
-        q, k, v = self.qkv(self.ln1(x)).reshape(b, s, 3, self.n_heads, self.d_head).permute(2, 0, 3, 1, 4)
-        att = (q @ k.transpose(-1, -2)) * (1.0 / math.sqrt(self.d_head)) + attn_bias  # [B, h, S, S]
+        h = self.ln1(x)
+        qkv = self.qkv(h).reshape(b, s, 3, self.n_heads, self.d_head).permute(2, 0, 3, 1, 4)
+        q, k, v = qkv[0], qkv[1], qkv[2]
+        if memory is not None:
+            # Keys and values only (no queries: memory is not updated).
+            m = memory.shape[1]
+            w, bias = self.qkv.weight[d:], self.qkv.bias[d:]
+            kv = F.linear(self.ln1(memory), w, bias).reshape(b, m, 2, self.n_heads, self.d_head).permute(2, 0, 3, 1, 4)
+            k, v = torch.cat([k, kv[0]], dim=2), torch.cat([v, kv[1]], dim=2)
+        att = (q @ k.transpose(-1, -2)) * (1.0 / math.sqrt(self.d_head)) + attn_bias  # [B, h, S, T]
         att = torch.softmax(att, dim=-1)
         y = (att @ v).transpose(1, 2).reshape(b, s, d)
         x = x + self.drop(self.proj(y))
@@ -170,15 +203,42 @@ class NodeSampler(nn.Module):
         ff_in = d * 2 * cfg.fourier_freqs
         self.coord_in = nn.Linear(d + ff_in, dm)
         self.feat_in = nn.Linear(cfg.feat_channels, dm)
-        self.type_emb = nn.Parameter(torch.zeros(3, dm))  # 0 start, 1 goal, 2 node
+        self.type_emb = nn.Parameter(torch.zeros(4, dm))  # 0 start, 1 goal, 2 node, 3 region
         nn.init.normal_(self.type_emb, std=0.02)
         self.register_buffer("order_pe", order_encoding(cfg.max_nodes * 4, dm, torch.device("cpu")), persistent=False)
         self.layers = nn.ModuleList(EncoderLayer(dm, cfg.n_heads, cfg.d_ff, cfg.dropout) for _ in range(cfg.n_layers))
         self.ln_out = nn.LayerNorm(dm)
-        k = cfg.n_components
+        k, t = cfg.n_components, cfg.horizon
         # Readout also sees (goal − last) and (last − start) in step units.
-        self.head = nn.Sequential(nn.Linear(dm + 2 * d, dm), nn.GELU(), nn.Linear(dm, k * (1 + 2 * d)))
+        self.head = nn.Sequential(nn.Linear(dm + 2 * d, dm), nn.GELU(), nn.Linear(dm, k * (1 + 2 * t * d)))
         self.log_step = math.log(cfg.step)
+        # Waypoint t's spread bound grows like sqrt(t) (a random walk's).
+        self.register_buffer(
+            "log_horizon", 0.5 * torch.log(torch.arange(1, t + 1, dtype=torch.float32)).reshape(1, 1, t, 1), persistent=False
+        )
+        if cfg.region_grid > 0:
+            r = cfg.region_grid
+            centres = (torch.arange(r, dtype=torch.float32) + 0.5) / r
+            # Row-major over the pooled grid ([y, x] / [z, y, x]): x fastest,
+            # as the pooled features flatten.
+            if d == 3:
+                zz, yy, xx = torch.meshgrid(centres, centres, centres, indexing="ij")
+                pos = torch.stack([xx.reshape(-1), yy.reshape(-1), zz.reshape(-1)], dim=-1)
+            else:
+                yy, xx = torch.meshgrid(centres, centres, indexing="ij")
+                pos = torch.stack([xx.reshape(-1), yy.reshape(-1)], dim=-1)
+            self.register_buffer("region_pos", pos, persistent=False)  # [r^D, D], (x, y[, z])
+
+    def regions(self, features: Tensor) -> Tensor:
+        """Region tokens ``[B, r^D, dm]``: pooled features + their centres' positions."""
+        r = self.cfg.region_grid
+        size = features.shape[-1]
+        if size % r != 0:
+            raise ValueError(f"region_grid {r} does not divide the feature grid {size}")
+        pool = F.avg_pool2d if self.cfg.dim == 2 else F.avg_pool3d
+        pooled = pool(features, kernel_size=size // r).flatten(2).transpose(1, 2)  # [B, r^D, C], x fastest
+        pos = torch.cat([self.region_pos, fourier_features(self.region_pos, self.cfg.fourier_freqs)], dim=-1)
+        return self.feat_in(pooled) + self.coord_in(pos).unsqueeze(0) + self.type_emb[3]
 
     def gather(self, features: Tensor, coords: Tensor) -> Tensor:
         """Bilinear/trilinear map features at normalised coords: [B, N, D] → [B, N, C]."""
@@ -198,13 +258,14 @@ class NodeSampler(nn.Module):
     def forward(
         self, features: Tensor, tokens: Tensor, mask: Tensor, start: Tensor, goal: Tensor
     ) -> tuple[Tensor, Tensor, Tensor]:
-        """Returns ``(logits [B,K], means [B,K,D], log_stds [B,K,D])``.
+        """Returns ``(logits [B,K], means [B,K,T,D], log_stds [B,K,T,D])``.
 
-        ``means`` are offsets from the last real node in normalised units:
-        ``next = last + means[k] + exp(log_stds[k]) * eps``.
+        ``means[:, k, t]`` is the offset of the ``t+1``-th next node from the
+        last real node in normalised units:
+        ``node_t = last + means[k, t] + exp(log_stds[k, t]) * eps``.
         """
         b, l, d = tokens.shape
-        k = self.cfg.n_components
+        k, hz = self.cfg.n_components, self.cfg.horizon
         mask = mask.to(tokens.dtype)
         n_real = mask.sum(dim=1, keepdim=True)  # [B, 1]
         # Age of each slot: 0 for the newest real node, 1 for the one before...
@@ -219,9 +280,13 @@ class NodeSampler(nn.Module):
         x = x + type_ids
 
         valid = torch.cat([torch.ones(b, 2, dtype=mask.dtype, device=mask.device), mask], dim=1)  # [B, S]
-        attn_bias = ((1.0 - valid) * -1e9).unsqueeze(1).unsqueeze(1)  # [B, 1, 1, S]
+        memory = None
+        if self.cfg.region_grid > 0:
+            memory = self.regions(features)
+            valid = torch.cat([valid, torch.ones(b, memory.shape[1], dtype=mask.dtype, device=mask.device)], dim=1)
+        attn_bias = ((1.0 - valid) * -1e9).unsqueeze(1).unsqueeze(1)  # [B, 1, 1, S (+ M)]
         for layer in self.layers:
-            x = layer(x, attn_bias)
+            x = layer(x, attn_bias, memory)
         x = self.ln_out(x)
 
         last_idx = (n_real - 1.0).clamp(min=0.0).long() + 2  # [B, 1] in sequence coords
@@ -232,10 +297,14 @@ class NodeSampler(nn.Module):
         rel = torch.clamp(rel, -30.0, 30.0) / 10.0
         out = self.head(torch.cat([h, rel], dim=-1))
         logits = out[:, :k]
-        means = out[:, k : k + k * d].reshape(b, k, d) * self.cfg.step
-        raw_ls = out[:, k + k * d :].reshape(b, k, d)
-        # Soft-bounded to step·[e^-4, e^2]; avoids collapse on near-duplicate targets.
-        log_stds = self.log_step - 1.0 + 3.0 * torch.tanh(raw_ls / 3.0)
+        # Per-waypoint increments (each about one step), summed along the
+        # trajectory: waypoint t's mean is the offset from the last node.
+        steps = out[:, k : k + k * hz * d].reshape(b, k, hz, d) * self.cfg.step
+        means = torch.cumsum(steps, dim=2)
+        raw_ls = out[:, k + k * hz * d :].reshape(b, k, hz, d)
+        # Soft-bounded to step·sqrt(t)·[e^-4, e^2]; avoids collapse on
+        # near-duplicate targets.
+        log_stds = self.log_step + self.log_horizon - 1.0 + 3.0 * torch.tanh(raw_ls / 3.0)
         return logits, means, log_stds
 
 
@@ -258,11 +327,15 @@ class RRTformer(nn.Module):
 
 
 def mixture_nll(logits: Tensor, means: Tensor, log_stds: Tensor, target_offset: Tensor) -> Tensor:
-    """Per-example negative log-likelihood of ``target_offset [B, D]`` under the mixture."""
-    log_w = torch.log_softmax(logits, dim=-1)
-    z = (target_offset.unsqueeze(1) - means) * torch.exp(-log_stds)
-    log_n = -0.5 * (z * z).sum(-1) - log_stds.sum(-1) - 0.5 * means.shape[-1] * math.log(2.0 * math.pi)
-    return -torch.logsumexp(log_w + log_n, dim=-1)
+    """Per-example negative log-likelihood of the trajectory ``target_offset
+    [B, T, D]`` (offsets of the next T nodes from the last node) under the
+    trajectory mixture, divided by T (a per-node figure, comparable across
+    horizons)."""
+    log_w = torch.log_softmax(logits, dim=-1)  # [B, K]
+    z = (target_offset.unsqueeze(1) - means) * torch.exp(-log_stds)  # [B, K, T, D]
+    per_node = -0.5 * (z * z).sum(-1) - log_stds.sum(-1) - 0.5 * means.shape[-1] * math.log(2.0 * math.pi)
+    log_n = per_node.sum(-1)  # [B, K]
+    return -torch.logsumexp(log_w + log_n, dim=-1) / means.shape[2]
 
 
 def count_parameters(module: nn.Module) -> int:

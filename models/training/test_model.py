@@ -34,9 +34,10 @@ def check_gather(dim: int) -> None:
     assert err < 1e-4, f"{dim}D gather axis/align mismatch: {err}"
 
 
-def check_mask_and_readout(dim: int) -> None:
+def check_mask_and_readout(dim: int, horizon: int = 1, region_grid: int = 0) -> None:
     torch.manual_seed(0)
     cfg = ModelConfig.default_for(dim)
+    cfg.horizon, cfg.region_grid = horizon, region_grid
     smp = NodeSampler(cfg).eval()
     spatial = (25, 25) if dim == 2 else (13, 13, 13)
     feats = torch.randn(2, cfg.feat_channels, *spatial)
@@ -59,15 +60,27 @@ def check_mask_and_readout(dim: int) -> None:
     for a, b, c in zip(ref, same, longer):
         assert torch.allclose(a, b, atol=1e-5) and torch.allclose(a, c, atol=1e-5), f"{dim}D padding leaks into output"
     assert not torch.allclose(ref[0][0], moved[0][0]), f"{dim}D readout ignores the last real token"
-    nll = mixture_nll(*ref, torch.zeros(2, dim))
+    k = cfg.n_components
+    assert ref[1].shape == (2, k, horizon, dim) and ref[2].shape == (2, k, horizon, dim), ref[1].shape
+    nll = mixture_nll(*ref, torch.zeros(2, horizon, dim))
     assert torch.isfinite(nll).all()
+    if region_grid:
+        # The region tokens read the map: a change far from every token moves the output.
+        f2 = feats.clone()
+        f2[..., -3:, -3:] += 5.0
+        with torch.no_grad():
+            far = smp(f2, tokens * 0.2, mask, start * 0.2, goal * 0.2)
+            near = smp(feats, tokens * 0.2, mask, start * 0.2, goal * 0.2)
+        assert not torch.allclose(far[1], near[1]), f"{dim}D region tokens do not reach the output"
 
 
 def main() -> None:
     for dim in (2, 3):
         check_gather(dim)
         check_mask_and_readout(dim)
-    print("ok: gather axes/align_corners, padding mask, last-real-token readout (2D, 3D)")
+        check_mask_and_readout(dim, horizon=6)
+    check_mask_and_readout(2, horizon=6, region_grid=5)
+    print("ok: gather axes/align_corners, padding mask, last-real-token readout, trajectory shapes, region tokens (2D, 3D)")
 
 
 if __name__ == "__main__":

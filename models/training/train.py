@@ -6,9 +6,10 @@
 Adam, lr 1e-3 with cosine decay over the run. The schedule's progress is the
 larger of (step / planned steps) and (elapsed / time budget), so a run that
 hits ``--max-minutes`` still ends at the low learning rate. Loss is the
-mixture negative log-likelihood of the next-node offset (normalised units).
-Per epoch it logs train and validation NLL plus the validation error of the
-most probable component's mean, in cells. Writes ``checkpoint.pt`` (best
+trajectory-mixture negative log-likelihood of the next ``--horizon`` nodes'
+offsets (normalised units, per node). Per epoch it logs train and validation
+NLL plus the validation error of the most probable component's first and last
+waypoint, in cells. Writes ``checkpoint.pt`` (best
 validation NLL), ``training_log.json`` and ``training_log.csv`` to ``--out``.
 """
 
@@ -54,19 +55,21 @@ def augment(b: Batch, rng: np.random.Generator, dim: int) -> Batch:
 
 def evaluate(model: RRTformer, ds: PathDataset, ids: np.ndarray, batch: int, seq_len: int, max_batches: int) -> dict[str, float]:
     model.eval()
-    tot, err, n = 0.0, 0.0, 0
+    tot, err, err_last, n = 0.0, 0.0, 0.0, 0
     with torch.no_grad():
-        for i, b in enumerate(ds.batches(ids, batch, seq_len, rng=None)):
+        for i, b in enumerate(ds.batches(ids, batch, seq_len, rng=None, horizon=model.cfg.horizon)):
             if i >= max_batches:
                 break
             t = to_torch(b)
             logits, means, log_stds = model(t["maps"], t["map_index"], t["tokens"], t["mask"], t["start"], t["goal"])
             tot += float(mixture_nll(logits, means, log_stds, t["target"]).sum())
-            best = means[torch.arange(means.shape[0]), logits.argmax(-1)]
-            err += float((best - t["target"]).norm(dim=-1).sum()) * ds.model_size
+            best = means[torch.arange(means.shape[0]), logits.argmax(-1)]  # [B, T, D]
+            e = (best - t["target"]).norm(dim=-1) * ds.model_size  # [B, T]
+            err += float(e[:, 0].sum())
+            err_last += float(e[:, -1].sum())
             n += t["target"].shape[0]
     model.train()
-    return {"nll": tot / max(n, 1), "mode_err_cells": err / max(n, 1), "examples": n}
+    return {"nll": tot / max(n, 1), "mode_err_cells": err / max(n, 1), "mode_err_last_cells": err_last / max(n, 1), "examples": n}
 
 
 def main() -> None:
@@ -83,6 +86,8 @@ def main() -> None:
     ap.add_argument("--layers", type=int, default=3)
     ap.add_argument("--heads", type=int, default=4)
     ap.add_argument("--components", type=int, default=6)
+    ap.add_argument("--horizon", type=int, default=1, help="future nodes predicted per call")
+    ap.add_argument("--region-grid", type=int, default=0, help="region tokens per axis (0 = none; must divide the feature grid)")
     ap.add_argument("--val-fraction", type=float, default=0.05)
     ap.add_argument("--val-batches", type=int, default=50, help="cap on validation batches per epoch")
     ap.add_argument("--no-augment", action="store_true")
@@ -107,6 +112,7 @@ def main() -> None:
     cfg = ModelConfig.default_for(a.dim, ds.model_size)
     cfg.d_model, cfg.n_layers, cfg.n_heads, cfg.n_components = a.d_model, a.layers, a.heads, a.components
     cfg.d_ff, cfg.max_nodes = 2 * a.d_model, a.seq_len
+    cfg.horizon, cfg.region_grid = a.horizon, a.region_grid
     model = RRTformer(cfg)
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     n_train = ds.n_examples(train_ids)
@@ -124,7 +130,9 @@ def main() -> None:
     step, history, best_val, stop = 0, [], math.inf, False
     for epoch in range(a.epochs):
         ep_loss, ep_n = 0.0, 0
-        for b in ds.batches(train_ids, a.batch, a.seq_len, rng, prefix_noise=a.prefix_noise_cells / cfg.model_size):
+        for b in ds.batches(
+            train_ids, a.batch, a.seq_len, rng, prefix_noise=a.prefix_noise_cells / cfg.model_size, horizon=cfg.horizon
+        ):
             elapsed = time.monotonic() - t0
             progress = min(1.0, max(step / planned, elapsed / budget_s))
             if elapsed >= budget_s:
@@ -155,6 +163,7 @@ def main() -> None:
             "train_nll": ep_loss / ep_n,
             "val_nll": val["nll"],
             "val_mode_err_cells": val["mode_err_cells"],
+            "val_mode_err_last_cells": val["mode_err_last_cells"],
             "partial_epoch": stop,
         }
         history.append(rec)

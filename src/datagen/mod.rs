@@ -9,13 +9,17 @@
 //! seed alone.
 //!
 //! # The mix (defaults)
-//! - 2D (model grid 100×100): 60 % `paper2d` (the benchmark generator, 16–20
-//!   circles on 100×100), 40 % `variety2d` (circles and axis-aligned
+//! - 2D (model grid 100×100): 30 % `paper2d` (the benchmark generator, 16–20
+//!   circles on 100×100), 25 % `variety2d` (circles and axis-aligned
 //!   rectangles, small/medium/large size classes, 8–28 obstacles per
 //!   100×100 area, map sizes 64–160 cells per axis, non-square; 25 % of them
-//!   at 100×100), see [`variety`].
-//! - 3D (model grid 50×50×50): 70 % `paper3d` (6–10 spheres on 50³), 30 %
-//!   `variety3d` (spheres and boxes, 40–64 cells per axis; 25 % at 50³).
+//!   at 100×100), see [`variety`], and 45 % hard kinds, the generators of the
+//!   benchmark's hard families on training seeds ([`Dim::HARD`]: narrow gaps,
+//!   U-traps around the start and the goal, rooms with doors, warehouse
+//!   aisles, mazes, large maps).
+//! - 3D (model grid 50×50×50): 40 % `paper3d` (6–10 spheres on 50³), 30 %
+//!   `variety3d` (spheres and boxes, 40–64 cells per axis; 25 % at 50³), 30 %
+//!   `gaps3d` (slabs with narrow holes).
 //!
 //! # Maps and coordinates
 //! Each source grid is resampled onto the model grid by
@@ -27,8 +31,10 @@
 //!
 //! # Paths
 //! [`theta_star`] (Lazy Theta* + string pulling) on the source grid, then
-//! resampled by arc length at [`STEP_CELLS`] source cells (arc length 0, s,
-//! 2s, …, then exactly the goal). Where the chord between two consecutive
+//! resampled by arc length at a step of [`STEP_CELLS`] *model* cells (4
+//! source cells on maps up to the model's size, `4 × source / model` on the
+//! largest axis of bigger ones, which is the step the planner's branches are
+//! resampled at: arc length 0, s, 2s, …, then exactly the goal). Where the chord between two consecutive
 //! samples cuts a corner of the polyline and is not free on the model grid,
 //! the polyline's vertices between them are inserted (points stay on the
 //! path, gaps stay ≤ s). Every segment is then checked on the model grid
@@ -45,9 +51,10 @@
 //! and `goals.npy` float32 `[N, D]`, `nodes.npy` float32 `[M, D]`,
 //! `offsets.npy` int64 `[N + 1]` (path n = `nodes[offsets[n]:offsets[n+1]]`),
 //! plus `seeds.npy` uint64 `[N]`, `families.npy` uint8 `[N]` (0 = paper,
-//! 1 = variety), `source_sizes.npy` int32 `[N, D]`, `steps.npy` float32
-//! `[N, D]` (the step in normalised units per axis, 4 / source size), and
-//! `meta.json`.
+//! 1 = variety, 2 + i = the i-th hard kind; `meta.json`'s `family_codes`
+//! names them), `source_sizes.npy` int32 `[N, D]`, `steps.npy` float32
+//! `[N, D]` (the step in normalised units per axis, step cells / source
+//! size), and `meta.json`.
 
 pub mod npy;
 pub mod variety;
@@ -58,6 +65,7 @@ use std::path::{Path, PathBuf};
 use crate::map::Grid;
 use crate::scenes::generate::{paper2d, paper3d};
 use crate::scenes::reference::theta_star;
+use crate::scenes::{self, Family, Scene};
 use crate::validate::segment_is_free;
 
 use npy::{Dtype, NpyWriter};
@@ -65,16 +73,23 @@ use variety::{to_model_grid, VarietyParams, VARIETY2D, VARIETY3D};
 
 /// The smallest allowed training seed.
 pub const MIN_TRAINING_SEED: u64 = 1_000_000;
-/// The resampling step, source cells (the benchmark's RRT* step).
+/// The resampling step, model cells (the benchmark's RRT* step at the
+/// model's size).
 pub const STEP_CELLS: f64 = 4.0;
 /// The output format version.
 pub const FORMAT_VERSION: u32 = 1;
 /// Salt of the family choice (`b"dgmix\0\0\0"`).
 pub const SALT_MIX: u64 = u64::from_be_bytes(*b"dgmix\0\0\0");
 /// Default variety fraction, 2D.
-pub const DEFAULT_VARIETY_2D: f64 = 0.4;
+pub const DEFAULT_VARIETY_2D: f64 = 0.25;
 /// Default variety fraction, 3D.
 pub const DEFAULT_VARIETY_3D: f64 = 0.3;
+/// Default hard-kind fraction, 2D.
+pub const DEFAULT_HARD_2D: f64 = 0.45;
+/// Default hard-kind fraction, 3D.
+pub const DEFAULT_HARD_3D: f64 = 0.3;
+/// Salt of the hard kind's choice (`b"dghard\0\0"`).
+const SALT_HARD: u64 = u64::from_be_bytes(*b"dghard\0\0");
 
 /// What `datagen` should produce.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,6 +102,8 @@ pub struct DatagenConfig {
     pub first_seed: u64,
     /// Fraction of variety scenes; `None` = the default for `dim`.
     pub variety_fraction: Option<f64>,
+    /// Fraction of hard-kind scenes; `None` = the default for `dim`.
+    pub hard_fraction: Option<f64>,
     /// Output folder (created).
     pub out: PathBuf,
     /// Worker threads (0 = available parallelism).
@@ -143,12 +160,23 @@ impl std::fmt::Display for Summary {
 }
 
 /// A training generator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TrainFamily {
     /// The benchmark family (`paper2d` / `paper3d`).
     Paper,
     /// The variety generator (`variety2d` / `variety3d`).
     Variety,
+    /// A hard benchmark family's generator, on a training seed.
+    Hard(Family),
+}
+
+/// The fractions of the mix (the rest is paper scenes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mix {
+    /// Fraction of variety scenes.
+    pub variety: f64,
+    /// Fraction of hard-kind scenes.
+    pub hard: f64,
 }
 
 fn splitmix64(mut z: u64) -> u64 {
@@ -158,13 +186,47 @@ fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The generator of `seed`: variety when `hash(seed) / 2^64 < variety`.
-pub fn family_of(seed: u64, variety: f64) -> TrainFamily {
-    let u = (splitmix64(seed ^ SALT_MIX) >> 11) as f64 / (1u64 << 53) as f64;
-    if u < variety {
-        TrainFamily::Variety
-    } else {
-        TrainFamily::Paper
+fn unit(seed: u64, salt: u64) -> f64 {
+    (splitmix64(seed ^ salt) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The generator of `seed`: with `u = hash(seed) / 2^64`, variety when
+/// `u < variety`, a hard kind when `u < variety + hard` (which one by a
+/// second hash, in proportion to [`Dim::HARD`]'s weights), paper otherwise.
+fn family_of<const D: usize, K: Dim<D>>(seed: u64, mix: Mix) -> TrainFamily {
+    let u = unit(seed, SALT_MIX);
+    if u < mix.variety {
+        return TrainFamily::Variety;
+    }
+    if u >= mix.variety + mix.hard || K::HARD.is_empty() {
+        return TrainFamily::Paper;
+    }
+    let total: f64 = K::HARD.iter().map(|k| k.1).sum();
+    let mut r = unit(seed, SALT_HARD) * total;
+    for &(kind, w) in K::HARD {
+        if r < w {
+            return TrainFamily::Hard(kind);
+        }
+        r -= w;
+    }
+    TrainFamily::Hard(K::HARD[K::HARD.len() - 1].0)
+}
+
+/// The code of a family in `families.npy`.
+fn family_code<const D: usize, K: Dim<D>>(f: TrainFamily) -> u8 {
+    match f {
+        TrainFamily::Paper => 0,
+        TrainFamily::Variety => 1,
+        TrainFamily::Hard(kind) => 2 + K::HARD.iter().position(|k| k.0 == kind).unwrap_or(0) as u8,
+    }
+}
+
+/// The name of a family in `meta.json`.
+fn family_name<const D: usize, K: Dim<D>>(f: TrainFamily) -> &'static str {
+    match f {
+        TrainFamily::Paper => K::PAPER_NAME,
+        TrainFamily::Variety => K::VARIETY_NAME,
+        TrainFamily::Hard(kind) => kind.name(),
     }
 }
 
@@ -203,9 +265,29 @@ trait Dim<const D: usize> {
     const MODEL: [usize; D];
     const PAPER_NAME: &'static str;
     const VARIETY_NAME: &'static str;
+    /// The hard kinds and their relative weights. The large maps weigh
+    /// half (their reference paths cost the most to compute, and each gives
+    /// about as many examples as a small map at the model step).
+    const HARD: &'static [(Family, f64)];
     fn params() -> VarietyParams<D>;
     /// Source grid, start, goal (cell = world coordinates).
     fn paper(seed: u64) -> (Grid<D>, [f64; D], [f64; D]);
+    /// A hard kind's scene (world coordinates).
+    fn hard(kind: Family, seed: u64) -> Option<Scene<D>>;
+}
+
+/// A scene in cell units: a resolution-1 grid at the origin, start and goal
+/// as cell coordinates (what the paper generators give directly).
+fn in_cells<const D: usize>(s: Scene<D>) -> Option<(Grid<D>, [f64; D], [f64; D])> {
+    let start = s.grid.world_to_cell(s.start);
+    let goal = s.grid.world_to_cell(s.goal);
+    let grid = Grid::from_blocked(
+        s.grid.size(),
+        1.0,
+        [0.0; D],
+        s.grid.blocked_cells().to_vec(),
+    );
+    Some((grid.ok()?, start, goal))
 }
 
 struct Two;
@@ -215,6 +297,15 @@ impl Dim<2> for Two {
     const MODEL: [usize; 2] = [100, 100];
     const PAPER_NAME: &'static str = "paper2d";
     const VARIETY_NAME: &'static str = "variety2d";
+    const HARD: &'static [(Family, f64)] = &[
+        (Family::Gaps2d, 1.0),
+        (Family::TrapStart2d, 1.0),
+        (Family::TrapGoal2d, 1.0),
+        (Family::Rooms2d, 1.0),
+        (Family::Warehouse2d, 1.0),
+        (Family::Maze2d, 1.0),
+        (Family::Large2d, 0.5),
+    ];
     fn params() -> VarietyParams<2> {
         VARIETY2D
     }
@@ -222,12 +313,25 @@ impl Dim<2> for Two {
         let s = paper2d(seed);
         (s.grid, s.start, s.goal)
     }
+    fn hard(kind: Family, seed: u64) -> Option<Scene<2>> {
+        Some(match kind {
+            Family::Gaps2d => scenes::gaps2d(seed),
+            Family::TrapStart2d => scenes::trap_start2d(seed),
+            Family::TrapGoal2d => scenes::trap_goal2d(seed),
+            Family::Rooms2d => scenes::rooms2d(seed),
+            Family::Warehouse2d => scenes::warehouse2d(seed),
+            Family::Maze2d => scenes::maze2d(seed),
+            Family::Large2d => scenes::large2d(seed),
+            _ => return None,
+        })
+    }
 }
 
 impl Dim<3> for Three {
     const MODEL: [usize; 3] = [50, 50, 50];
     const PAPER_NAME: &'static str = "paper3d";
     const VARIETY_NAME: &'static str = "variety3d";
+    const HARD: &'static [(Family, f64)] = &[(Family::Gaps3d, 1.0)];
     fn params() -> VarietyParams<3> {
         VARIETY3D
     }
@@ -235,6 +339,19 @@ impl Dim<3> for Three {
         let s = paper3d(seed);
         (s.grid, s.start, s.goal)
     }
+    fn hard(kind: Family, seed: u64) -> Option<Scene<3>> {
+        (kind == Family::Gaps3d).then(|| scenes::gaps3d(seed))
+    }
+}
+
+/// The resampling step of a source grid, source cells: [`STEP_CELLS`] model
+/// cells on the largest axis (stretched maps keep it per axis), never below
+/// [`STEP_CELLS`] source cells.
+fn step_cells<const D: usize>(src: [usize; D], model: [usize; D]) -> f64 {
+    (0..D)
+        .map(|a| src[a] as f64 / model[a] as f64)
+        .fold(1.0, f64::max)
+        * STEP_CELLS
 }
 
 fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
@@ -334,20 +451,24 @@ fn resample<const D: usize>(
     Some((pts.into_iter().map(|p| p.0).collect(), corners))
 }
 
-fn make_sample<const D: usize, K: Dim<D>>(seed: u64, variety: f64) -> Result<Sample<D>, Skip> {
-    let family = family_of(seed, variety);
+fn make_sample<const D: usize, K: Dim<D>>(seed: u64, mix: Mix) -> Result<Sample<D>, Skip> {
+    let family = family_of::<D, K>(seed, mix);
     let (grid, start, goal) = match family {
         TrainFamily::Paper => K::paper(seed),
         TrainFamily::Variety => {
             let s = variety::variety(&K::params(), seed).ok_or(Skip::NoScene)?;
             (s.grid, s.start, s.goal)
         }
+        TrainFamily::Hard(kind) => K::hard(kind, seed)
+            .and_then(in_cells)
+            .ok_or(Skip::NoScene)?,
     };
     let src = grid.size();
+    let step = step_cells(src, K::MODEL);
     let model = to_model_grid(&grid, K::MODEL).ok_or(Skip::NoScene)?;
     let (path, _) = theta_star(&grid, start, goal).ok_or(Skip::NoPath)?;
     let map: Vec<u8> = model.blocked_cells().iter().map(|&b| b as u8).collect();
-    if let Some((path, corners)) = resample(&path, STEP_CELLS, src, &model) {
+    if let Some((path, corners)) = resample(&path, step, src, &model) {
         return Ok(Sample {
             seed,
             family,
@@ -372,8 +493,7 @@ fn make_sample<const D: usize, K: Dim<D>>(seed: u64, variety: f64) -> Result<Sam
             q
         })
         .collect();
-    let (path, corners) =
-        resample(&back, STEP_CELLS, src, &model).ok_or(Skip::BlockedOnModelGrid)?;
+    let (path, corners) = resample(&back, step, src, &model).ok_or(Skip::BlockedOnModelGrid)?;
     Ok(Sample {
         seed,
         family,
@@ -389,8 +509,8 @@ fn make_sample<const D: usize, K: Dim<D>>(seed: u64, variety: f64) -> Result<Sam
 ///
 /// # Errors
 /// [`DatagenError::Invalid`] for `first_seed` < [`MIN_TRAINING_SEED`], a
-/// `dim` other than 2 or 3, a variety fraction outside [0, 1] or a seed range
-/// that overflows; [`DatagenError::Io`] when a file cannot be written.
+/// `dim` other than 2 or 3, fractions outside [0, 1] or summing above 1, or
+/// a seed range that overflows; [`DatagenError::Io`] when a file cannot be written.
 pub fn run(config: &DatagenConfig) -> Result<Summary, DatagenError> {
     if config.first_seed < MIN_TRAINING_SEED {
         return Err(DatagenError::Invalid(format!(
@@ -402,24 +522,35 @@ pub fn run(config: &DatagenConfig) -> Result<Summary, DatagenError> {
     if config.first_seed.checked_add(config.scenes).is_none() {
         return Err(DatagenError::Invalid("seed range overflows u64".into()));
     }
-    let default = match config.dim {
-        2 => DEFAULT_VARIETY_2D,
-        3 => DEFAULT_VARIETY_3D,
+    let (default_variety, default_hard) = match config.dim {
+        2 => (DEFAULT_VARIETY_2D, DEFAULT_HARD_2D),
+        3 => (DEFAULT_VARIETY_3D, DEFAULT_HARD_3D),
         d => {
             return Err(DatagenError::Invalid(format!(
                 "dimension must be 2 or 3, got {d}"
             )))
         }
     };
-    let variety = config.variety_fraction.unwrap_or(default);
-    if !(0.0..=1.0).contains(&variety) {
+    let mix = Mix {
+        variety: config.variety_fraction.unwrap_or(default_variety),
+        hard: config.hard_fraction.unwrap_or(default_hard),
+    };
+    for (name, f) in [("variety", mix.variety), ("hard", mix.hard)] {
+        if !(0.0..=1.0).contains(&f) {
+            return Err(DatagenError::Invalid(format!(
+                "{name} fraction must be in [0, 1], got {f}"
+            )));
+        }
+    }
+    if mix.variety + mix.hard > 1.0 + 1e-12 {
         return Err(DatagenError::Invalid(format!(
-            "variety fraction must be in [0, 1], got {variety}"
+            "variety + hard fractions must not exceed 1, got {} + {}",
+            mix.variety, mix.hard
         )));
     }
     match config.dim {
-        2 => run_dim::<2, Two>(config, variety),
-        _ => run_dim::<3, Three>(config, variety),
+        2 => run_dim::<2, Two>(config, mix),
+        _ => run_dim::<3, Three>(config, mix),
     }
 }
 
@@ -432,7 +563,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DatagenError + '_ {
 
 fn run_dim<const D: usize, K: Dim<D>>(
     config: &DatagenConfig,
-    variety: f64,
+    mix: Mix,
 ) -> Result<Summary, DatagenError> {
     let out = &config.out;
     std::fs::create_dir_all(out).map_err(io_err(out))?;
@@ -469,7 +600,7 @@ fn run_dim<const D: usize, K: Dim<D>>(
                         let lo = (t * per).min(n);
                         let hi = ((t + 1) * per).min(n);
                         (lo..hi)
-                            .map(|i| make_sample::<D, K>(base + i, variety))
+                            .map(|i| make_sample::<D, K>(base + i, mix))
                             .collect::<Vec<_>>()
                     })
                 })
@@ -493,17 +624,15 @@ fn run_dim<const D: usize, K: Dim<D>>(
                         .map_err(io_err(&nodes_path))?;
                     starts.extend_from_slice(&s.path[0]);
                     goals.extend_from_slice(&s.path[s.path.len() - 1]);
+                    let step = step_cells(s.source_size, K::MODEL);
                     for a in 0..D {
-                        steps.push((STEP_CELLS / s.source_size[a] as f64) as f32);
+                        steps.push((step / s.source_size[a] as f64) as f32);
                         sizes.push(s.source_size[a] as i32);
                     }
                     offsets.push(offsets[offsets.len() - 1] + s.path.len() as i64);
                     seeds.push(s.seed);
-                    fams.push(s.family as u8);
-                    let name = match s.family {
-                        TrainFamily::Paper => K::PAPER_NAME,
-                        TrainFamily::Variety => K::VARIETY_NAME,
-                    };
+                    fams.push(family_code::<D, K>(s.family));
+                    let name = family_name::<D, K>(s.family);
                     *family_counts.entry(name).or_default() += 1;
                     replanned += s.replanned as usize;
                     corners += s.corners;
@@ -587,6 +716,20 @@ fn run_dim<const D: usize, K: Dim<D>>(
         params.min_clearance,
         params.min_distance_fraction
     );
+    let mut codes = serde_json::Map::new();
+    for f in [TrainFamily::Paper, TrainFamily::Variety]
+        .into_iter()
+        .chain(K::HARD.iter().map(|k| TrainFamily::Hard(k.0)))
+    {
+        codes.insert(
+            family_code::<D, K>(f).to_string(),
+            family_name::<D, K>(f).into(),
+        );
+    }
+    let hard_weights: serde_json::Map<String, serde_json::Value> = K::HARD
+        .iter()
+        .map(|&(k, w)| (k.name().to_string(), w.into()))
+        .collect();
     let meta = serde_json::json!({
         "format_version": FORMAT_VERSION,
         "dim": D,
@@ -595,22 +738,32 @@ fn run_dim<const D: usize, K: Dim<D>>(
         "seeds_tried": config.scenes,
         "first_seed": config.first_seed,
         "mix": {
-            K::PAPER_NAME: {"fraction": 1.0 - variety, "description": paper_desc},
-            K::VARIETY_NAME: {"fraction": variety, "description": variety_desc},
-            "selection": "variety when splitmix64(seed ^ b\"dgmix\") / 2^64 < variety fraction",
+            K::PAPER_NAME: {"fraction": 1.0 - mix.variety - mix.hard, "description": paper_desc},
+            K::VARIETY_NAME: {"fraction": mix.variety, "description": variety_desc},
+            "hard": {
+                "fraction": mix.hard,
+                "weights": hard_weights,
+                "description": "the benchmark's hard-family generators (scenes::hard, \
+                                scenes::indoor) on training seeds, in cell units",
+            },
+            "selection": "u = splitmix64(seed ^ b\"dgmix\") / 2^64: variety when u < variety, \
+                          hard when u < variety + hard (kind by splitmix64(seed ^ b\"dghard\") \
+                          over the weights), paper otherwise",
         },
+        "family_codes": codes,
         "families": family_counts,
         "skipped": skipped,
         "replanned_on_model_grid": replanned,
         "corner_points_inserted": corners,
         "step_cells": STEP_CELLS,
         "step_normalised": step_native,
-        "step_note": "step_normalised is 4 cells at the model size (paper scenes); per-scene steps \
-                      (4 / source size per axis) are in steps.npy",
+        "step_note": "step_normalised is 4 cells at the model size; per-scene steps (4 model \
+                      cells on the largest axis, at least 4 source cells, / source size per \
+                      axis) are in steps.npy",
         "normalisation": "cell coordinates / model size, x first",
         "map_resampling": "model cell blocked iff any source cell it overlaps is blocked",
         "path_planner": "lazy theta* + string pulling",
-        "path_resampling": "arc length 0, s, 2s, ... (source cells), exact goal last; polyline \
+        "path_resampling": "arc length 0, s, 2s, ... (s = the scene's step), exact goal last; polyline \
                             vertices inserted where a chord is not free on the model grid",
         "nodes": m,
         "examples": m - count,
@@ -619,7 +772,8 @@ fn run_dim<const D: usize, K: Dim<D>>(
             "starts.npy": "float32 [N, D]", "goals.npy": "float32 [N, D]",
             "nodes.npy": "float32 [M, D], paths concatenated",
             "offsets.npy": "int64 [N + 1], path n = nodes[offsets[n]:offsets[n+1]]",
-            "seeds.npy": "uint64 [N]", "families.npy": "uint8 [N], 0 = paper, 1 = variety",
+            "seeds.npy": "uint64 [N]",
+            "families.npy": "uint8 [N], 0 = paper, 1 = variety, 2+ = hard kinds (family_codes)",
             "source_sizes.npy": "int32 [N, D] source map size, x first",
             "steps.npy": "float32 [N, D] step in normalised units",
         },

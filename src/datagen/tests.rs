@@ -13,6 +13,7 @@ fn config(dim: usize, scenes: u64, out: PathBuf) -> DatagenConfig {
         scenes,
         first_seed: MIN_TRAINING_SEED,
         variety_fraction: None,
+        hard_fraction: None,
         out,
         threads: 2,
         progress: false,
@@ -110,7 +111,13 @@ fn check_folder<const D: usize>(dir: &Path, model: [usize; D]) -> usize {
                 assert!(d <= steps[s * D + ax] as f64 + 1e-6, "scene {s} point {i}");
                 src_d2 += (d * sizes[s * D + ax] as f64).powi(2);
             }
-            assert!(src_d2.sqrt() <= STEP_CELLS + 1e-3, "scene {s} point {i}");
+            // The step is 4 model cells, in source cells (never below 4).
+            let step_cells = steps[s * D] as f64 * sizes[s * D] as f64;
+            assert!(
+                step_cells >= STEP_CELLS - 1e-3,
+                "scene {s}: step {step_cells}"
+            );
+            assert!(src_d2.sqrt() <= step_cells + 1e-3, "scene {s} point {i}");
             assert!(
                 segment_is_free(&grid, to_m(a), to_m(b)),
                 "scene {s}: segment {i} not free on the model grid"
@@ -133,6 +140,10 @@ fn refuses_evaluation_seeds_and_bad_arguments() {
     c.dim = 2;
     c.variety_fraction = Some(1.5);
     assert!(matches!(run(&c), Err(DatagenError::Invalid(_))));
+    c.variety_fraction = Some(0.6);
+    c.hard_fraction = Some(0.6);
+    assert!(matches!(run(&c), Err(DatagenError::Invalid(_))));
+    c.hard_fraction = None;
     c.variety_fraction = None;
     c.first_seed = u64::MAX;
     assert!(matches!(run(&c), Err(DatagenError::Invalid(_))));
@@ -141,12 +152,52 @@ fn refuses_evaluation_seeds_and_bad_arguments() {
 
 #[test]
 fn mix_fractions_are_close_to_the_defaults() {
-    let v = (MIN_TRAINING_SEED..MIN_TRAINING_SEED + 10_000)
-        .filter(|&s| family_of(s, DEFAULT_VARIETY_2D) == TrainFamily::Variety)
+    let mix = Mix {
+        variety: DEFAULT_VARIETY_2D,
+        hard: DEFAULT_HARD_2D,
+    };
+    let fams: Vec<TrainFamily> = (MIN_TRAINING_SEED..MIN_TRAINING_SEED + 10_000)
+        .map(|s| family_of::<2, Two>(s, mix))
+        .collect();
+    let v = fams.iter().filter(|&&f| f == TrainFamily::Variety).count();
+    assert!((2300..2700).contains(&v), "{v}");
+    let h = fams
+        .iter()
+        .filter(|f| matches!(f, TrainFamily::Hard(_)))
         .count();
-    assert!((3800..4200).contains(&v), "{v}");
-    assert!((0..100).all(|s| family_of(s, 0.0) == TrainFamily::Paper));
-    assert!((0..100).all(|s| family_of(s, 1.0) == TrainFamily::Variety));
+    assert!((4300..4700).contains(&h), "{h}");
+    // Every hard kind is drawn, in proportion to its weight.
+    for &(kind, w) in Two::HARD {
+        let n = fams
+            .iter()
+            .filter(|&&f| f == TrainFamily::Hard(kind))
+            .count();
+        let expect = 4500.0 * w / Two::HARD.iter().map(|k| k.1).sum::<f64>();
+        assert!((n as f64 - expect).abs() < 0.25 * expect, "{kind}: {n}");
+    }
+    let only = |variety, hard| Mix { variety, hard };
+    assert!((0..100).all(|s| family_of::<2, Two>(s, only(0.0, 0.0)) == TrainFamily::Paper));
+    assert!((0..100).all(|s| family_of::<2, Two>(s, only(1.0, 0.0)) == TrainFamily::Variety));
+    assert!((0..100).all(|s| matches!(
+        family_of::<3, Three>(s, only(0.0, 1.0)),
+        TrainFamily::Hard(_)
+    )));
+}
+
+#[test]
+fn hard_only_2d_paths_are_free_on_the_model_grid() {
+    let dir = tmp("2d-hard");
+    let mut c = config(2, 24, dir.clone());
+    c.variety_fraction = Some(0.0);
+    c.hard_fraction = Some(1.0);
+    c.first_seed = 3_000_000;
+    let s = run(&c).unwrap();
+    assert!(s.count >= 18, "{:?}", s.meta["skipped"]);
+    assert_eq!(check_folder::<2>(&dir, [100, 100]), s.count);
+    let fam = s.meta["families"].as_object().unwrap();
+    assert!(fam.len() >= 4, "{fam:?}");
+    assert!(!fam.contains_key("paper2d") && !fam.contains_key("variety2d"));
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -187,6 +238,7 @@ fn variety_only_2d_paths_are_free_on_the_model_grid() {
     let dir = tmp("2d-variety");
     let mut c = config(2, 30, dir.clone());
     c.variety_fraction = Some(1.0);
+    c.hard_fraction = Some(0.0);
     c.first_seed = 2_000_000;
     let s = run(&c).unwrap();
     assert!(s.count >= 25, "{:?}", s.meta["skipped"]);

@@ -6,8 +6,10 @@
 //! * `<name>.sampler.onnx`: `features`, `tokens [1, L, D]` (normalised
 //!   coordinates, x first, oldest first), `mask [1, L]` (1 = real node,
 //!   left-aligned, at least one), `start [1, D]`, `goal [1, D]` →
-//!   `logits [1, K]`, `means [1, K, D]` (offset from the last real token),
-//!   `log_stds [1, K, D]`.
+//!   `logits [1, K]`, `means [1, K, T, D]` (the offsets of the next `T`
+//!   nodes from the last real token: one trajectory per component; `T` is
+//!   the model's horizon, read from the graph, and a graph with `means
+//!   [1, K, D]` has `T = 1`), `log_stds` of the same shape.
 //!
 //! # Sessions and `&mut self`
 //!
@@ -48,6 +50,8 @@ pub struct ModelInfo {
     pub max_nodes: usize,
     /// Mixture components K.
     pub n_components: usize,
+    /// Future nodes predicted per call, `T` (1 = the next node only).
+    pub horizon: usize,
     /// SHA-256 of the encoder graph file, hex.
     pub encoder_sha256: String,
     /// SHA-256 of the sampler graph file, hex.
@@ -63,15 +67,19 @@ pub struct Features {
     pub data: Vec<f32>,
 }
 
-/// One predicted Gaussian mixture over the next offset (normalised units).
+/// One predicted mixture of trajectories: per component, diagonal
+/// Gaussians over the offsets of the next `T` nodes from the last real node
+/// (normalised units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mixture {
     /// Component logits, `K`.
     pub logits: Vec<f32>,
-    /// Component means, `K × D` row-major.
+    /// Means, `K × T × D` row-major.
     pub means: Vec<f32>,
-    /// Component log standard deviations, `K × D` row-major.
+    /// Log standard deviations, `K × T × D` row-major.
     pub log_stds: Vec<f32>,
+    /// Horizon `T`.
+    pub horizon: usize,
     /// Dimension `D`.
     pub dim: usize,
 }
@@ -80,6 +88,12 @@ impl Mixture {
     /// Number of components `K`.
     pub fn components(&self) -> usize {
         self.logits.len()
+    }
+
+    /// Index of waypoint `t`'s first coordinate of component `k` in
+    /// [`Mixture::means`] / [`Mixture::log_stds`].
+    pub fn at(&self, k: usize, t: usize) -> usize {
+        (k * self.horizon + t) * self.dim
     }
 }
 
@@ -283,9 +297,17 @@ impl LearnedModel {
             input_shape(&samplers[0], n, &smp_path)?;
         }
         let logits = outlet_shape(samplers[0].outputs(), "logits", &smp_path, "output")?;
-        for n in ["means", "log_stds"] {
-            outlet_shape(samplers[0].outputs(), n, &smp_path, "output")?;
-        }
+        let means = outlet_shape(samplers[0].outputs(), "means", &smp_path, "output")?;
+        outlet_shape(samplers[0].outputs(), "log_stds", &smp_path, "output")?;
+        let horizon = match means.as_slice() {
+            [_, _, _] => 1,
+            [_, _, t, _] if *t > 0 => *t as usize,
+            _ => {
+                return Err(LearnedError::Shape(format!(
+                    "sampler output `means` has shape {means:?}; expected [B, K, D] or [B, K, T, D] with a fixed T"
+                )))
+            }
+        };
         let n_components = match logits.as_slice() {
             [_, k] if *k > 0 => *k as usize,
             _ => {
@@ -309,6 +331,7 @@ impl LearnedModel {
                 step,
                 max_nodes,
                 n_components,
+                horizon,
                 encoder_sha256,
                 sampler_sha256,
             },
@@ -412,16 +435,18 @@ impl LearnedModel {
             let (_, data) = out[name].try_extract_tensor::<f32>().map_err(inference)?;
             Ok(data.to_vec())
         };
+        let t = self.info.horizon;
         let mix = Mixture {
             logits: take("logits")?,
             means: take("means")?,
             log_stds: take("log_stds")?,
+            horizon: t,
             dim: d,
         };
         let k = mix.logits.len();
-        if k == 0 || mix.means.len() != k * d || mix.log_stds.len() != k * d {
+        if k == 0 || mix.means.len() != k * t * d || mix.log_stds.len() != k * t * d {
             return Err(LearnedError::Shape(format!(
-                "sampler outputs: logits {k}, means {}, log_stds {} (D = {d})",
+                "sampler outputs: logits {k}, means {}, log_stds {} (T = {t}, D = {d})",
                 mix.means.len(),
                 mix.log_stds.len()
             )));

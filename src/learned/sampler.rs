@@ -11,16 +11,22 @@
 //!    is not a dead end. That node's branch ([`Tree::branch`]) is converted to normalised coordinates, resampled at
 //!    the training step (from the root, so the tree node itself is the last
 //!    token) and cut to the last `max_nodes` nodes, as the model was trained.
-//! 3. The sampler graph predicts a Gaussian mixture over the offset from that
-//!    node. The prediction is cached: it serves every draw while the nearest
-//!    node stays within `reuse_radius_steps` training steps of the node the
-//!    model ran for (offsets are relative, so they are translated to the
-//!    current nearest node); the model runs again only beyond that.
-//!    Inference is the expensive part of a sample (~0.15 ms against ~1 µs
-//!    for a uniform one), so this is what keeps the wall time down.
-//! 4. A draw picks a component by `softmax(logits)`, adds
-//!    `mean + exp(log_std) · N(0, 1)` to the nearest node, maps back to
-//!    world coordinates and clamps to the bounds.
+//! 3. The sampler graph predicts a mixture of trajectories: per component,
+//!    Gaussians over the next `T` nodes (the model's horizon). Inference is
+//!    the expensive part of a sample (~0.15 ms against ~1 µs for a uniform
+//!    one), so one prediction serves many draws:
+//!    - `T > 1`: a component is picked by `softmax(logits)` when the model
+//!      runs, and its waypoints are handed out in order, one per learned
+//!      draw, each `anchor + mean_t + exp(log_std_t) · N(0, 1)` (the anchor
+//!      is the node the model ran for). A draw that grows the tree moves
+//!      on to the next waypoint; the model runs again from the rollout's
+//!      head once the trajectory is used up, or from another node once
+//!      the draws from this one fail (see 2).
+//!    - `T = 1` (the paper's next-node model): the prediction serves every
+//!      draw while the draw's node stays within `reuse_radius_steps`
+//!      training steps of the node the model ran for, translated to it
+//!      (offsets are relative); a component is picked per draw.
+//! 4. The draw maps back to world coordinates and clamps to the bounds.
 //!
 //! The map's encoder features are computed once, when the sampler is built
 //! (or passed in, for a caller that caches them per map version).
@@ -190,6 +196,10 @@ struct Prediction {
     node: u32,
     anchor: Vec<f64>,
     mixture: Mixture,
+    /// The trajectory being followed (`T > 1`), picked when the model ran.
+    component: usize,
+    /// The next waypoint to hand out (`T > 1`).
+    next: usize,
 }
 
 /// Transformer-guided sampler (see the module docs).
@@ -353,12 +363,16 @@ impl<const D: usize> LearnedSampler<D> {
         if tree.id_count() > before {
             self.failures = 0;
             self.head = Some((tree.id_count() - 1) as u32);
+            if let Some(p) = self.prediction.as_mut() {
+                p.next += 1;
+            }
             return;
         }
         self.failures += 1;
         if self.failures >= self.config.max_failures {
             self.failures = 0;
             self.head = None;
+            self.prediction = None;
             if let Some((id, _)) = self.from {
                 if id != 0 {
                     self.dead_ends.insert(id);
@@ -381,7 +395,12 @@ impl<const D: usize> LearnedSampler<D> {
         }
     }
 
-    fn predict(&mut self, node: u32, ctx: &SampleContext<'_, D>) -> Result<(), LearnedError> {
+    fn predict(
+        &mut self,
+        node: u32,
+        ctx: &SampleContext<'_, D>,
+        rng: &mut PlannerRng,
+    ) -> Result<(), LearnedError> {
         let branch = ctx.tree.branch(node);
         let info = self.model.info();
         let norm: Vec<[f64; D]> = branch.iter().map(|p| self.to_norm(p)).collect();
@@ -404,25 +423,39 @@ impl<const D: usize> LearnedSampler<D> {
         self.stats.inference_calls += 1;
         self.stats.inference_time += t.elapsed();
         let mixture = result?;
-        if mixture.dim != D {
+        if mixture.dim != D || mixture.horizon == 0 {
             return Err(LearnedError::Shape(format!(
-                "mixture of dimension {}",
-                mixture.dim
+                "mixture of dimension {} and horizon {}",
+                mixture.dim, mixture.horizon
             )));
         }
+        // A trajectory is followed whole; a next-node model picks per draw.
+        let component = if mixture.horizon > 1 {
+            pick_component(&mixture.logits, rng).unwrap_or(0)
+        } else {
+            0
+        };
         self.prediction = Some(Prediction {
             node,
             anchor: last.to_vec(),
             mixture,
+            component,
+            next: 0,
         });
         Ok(())
     }
 
-    /// Whether the cached prediction may serve draws from `node` at `u`.
+    /// Whether the cached prediction may serve draws from `node` at `u`:
+    /// a trajectory (`T > 1`) while waypoints are left and the draws go on
+    /// from the node it was predicted for or one its waypoints added; a
+    /// next-node prediction (`T = 1`) within the reuse radius.
     fn prediction_serves(&self, node: u32, u: &[f64; D]) -> bool {
         let Some(p) = &self.prediction else {
             return false;
         };
+        if p.mixture.horizon > 1 {
+            return p.next < p.mixture.horizon && (p.node == node || self.head == Some(node));
+        }
         if p.node == node {
             return true;
         }
@@ -439,34 +472,47 @@ impl<const D: usize> LearnedSampler<D> {
         let floor =
             self.model.info().step * self.config.min_spread_steps * f64::from(self.failures);
         let m = &pred.mixture;
-        let max = m.logits.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
-        let weights: Vec<f64> = m.logits.iter().map(|&l| (l as f64 - max).exp()).collect();
-        let total: f64 = weights.iter().sum();
-        if !(total.is_finite() && total > 0.0) {
-            return None;
-        }
-        let mut r = rng.random::<f64>() * total;
-        let mut k = weights.len() - 1;
-        for (i, w) in weights.iter().enumerate() {
-            if r < *w {
-                k = i;
-                break;
-            }
-            r -= w;
-        }
-        let mut u = from;
+        // A trajectory's waypoints are offsets from the node the model ran
+        // for; a next-node offset translates to the draw's node.
+        let (k, t, mut u) = if m.horizon > 1 {
+            let mut anchor = [0.0; D];
+            anchor.copy_from_slice(&pred.anchor);
+            (pred.component, pred.next.min(m.horizon - 1), anchor)
+        } else {
+            (pick_component(&m.logits, rng)?, 0, from)
+        };
+        let at = m.at(k, t);
         for a in 0..D {
-            let mean = m.means[k * D + a] as f64;
+            let mean = m.means[at + a] as f64;
             // The predicted spread is often a tenth of a cell: too sure to
             // get around an obstacle the 4×-downsampled features blur. A
             // floor that widens with each failed draw from the same node
             // lets retries explore instead of repeating the collision.
-            let sd = (m.log_stds[k * D + a] as f64).exp().max(floor);
+            let sd = (m.log_stds[at + a] as f64).exp().max(floor);
             u[a] += mean + sd * standard_normal(rng);
         }
         let p = self.to_world(&u);
         p.iter().all(|v| v.is_finite()).then_some(p)
     }
+}
+
+/// A component index drawn by `softmax(logits)`; `None` when the logits
+/// are not finite.
+fn pick_component(logits: &[f32], rng: &mut PlannerRng) -> Option<usize> {
+    let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
+    let weights: Vec<f64> = logits.iter().map(|&l| (l as f64 - max).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    if !(total.is_finite() && total > 0.0) {
+        return None;
+    }
+    let mut r = rng.random::<f64>() * total;
+    for (i, w) in weights.iter().enumerate() {
+        if r < *w {
+            return Some(i);
+        }
+        r -= w;
+    }
+    Some(weights.len() - 1)
 }
 
 /// A totally ordered `f64` (distances are finite) for the candidate heap.
@@ -569,7 +615,7 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
         let u = self.to_norm(&ctx.tree.node(id).pos);
         if !self.prediction_serves(id, &u) {
             self.prediction = None;
-            if let Err(e) = self.predict(id, ctx) {
+            if let Err(e) = self.predict(id, ctx, rng) {
                 self.stats.last_error = Some(e.to_string());
             }
         }

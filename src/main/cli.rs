@@ -199,9 +199,14 @@ pub struct DatagenArgs {
     /// First seed (must be ≥ 1000000).
     #[arg(long, default_value_t = MIN_TRAINING_SEED)]
     pub first_seed: u64,
-    /// Fraction of variety scenes (default 0.4 in 2D, 0.3 in 3D).
+    /// Fraction of variety scenes (default 0.25 in 2D, 0.3 in 3D).
     #[arg(long)]
     pub variety_fraction: Option<f64>,
+    /// Fraction of hard-family scenes: gaps, traps, rooms, aisles, mazes,
+    /// large maps in 2D; slabs with holes in 3D (default 0.45 in 2D, 0.3 in
+    /// 3D). The rest are paper scenes.
+    #[arg(long)]
+    pub hard_fraction: Option<f64>,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -217,6 +222,7 @@ impl From<DatagenArgs> for DatagenConfig {
             scenes: a.scenes,
             first_seed: a.first_seed,
             variety_fraction: a.variety_fraction,
+            hard_fraction: a.hard_fraction,
             out: a.out,
             threads: a.threads,
             progress: true,
