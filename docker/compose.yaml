@@ -4,7 +4,7 @@ services:
     build:
       context: ..
       dockerfile: docker/Dockerfile
-    image: rrtformer:latest
+    image: rrtformer:0.1.0
     ports:
       - "8080:8080"
     environment:

@@ -11,13 +11,22 @@ spec:
     metadata:
       labels: {app: rrtformer}
     spec:
-      terminationGracePeriodSeconds: 20   # > shutdown_grace_ms (15 s)
+      # preStop sleep (5 s) + shutdown_grace_ms (15 s) + margin.
+      terminationGracePeriodSeconds: 25
+      automountServiceAccountToken: false   # the service never calls the API server
+      # Pod Security Standards "restricted": non-root, no privilege
+      # escalation, no capabilities, RuntimeDefault seccomp.
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
+        runAsGroup: 10001
+        seccompProfile: {type: RuntimeDefault}
       containers:
         - name: rrtformer
-          image: rrtformer:latest
+          # Pin a released tag (or a digest): with `latest` Kubernetes
+          # defaults to pulling on every start.
+          image: rrtformer:0.1.0
+          imagePullPolicy: IfNotPresent
           args: ["serve"]
           ports:
             - {name: http, containerPort: 8080}
@@ -39,6 +48,22 @@ spec:
             httpGet: {path: /healthz, port: http}
             initialDelaySeconds: 5
             periodSeconds: 10
+          lifecycle:
+            # Endpoints are removed asynchronously after the pod is marked
+            # terminating; keep serving for a few seconds so the ingress and
+            # kube-proxy stop sending new requests before SIGTERM starts
+            # the drain. (Debian's /bin/sleep is in the image.)
+            preStop:
+              exec: {command: ["/bin/sleep", "5"]}
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
+            runAsNonRoot: true
+            capabilities: {drop: ["ALL"]}
+          volumeMounts:
+            # The root file system is read-only; a small scratch /tmp for
+            # libraries that expect one (the service itself writes nothing).
+            - {name: tmp, mountPath: /tmp}
+      volumes:
+        - name: tmp
+          emptyDir: {sizeLimit: 64Mi}
