@@ -6,13 +6,13 @@ info:
 
     **On connect** the server sends one `plan` message with the session's current plan (`reason: null`).
 
-    **Client messages** (`updateRequest`) carry one `update` or a batch of `updates` (applied in order and atomically) and an optional `seq`. Each is answered by exactly one `ack` (applied; `replanned: true` means a `plan` message follows) or `error` (rejected, the session unchanged), echoing the `seq`; its `code` is one of the HTTP API's stable codes. A frame that is not a valid `updateRequest` gets an `error` with `code: INVALID_REQUEST` (with `seq: null` when it is not even JSON of that shape); a message larger than the service's `max_body_bytes` closes the stream.
+    **Client messages** (`updateRequest`) carry one `update` or a batch of `updates` (applied in order and atomically) and an optional `seq`. Each is answered by exactly one `ack` (applied; `replanned: true` means a `plan` message follows) or `error` (rejected, the session unchanged), echoing the `seq`; its `code` is one of the HTTP API's stable codes. A frame that is not a valid `updateRequest` gets an `error` with `code: INVALID_REQUEST` (with `seq: null` when it is not even JSON of that shape), and so does a binary frame; a message larger than the service's `max_body_bytes` closes the stream with close code 1009 (message too big).
 
     **Plans** are pushed whenever the session's plan changes, whatever changed it (this client, another stream client, `POST /v1/sessions/{id}/updates`, or the service itself); `reason` says why. Plans coalesce, latest wins: a slow reader receives the newest plan, not every intermediate one, so compare `map_version` rather than counting messages.
 
     **Keep-alive**: the server sends a WebSocket ping every 20 s; clients answer with a pong (WebSocket libraries do this on their own).
 
-    **End**: the stream closes when the session is deleted or expires (idle TTL), when the client closes it, or when the service shuts down. A closed stream does not come back: `GET /v1/sessions/{id}` answers 404 `NOT_FOUND` for a session that is gone; create a new one.
+    **End**: the stream closes when the session is deleted or expires (idle TTL; close code 1000), when the client closes it, or when the service shuts down (close code 1001, going away). A `GET` on the route without the WebSocket upgrade headers answers 400 `INVALID_REQUEST` as a problem object. A closed stream does not come back: `GET /v1/sessions/{id}` answers 404 `NOT_FOUND` for a session that is gone; create a new one.
 
     **Authentication**: when the service runs with API keys, the upgrade request needs `Authorization: Bearer <key>` (401 before the upgrade otherwise), and a session is only visible to the key that created it (404 for any other).
 

@@ -373,3 +373,96 @@ async fn a_stream_opens_only_for_the_key_that_created_the_session() {
     let (mut ws, _) = open(Some(KEY_A)).await.expect("the owner's key opens it");
     assert_eq!(next(&mut ws).await["type"], "plan");
 }
+
+/// The next close frame's code (text messages and pings skipped), within 10 s.
+async fn close_code(ws: &mut Ws) -> u16 {
+    loop {
+        let msg = tokio::time::timeout(Duration::from_secs(10), ws.next())
+            .await
+            .expect("a frame within 10 s");
+        match msg {
+            Some(Ok(Message::Close(Some(frame)))) => return frame.code.into(),
+            Some(Ok(Message::Close(None))) => panic!("a close frame without a code"),
+            Some(Ok(_)) => continue,
+            other => panic!("expected a close frame, got {other:?}"),
+        }
+    }
+}
+
+#[tokio::test]
+async fn a_binary_frame_is_answered_and_an_oversized_one_closes_with_1009() {
+    let addr = start_with(Config {
+        workers: 2,
+        max_body_bytes: 4096,
+        ..Config::default()
+    })
+    .await;
+    let id = create(addr).await;
+    let mut ws = connect(addr, &id).await;
+    next(&mut ws).await;
+    ws.send(Message::Binary(b"{\"seq\": 1}".to_vec().into()))
+        .await
+        .unwrap();
+    let e = next(&mut ws).await;
+    assert_eq!(
+        (e["type"].as_str(), e["code"].as_str()),
+        (Some("error"), Some("INVALID_REQUEST"))
+    );
+    assert!(e["detail"].as_str().unwrap().contains("text frame"), "{e}");
+    // The stream still works after it.
+    send(&mut ws, json!({"seq": 2, "update": {"type": "map_patch", "x": 0, "y": 0, "width": 1, "height": 1, "data": [0]}})).await;
+    assert_eq!(next(&mut ws).await["type"], "ack");
+    // A message over max_body_bytes: a 1009 close, not a dropped socket.
+    let big = format!("{{\"seq\": 3, \"pad\": \"{}\"}}", "x".repeat(8192));
+    let _ = ws.send(Message::Text(big.into())).await;
+    assert_eq!(close_code(&mut ws).await, 1009);
+}
+
+#[tokio::test]
+async fn a_plain_get_on_the_stream_route_is_a_problem_object() {
+    let addr = start().await;
+    let id = create(addr).await;
+    let resp = reqwest::get(format!("http://{addr}/v1/sessions/{id}/stream"))
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 400);
+    assert_eq!(resp.headers()["content-type"], "application/problem+json");
+    let p: Value = resp.json().await.unwrap();
+    assert_eq!(p["code"], "INVALID_REQUEST");
+    assert!(p["detail"].as_str().unwrap().contains("WebSocket"), "{p}");
+    // An unknown session is still a 404 first.
+    let resp = reqwest::get(format!(
+        "http://{addr}/v1/sessions/00000000-0000-4000-8000-000000000000/stream"
+    ))
+    .await
+    .unwrap();
+    assert_eq!(resp.status(), 404);
+}
+
+#[tokio::test]
+async fn shutdown_closes_streams_with_1001_and_deletion_with_1000() {
+    let server = common::TestServer::start(
+        Config {
+            workers: 2,
+            ..Config::default()
+        },
+        None,
+    )
+    .await;
+    let addr = server.addr;
+    let id = create(addr).await;
+    let mut deleted = connect(addr, &id).await;
+    next(&mut deleted).await;
+    reqwest::Client::new()
+        .delete(format!("http://{addr}/v1/sessions/{id}"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(close_code(&mut deleted).await, 1000);
+    let id = create(addr).await;
+    let mut ws = connect(addr, &id).await;
+    next(&mut ws).await;
+    let stopping = tokio::spawn(server.stop());
+    assert_eq!(close_code(&mut ws).await, 1001);
+    stopping.await.unwrap().unwrap();
+}

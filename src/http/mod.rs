@@ -54,6 +54,54 @@ pub use server::{serve, ServeError};
 pub type Executor =
     Arc<dyn Fn(&PlanRequest, &PlanContext) -> Result<PlanRun, ApiError> + Send + Sync>;
 
+/// Shutdown, as the server and the open WebSocket streams see it.
+#[derive(Debug)]
+pub struct Shutdown {
+    begun: tokio::sync::watch::Sender<bool>,
+    // One clone per open stream: the server waits (briefly) for the count to
+    // drop so every stream's close frame goes out before the process ends.
+    streams: Arc<()>,
+}
+
+impl Default for Shutdown {
+    fn default() -> Self {
+        Self {
+            begun: tokio::sync::watch::Sender::new(false),
+            streams: Arc::new(()),
+        }
+    }
+}
+
+impl Shutdown {
+    /// Marks the start of shutdown and wakes every stream.
+    pub fn begin(&self) {
+        self.begun.send_replace(true);
+    }
+
+    /// Whether shutdown has begun.
+    pub fn has_begun(&self) -> bool {
+        *self.begun.borrow()
+    }
+
+    /// Resolves once shutdown has begun.
+    pub fn wait(&self) -> impl std::future::Future<Output = ()> + Send + 'static {
+        let mut rx = self.begun.subscribe();
+        async move {
+            let _ = rx.wait_for(|b| *b).await;
+        }
+    }
+
+    /// A token an open stream holds until it has closed.
+    pub fn stream_token(&self) -> Arc<()> {
+        self.streams.clone()
+    }
+
+    /// Streams still open.
+    pub fn open_streams(&self) -> usize {
+        Arc::strong_count(&self.streams) - 1
+    }
+}
+
 /// Shared state of the service.
 #[derive(Clone)]
 pub struct AppState {
@@ -65,8 +113,9 @@ pub struct AppState {
     pub pool: Arc<WorkerPool>,
     /// Metrics registry.
     pub metrics: Arc<Metrics>,
-    /// Raised when shutdown begins (readiness turns false).
-    pub shutting_down: Arc<AtomicBool>,
+    /// Raised when shutdown begins (readiness turns false, streams close
+    /// with 1001).
+    pub shutdown: Arc<Shutdown>,
     /// The plan executor (the engine's `execute` outside tests).
     pub executor: Executor,
     /// The learned models, loaded at start-up (`None`: configured off).
@@ -97,7 +146,7 @@ impl AppState {
             config: Arc::new(config),
             pool: Arc::new(pool),
             metrics: Arc::new(Metrics::default()),
-            shutting_down: Arc::new(AtomicBool::new(false)),
+            shutdown: Arc::new(Shutdown::default()),
             executor,
             models: None,
             sessions: Arc::new(sessions),

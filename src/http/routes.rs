@@ -265,7 +265,7 @@ pub async fn healthz() -> Json<Health> {
     ),
 )]
 pub async fn readyz(State(state): State<AppState>) -> Response {
-    let ready = state.pool.is_up() && !state.shutting_down.load(Ordering::Relaxed);
+    let ready = state.pool.is_up() && !state.shutdown.has_begun();
     let body = Health {
         status: if ready { "ready" } else { "not_ready" },
         workers: Some(state.pool.size()),

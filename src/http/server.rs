@@ -90,10 +90,10 @@ async fn run(
 ) -> Result<(), ServeError> {
     let grace = Duration::from_millis(state.config.shutdown_grace_ms);
     let (started_tx, started_rx) = oneshot::channel::<()>();
-    let flag = state.shutting_down.clone();
+    let flag = state.shutdown.clone();
     let signal = async move {
         shutdown.await;
-        flag.store(true, Ordering::Relaxed);
+        flag.begin();
         tracing::info!("shutdown requested: finishing in-flight requests");
         let _ = started_tx.send(());
     };
@@ -140,11 +140,20 @@ async fn run(
             });
         }
     }
+    // Upgraded connections are not the server's any more: give the open
+    // streams a moment to send their 1001 close frames.
+    let streams_deadline = tokio::time::Instant::now() + STREAM_CLOSE_WAIT;
+    while state.shutdown.open_streams() > 0 && tokio::time::Instant::now() < streams_deadline {
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
     let pool = state.pool.clone();
     let _ = tokio::task::spawn_blocking(move || pool.shutdown()).await;
     tracing::info!("stopped");
     Ok(())
 }
+
+/// How long a finished server waits for open streams to close.
+const STREAM_CLOSE_WAIT: Duration = Duration::from_secs(1);
 
 /// A service that [`start`] runs on a task.
 #[derive(Debug)]

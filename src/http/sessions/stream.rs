@@ -1,12 +1,19 @@
 //! `GET /v1/sessions/{id}/stream`: the WebSocket loop. The current plan on
 //! connect, then every plan the session publishes (latest wins), and one
-//! `ack` or `error` per client message. Errors are redacted like HTTP 5xx
-//! bodies ([`crate::http::error::redact`]): an `INTERNAL` detail goes to
-//! the log, not to the client.
+//! `ack` or `error` per client message (a binary frame too: it is answered
+//! `INVALID_REQUEST`). Errors are redacted like HTTP 5xx bodies
+//! ([`crate::http::error::redact`]): an `INTERNAL` detail goes to the log,
+//! not to the client.
+//!
+//! Close codes: 1000 when the session is deleted or expires, 1001 when the
+//! server shuts down, 1009 for a message larger than `max_body_bytes`. A
+//! `GET` without the upgrade headers is answered with a problem object
+//! (400 `INVALID_REQUEST`).
 
 use std::time::Duration;
 
-use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
+use axum::extract::ws::rejection::WebSocketUpgradeRejection;
+use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, State};
 use axum::http::HeaderMap;
 use axum::response::Response;
@@ -16,7 +23,7 @@ use super::store::{owner_of, Owner, SessionHandle};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::session::{StreamMessage, StreamRequest, UpdateResult};
 use crate::http::error::redact;
-use crate::http::responses::{NotFound, Unauthorized};
+use crate::http::responses::{BadRequest, NotFound, Unauthorized};
 use crate::http::AppState;
 
 /// Interval of the server's keep-alive pings.
@@ -35,10 +42,17 @@ const PING_INTERVAL: Duration = Duration::from_secs(20);
                    latest plan, not every intermediate one). The client sends \
                    `{\"seq\": n, \"update\": {…}}` or `{\"seq\": n, \"updates\": […]}`; \
                    each is answered by an `ack` or an `error` (the session unchanged). \
-                   Messages: the `StreamRequest` and `StreamMessage` schemas.",
+                   A binary frame is answered by an `error` (`INVALID_REQUEST`). \
+                   Messages: the `StreamRequest` and `StreamMessage` schemas. A `GET` \
+                   without the WebSocket upgrade headers answers 400 `INVALID_REQUEST` \
+                   (a problem object).",
     params(("id" = String, Path, description = "The session id")),
     responses(
-        (status = 101, description = "Switching to the WebSocket protocol."),
+        (status = 101, description = "Switching to the WebSocket protocol. Close codes: \
+                                      1000 the session was deleted or expired, 1001 the \
+                                      server is shutting down, 1009 a message was larger \
+                                      than `max_body_bytes`."),
+        (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
         (status = 404, response = NotFound),
     ),
@@ -48,16 +62,42 @@ pub async fn stream(
     State(state): State<AppState>,
     headers: HeaderMap,
     Path(id): Path<String>,
-    ws: WebSocketUpgrade,
+    ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
 ) -> Result<Response, ApiError> {
     let owner = owner_of(&state, &headers);
     let handle = state.sessions.get(&id, &owner)?;
+    let ws = ws.map_err(|r| {
+        ApiError::new(
+            ErrorCode::InvalidRequest,
+            format!(
+                "this route is a WebSocket; connect with a WebSocket client (GET with \
+                 `Connection: upgrade`, `Upgrade: websocket`, `Sec-WebSocket-Version: 13` and \
+                 `Sec-WebSocket-Key`): {}",
+                r.body_text()
+            ),
+        )
+    })?;
     // One message is one update batch: the same size limit as a body.
     let max = state.config.max_body_bytes;
     Ok(ws
         .max_message_size(max)
         .max_frame_size(max)
         .on_upgrade(move |socket| run_stream(socket, state, id, owner, handle)))
+}
+
+async fn close(socket: &mut WebSocket, code: u16, reason: &str) {
+    let frame = CloseFrame {
+        code,
+        reason: reason.into(),
+    };
+    let _ = socket.send(Message::Close(Some(frame))).await;
+}
+
+/// Whether a receive error is a message or frame over the size limit
+/// (tungstenite's `CapacityError`, seen through axum's opaque error).
+fn is_too_big(e: &axum::Error) -> bool {
+    let text = e.to_string();
+    text.contains("too long") || text.contains("Space limit exceeded")
 }
 
 async fn send(socket: &mut WebSocket, msg: &StreamMessage) -> bool {
@@ -78,6 +118,9 @@ async fn run_stream(
     // Hold only the receiver: when the session is deleted or expires, its
     // sender is dropped and `changed()` ends this stream.
     drop(handle);
+    let _open = state.shutdown.stream_token();
+    let stopping = state.shutdown.wait();
+    tokio::pin!(stopping);
     let first = events.borrow_and_update().clone();
     if !send(
         &mut socket,
@@ -91,8 +134,13 @@ async fn run_stream(
     ping.tick().await;
     loop {
         tokio::select! {
+            () = &mut stopping => {
+                close(&mut socket, close_code::AWAY, "server shutting down").await;
+                break;
+            }
             changed = events.changed() => {
                 if changed.is_err() {
+                    close(&mut socket, close_code::NORMAL, "session closed").await;
                     break; // the session is gone
                 }
                 let event = events.borrow_and_update().clone();
@@ -101,12 +149,20 @@ async fn run_stream(
                 }
             }
             msg = socket.recv() => {
-                let text = match msg {
-                    Some(Ok(Message::Text(t))) => t,
+                let reply = match msg {
+                    Some(Ok(Message::Text(t))) => handle_message(&state, &id, &owner, t.as_str()).await,
+                    Some(Ok(Message::Binary(_))) => reply(None, Err(ApiError::new(
+                        ErrorCode::InvalidRequest,
+                        "binary frames are not accepted: send each message as a JSON text frame",
+                    ))),
+                    Some(Err(e)) if is_too_big(&e) => {
+                        let reason = format!("message larger than {} bytes", state.config.max_body_bytes);
+                        close(&mut socket, close_code::SIZE, &reason).await;
+                        break;
+                    }
                     Some(Ok(Message::Close(_))) | None | Some(Err(_)) => break,
                     Some(Ok(_)) => continue, // pings are answered by the library
                 };
-                let reply = handle_message(&state, &id, &owner, text.as_str()).await;
                 if !send(&mut socket, &reply).await {
                     break;
                 }
