@@ -218,12 +218,7 @@ async fn graceful_shutdown_finishes_the_in_flight_request() {
     .await;
 
     let stopping = tokio::spawn(svc.stop());
-    wait_until("shutdown to begin", || {
-        state
-            .shutting_down
-            .load(std::sync::atomic::Ordering::Relaxed)
-    })
-    .await;
+    wait_until("shutdown to begin", || state.shutdown.has_begun()).await;
     // Shutdown waits for the request: neither finishes while it is blocked.
     tokio::time::sleep(Duration::from_millis(200)).await;
     assert!(
