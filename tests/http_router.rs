@@ -244,7 +244,7 @@ async fn healthz_and_readyz_then_not_ready_once_shutting_down() {
         json!({"status": "ready", "workers": 2, "models": []})
     );
 
-    state.shutting_down.store(true, Ordering::Relaxed);
+    state.shutdown.begin();
     let resp = send(&app, get("/readyz")).await;
     assert_eq!(resp.status(), StatusCode::SERVICE_UNAVAILABLE);
     assert_eq!(body_json(resp).await["status"], "not_ready");
