@@ -66,7 +66,21 @@ fn run(command: Command) -> anyhow::Result<ExitCode> {
 
 fn serve(args: ServeArgs) -> anyhow::Result<ExitCode> {
     let config = Config::load(args.config.as_deref(), std::env::vars(), &args.overrides())?;
-    init_tracing(config.log_format);
+    let format = config.log_format;
+    init_tracing(format);
+    match serve_with(config) {
+        // With JSON logs, every line the service writes is JSON: a fatal
+        // error too (text logs keep the plain `error: …` line of `main`).
+        Err(e) if format == LogFormat::Json => {
+            tracing::error!(error = %format!("{e:#}"), "rrtformer serve failed");
+            Ok(ExitCode::from(2))
+        }
+        other => other,
+    }
+}
+
+fn serve_with(config: Config) -> anyhow::Result<ExitCode> {
+    let format = config.log_format;
     let runtime = runtime()?;
     fetch_runtime_if_needed(&config);
     let models = load_models(&config).map_err(|e| {
@@ -88,11 +102,23 @@ fn serve(args: ServeArgs) -> anyhow::Result<ExitCode> {
     }
     let state = AppState::new(config).with_models(models);
     let served = runtime.block_on(http::serve(state, server::shutdown_signal(), |addr| {
-        println!("rrtformer listening on http://{addr}");
+        // The one stdout line, for scripts that wait for the port: plain
+        // text, or a JSON object with the JSON log format.
+        match format {
+            LogFormat::Text => println!("rrtformer listening on http://{addr}"),
+            LogFormat::Json => println!(
+                "{}",
+                serde_json::json!({"event": "listening", "url": format!("http://{addr}")})
+            ),
+        }
     }));
     match served {
         Ok(()) => Ok(ExitCode::SUCCESS),
         Err(e @ ServeError::Bind { .. }) => Err(e.into()),
+        Err(e) if format == LogFormat::Json => {
+            tracing::error!(error = %e, "rrtformer serve stopped");
+            Ok(ExitCode::from(1))
+        }
         Err(e) => {
             eprintln!("error: {e}");
             Ok(ExitCode::from(1))

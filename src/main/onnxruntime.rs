@@ -24,14 +24,32 @@ pub fn load_or_fetch() -> Result<PathBuf, LearnedError> {
             let Ok(script) = Bundled::FetchOnnxRuntime.locate() else {
                 return Err(LearnedError::RuntimeNotFound { searched });
             };
-            tracing::info!("ONNX Runtime not found; running bash scripts/fetch_onnxruntime.sh");
-            eprintln!(
-                "ONNX Runtime not found; running `bash {}` …",
-                script.display()
-            );
-            let status = std::process::Command::new("bash").arg(&script).status();
-            if !status.as_ref().is_ok_and(|s| s.success()) {
-                tracing::warn!(?status, "fetching ONNX Runtime failed");
+            // With a log subscriber (serve) everything goes through it, so
+            // JSON logs stay JSON; without one (plan, tests) plain stderr.
+            let logging = tracing::dispatcher::has_been_set();
+            if logging {
+                tracing::info!(script = %script.display(), "ONNX Runtime not found; fetching it");
+            } else {
+                eprintln!(
+                    "ONNX Runtime not found; running `bash {}` …",
+                    script.display()
+                );
+            }
+            let out = std::process::Command::new("bash").arg(&script).output();
+            match &out {
+                Ok(o) if o.status.success() => {
+                    let path = String::from_utf8_lossy(&o.stdout);
+                    tracing::info!(path = %path.trim(), "ONNX Runtime fetched");
+                }
+                Ok(o) => {
+                    let stderr = String::from_utf8_lossy(&o.stderr);
+                    if logging {
+                        tracing::warn!(status = %o.status, stderr = %stderr.trim(), "fetching ONNX Runtime failed");
+                    } else {
+                        eprint!("{stderr}");
+                    }
+                }
+                Err(e) => tracing::warn!(error = %e, "cannot run bash"),
             }
             init_runtime(None)
         }

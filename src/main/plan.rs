@@ -42,13 +42,12 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         .planner
         .as_deref()
         .is_none_or(|name| PlannerKind::from_name(name).is_ok_and(|k| k.learned()));
-    let models = match needs_models.then(|| load_registry(&args.models, 1)) {
-        None => None,
-        Some(Ok(m)) => m,
-        Some(Err(e)) => {
-            let detail = format!("{e} (or pass --models \"\" and name another planner)");
-            return Ok(problem(&ApiError::new(ErrorCode::ModelUnavailable, detail)));
-        }
+    // A model that cannot load is reported only when the plan gets to it:
+    // a malformed map, start or goal is still a 422 with its own reason.
+    let (models, load_error) = match needs_models.then(|| load_registry(&args.models, 1)) {
+        None => (None, None),
+        Some(Ok(m)) => (m, None),
+        Some(Err(e)) => (None, Some(e)),
     };
     let ctx = PlanContext {
         keep_tree: args.svg.is_some(),
@@ -57,7 +56,13 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     };
     let run = match execute(&req, &ctx) {
         Ok(r) => r,
-        Err(e) => return Ok(problem(&e)),
+        Err(e) => match load_error {
+            Some(load) if e.code == ErrorCode::ModelUnavailable => {
+                let detail = format!("{load} (or pass --models \"\" and name another planner)");
+                return Ok(problem(&ApiError::new(ErrorCode::ModelUnavailable, detail)));
+            }
+            _ => return Ok(problem(&e)),
+        },
     };
     let out = if args.pretty {
         serde_json::to_string_pretty(&run.response)
