@@ -23,6 +23,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 seed: s.seed,
                 uniform_ratio: 1.0,
                 engage_after: 0,
+                inference_lag: 0,
             };
             let job = PlanJob::new(
                 &s.grid,

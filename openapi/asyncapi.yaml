@@ -448,7 +448,19 @@ components:
           format: int64
           minimum: 0
         inference_time_ms:
-          description: '`rrt_star_former`: time in the sampler graph.'
+          description: |-
+            `rrt_star_former`: time in the sampler graph. The graph runs on an
+            inference thread beside the planner (see `inference_wait_ms`), so
+            this is CPU time off the planner's path, not part of
+            `planning_time_ms`.
+          type:
+          - number
+          - 'null'
+          format: double
+        inference_wait_ms:
+          description: |-
+            `rrt_star_former`: time the planner waited for the inference thread
+            (part of `planning_time_ms`).
           type:
           - number
           - 'null'
@@ -473,6 +485,15 @@ components:
           minimum: 0
         learned_samples:
           description: '`rrt_star_former`: samples drawn from a predicted mixture.'
+          type:
+          - integer
+          - 'null'
+          format: int64
+          minimum: 0
+        model_stalls:
+          description: |-
+            `rrt_star_former`: times the model was paused for making no progress
+            toward the goal (its draws then go uniform for a while).
           type:
           - integer
           - 'null'

@@ -276,8 +276,11 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
     let bounds = Bounds::new(lo, hi);
     let mut tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let goal = Point::<2>::new(90.0, 90.0);
+    // Synchronous inference: this test drives the sampler by hand at
+    // iteration 0, where a concurrent request would never come due.
     let config = LearnedSamplerConfig {
         uniform_ratio: 0.1,
+        inference_lag: 0,
         ..LearnedSamplerConfig::default()
     };
     let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
@@ -373,6 +376,7 @@ fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
     assert_eq!(s.stats().inference_calls, 0);
     let config = LearnedSamplerConfig {
         learned_after_solution: true,
+        inference_lag: 0,
         ..LearnedSamplerConfig::default()
     };
     let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
@@ -380,6 +384,44 @@ fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
         s.sample(&solved(&tree), &mut rng);
     }
     assert!(s.stats().learned_samples > 20, "{:?}", s.stats());
+}
+
+#[test]
+fn concurrent_inference_is_used_after_its_lag_and_is_deterministic() {
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
+    let goal = Point::<2>::new(90.0, 90.0);
+    let lag = 40;
+    let run = || {
+        let config = LearnedSamplerConfig {
+            uniform_ratio: 0.0,
+            inference_lag: lag,
+            ..LearnedSamplerConfig::default()
+        };
+        let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+        let mut rng = PlannerRng::seed_from_u64(3);
+        let mut samples = Vec::new();
+        for i in 0..200u64 {
+            let c = SampleContext {
+                iteration: i,
+                ..ctx(&bounds, &tree, goal)
+            };
+            samples.push(s.sample(&c, &mut rng));
+            if i < lag {
+                // Until the first request is due, every draw is uniform.
+                assert_eq!(s.stats().learned_samples, 0, "iteration {i}");
+            }
+        }
+        (samples, s.stats().clone())
+    };
+    let (a, st) = run();
+    assert!(st.inference_calls > 0 && st.learned_samples > 0, "{st:?}");
+    assert!(st.last_error.is_none(), "{st:?}");
+    // Timing decides nothing: the same seed gives the same samples.
+    let (b, _) = run();
+    assert_eq!(a, b);
 }
 
 #[test]
@@ -407,8 +449,13 @@ fn learned_sampler_plans_a_valid_path_on_a_small_map() {
         bounds: Bounds::new(lo, hi),
         free_volume: free_volume(&grid),
     };
-    let mut s =
-        LearnedSampler::new(model("rrtformer2d"), &grid, LearnedSamplerConfig::default()).unwrap();
+    // Synchronous inference: the map is easy enough to be solved before a
+    // concurrent request would come due.
+    let config = LearnedSamplerConfig {
+        inference_lag: 0,
+        ..LearnedSamplerConfig::default()
+    };
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
     let out = planning::plan(
         &problem,
         &GridChecker::new(&grid),

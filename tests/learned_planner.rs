@@ -16,7 +16,7 @@ use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
 use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
 use rrtformer::learned::{LearnedError, ModelRegistry};
-use rrtformer::scenes::{generate, Scene};
+use rrtformer::scenes::{gaps2d, generate, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
 
@@ -59,6 +59,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
         seed,
         uniform_ratio,
         engage_after: 0,
+        inference_lag: 320,
     }
 }
 
@@ -207,6 +208,42 @@ fn the_default_planner_is_the_measured_best_with_or_without_models() {
 }
 
 #[test]
+fn one_trajectory_call_serves_several_learned_samples() {
+    // The bundled models predict a trajectory of `horizon` waypoints per
+    // call; the sampler hands them out one learned draw at a time, so calls
+    // are a fraction of the learned samples (a next-node model without
+    // reuse would make one call per sample).
+    let horizon = registry().for_dim(2).expect("2D model").info().horizon;
+    assert!(horizon > 1, "the bundled 2D model is a trajectory model");
+    let (mut calls, mut learned) = (0, 0);
+    for seed in 0..6 {
+        let scene = gaps2d(seed);
+        let step = 4.0 * scene.grid.resolution();
+        let mut p = params(seed, step, 0.5, 50_000);
+        p.stop_on_first_solution = true;
+        let job = PlanJob::new(
+            &scene.grid,
+            scene.start,
+            scene.goal,
+            PlannerKind::RrtStarFormer,
+            p,
+            false,
+        )
+        .unwrap();
+        let sol = solve(&job, &limits(), None).unwrap();
+        assert!(sol.outcome.solved(), "gaps2d seed {seed}");
+        let stats = sol.learned.unwrap().stats;
+        calls += stats.inference_calls;
+        learned += stats.learned_samples;
+    }
+    assert!(calls > 0);
+    assert!(
+        learned >= 2 * calls,
+        "{learned} learned samples from {calls} calls (horizon {horizon})"
+    );
+}
+
+#[test]
 fn features_are_cached_by_map_content() {
     let limits = PlanContext {
         cache_features: true,
@@ -275,6 +312,10 @@ fn a_model_that_predicts_nonsense_still_gives_valid_paths_and_the_same_success()
         for (kind, engage_after) in [(PlannerKind::RrtStar, 0), (PlannerKind::RrtStarFormer, 0)] {
             let mut p = params(seed, step, 0.5, 20_000);
             p.engage_after = engage_after;
+            // On the planner's thread, so the fixtures' garbage is drawn
+            // from the first sample on (these maps are solved before a
+            // concurrent prediction would come due).
+            p.inference_lag = 0;
             p.stop_on_first_solution = true;
             let job = PlanJob::new(&scene.grid, scene.start, scene.goal, kind, p, false).unwrap();
             let sol = solve(&job, &ctx, None).unwrap();

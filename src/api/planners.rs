@@ -149,6 +149,14 @@ pub fn parameters_of(kind: PlannerKind) -> Vec<ParameterSpec> {
                           plain goal-biased RRT* with no inference (rrt_star_former only; \
                           0 = from the first sample)",
         });
+        all.push(ParameterSpec {
+            name: "inference_lag",
+            r#type: "integer",
+            default: "320",
+            minimum: Some(0.0),
+            maximum: None,
+            description: "iterations between a prediction's request to the inference thread                           and its use (uniform samples meanwhile; rrt_star_former only;                           0 = on the planner's thread, waiting for every call)",
+        });
     }
     all
 }

@@ -87,6 +87,15 @@ pub struct PlanParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0, example = 500)]
     pub engage_after: Option<u64>,
+    /// `rrt_star_former` only: the model runs on an inference thread beside
+    /// the planner, and each prediction is used this many iterations after
+    /// it was requested (uniform samples meanwhile; the planner waits only
+    /// if the thread is slower). Iteration counts, not timing, decide, so a
+    /// seed still gives the same plan. 0 runs the model on the planner's
+    /// thread and waits for every call. Default 320.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, example = 320)]
+    pub inference_lag: Option<u64>,
     /// Planning sessions only (`POST /v1/sessions`): the time budget of
     /// each re-plan after an update, ms. Default 50. Ignored by `/v1/plan`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -105,6 +114,9 @@ pub const DEFAULT_UNIFORM_RATIO: f64 = 0.5;
 /// iterations (well under a millisecond), where a model cannot pay back
 /// its encoder and first predictions.
 pub const DEFAULT_ENGAGE_AFTER: u64 = 500;
+/// Default [`PlanParams::inference_lag`] (see
+/// `learned::sampler::DEFAULT_INFERENCE_LAG` for the measurement).
+pub const DEFAULT_INFERENCE_LAG: u64 = 320;
 /// Default step, in cells.
 pub const DEFAULT_STEP_CELLS: f64 = 4.0;
 /// Largest accepted time budget before any service cap (one hour).
@@ -136,6 +148,8 @@ pub struct ResolvedParams {
     pub uniform_ratio: f64,
     /// Iterations without a solution before the learned sampler engages.
     pub engage_after: u64,
+    /// See [`PlanParams::inference_lag`].
+    pub inference_lag: u64,
 }
 
 fn invalid(detail: String) -> ApiError {
@@ -239,6 +253,7 @@ impl PlanParams {
             seed,
             uniform_ratio,
             engage_after: self.engage_after.unwrap_or(DEFAULT_ENGAGE_AFTER),
+            inference_lag: self.inference_lag.unwrap_or(DEFAULT_INFERENCE_LAG),
         })
     }
 }

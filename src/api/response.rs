@@ -92,9 +92,20 @@ pub struct ResponseStats {
     /// draws until the branch it conditions on changes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inference_calls: Option<u64>,
-    /// `rrt_star_former`: time in the sampler graph.
+    /// `rrt_star_former`: time in the sampler graph. The graph runs on an
+    /// inference thread beside the planner (see `inference_wait_ms`), so
+    /// this is CPU time off the planner's path, not part of
+    /// `planning_time_ms`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inference_time_ms: Option<f64>,
+    /// `rrt_star_former`: time the planner waited for the inference thread
+    /// (part of `planning_time_ms`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inference_wait_ms: Option<f64>,
+    /// `rrt_star_former`: times the model was paused for making no progress
+    /// toward the goal (its draws then go uniform for a while).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_stalls: Option<u64>,
     /// `rrt_star_former`: time in the encoder (0 when the map's features
     /// were cached). Included in `planning_time_ms` and
     /// `time_to_first_solution_ms`.

@@ -121,8 +121,14 @@ pub struct LearnedRow {
     pub uniform_samples: u64,
     /// Sampler-graph runs.
     pub inference_calls: u64,
-    /// Time in the sampler graph, ms.
+    /// Time in the sampler graph, ms (on the inference thread).
     pub inference_time_ms: f64,
+    /// Time the planner waited for the inference thread, ms.
+    #[serde(default)]
+    pub inference_wait_ms: f64,
+    /// Times the model was paused for making no progress.
+    #[serde(default)]
+    pub stalls: u64,
     /// Time in the encoder, ms.
     pub encoder_time_ms: f64,
     /// Set-up at the hand-over (resampling + encoder), ms; included in the

@@ -94,8 +94,8 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
         return;
     }
     let _ = writeln!(s, "\n## Learned sampler work (means over all scenes)\n");
-    let _ = writeln!(s, "| method | α | engage after | engaged | learned samples | uniform samples | inference calls | inference (ms) | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| method | α | engage after | engaged | learned samples | uniform samples | inference calls | inference (ms, own thread) | planner waited (ms) | model stalls | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for name in &learned {
         let ls: Vec<&super::LearnedRow> = rows
             .iter()
@@ -113,7 +113,7 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
         let engaged = ls.iter().filter(|l| l.engaged_at.is_some()).count();
         let _ = writeln!(
             s,
-            "| {name} | {} | {} | {engaged}/{} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {engaged}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             fmt(ls.first().map(|l| l.uniform_ratio), 2),
             ls.first().map_or(0, |l| l.engage_after),
             ls.len(),
@@ -121,6 +121,8 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
             fmt(m(&|l| l.uniform_samples as f64), 1),
             fmt(m(&|l| l.inference_calls as f64), 1),
             fmt(m(&|l| l.inference_time_ms), 3),
+            fmt(m(&|l| l.inference_wait_ms), 3),
+            fmt(m(&|l| l.stalls as f64), 1),
             fmt(m(&|l| l.encoder_time_ms), 3),
             fmt(m(&|l| l.setup_time_ms), 3),
             fmt(median(&per_call), 3),
@@ -393,6 +395,8 @@ pub(crate) mod tests {
             uniform_samples: 10,
             inference_calls: 4,
             inference_time_ms: 0.8,
+            inference_wait_ms: 0.1,
+            stalls: 0,
             encoder_time_ms: 0.2,
             setup_time_ms: 0.3,
             engage_after: 500,

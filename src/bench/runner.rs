@@ -12,7 +12,9 @@ use std::sync::Arc;
 
 use super::{cost_at, LearnedRow, ResultRow};
 use crate::api::planners::PlannerKind;
-use crate::api::request::{ResolvedParams, DEFAULT_ENGAGE_AFTER, DEFAULT_UNIFORM_RATIO};
+use crate::api::request::{
+    ResolvedParams, DEFAULT_ENGAGE_AFTER, DEFAULT_INFERENCE_LAG, DEFAULT_UNIFORM_RATIO,
+};
 use crate::engine::{solve, PlanContext, PlanJob};
 use crate::learned::ModelRegistry;
 use crate::map::{Grid, MapLimits, MapOptions};
@@ -64,8 +66,9 @@ pub struct BenchConfig {
 
 /// One of our planners as a benchmark column: `rrt_star`,
 /// `rrt_star_former`, `rrt_star_former@A` for α = A, and for learned
-/// planners an optional `#N` for `engage_after` = N
-/// (`rrt_star_former#0`, `rrt_star_former@0.3#1000`).
+/// planners an optional `#N` for `engage_after` = N and `~L` for
+/// `inference_lag` = L (`rrt_star_former#0`, `rrt_star_former@0.3#1000`,
+/// `rrt_star_former#0~0` for synchronous inference).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerSpec {
     /// The column name (the name as given).
@@ -77,17 +80,24 @@ pub struct PlannerSpec {
     /// Iterations without a solution before the model engages (learned
     /// planners).
     pub engage_after: u64,
+    /// Iterations between a prediction's request and its use (learned
+    /// planners; 0 = synchronous).
+    pub inference_lag: u64,
 }
 
 impl PlannerSpec {
-    /// Parses `name[@alpha][#engage_after]`.
+    /// Parses `name[@alpha][#engage_after][~inference_lag]`.
     ///
     /// # Errors
-    /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α` or
-    /// `#N` on a planner that is not learned, or α outside [0, 1].
+    /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α`,
+    /// `#N` or `~L` on a planner that is not learned, or α outside [0, 1].
     pub fn parse(label: &str) -> Result<Self, BenchError> {
         let bad = || BenchError::UnknownPlanner(label.to_string());
-        let (rest, engage) = match label.split_once('#') {
+        let (rest, lag) = match label.split_once('~') {
+            Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
+            None => (label, None),
+        };
+        let (rest, engage) = match rest.split_once('#') {
             Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
             None => (label, None),
         };
@@ -97,7 +107,7 @@ impl PlannerSpec {
         };
         let kind = PlannerKind::from_name(name).map_err(|_| bad())?;
         if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a))
-            || (engage.is_some() && !kind.learned())
+            || ((engage.is_some() || lag.is_some()) && !kind.learned())
         {
             return Err(bad());
         }
@@ -106,6 +116,7 @@ impl PlannerSpec {
             kind,
             uniform_ratio: alpha.unwrap_or(DEFAULT_UNIFORM_RATIO),
             engage_after: engage.unwrap_or(DEFAULT_ENGAGE_AFTER),
+            inference_lag: lag.unwrap_or(DEFAULT_INFERENCE_LAG),
         })
     }
 }
@@ -352,6 +363,7 @@ fn scene_rows<const D: usize>(
             seed: scene.seed,
             uniform_ratio: spec.uniform_ratio,
             engage_after: spec.engage_after,
+            inference_lag: spec.inference_lag,
         };
         let job = PlanJob::new(grid, scene.start, scene.goal, spec.kind, params, false)
             .map_err(|e| BenchError::Scene(format!("seed {}: {e}", scene.seed)))?;
@@ -365,6 +377,8 @@ fn scene_rows<const D: usize>(
             uniform_samples: l.stats.uniform_samples,
             inference_calls: l.stats.inference_calls,
             inference_time_ms: l.stats.inference_time.as_secs_f64() * 1e3,
+            inference_wait_ms: l.stats.inference_wait.as_secs_f64() * 1e3,
+            stalls: l.stats.stalls,
             encoder_time_ms: l.encoder_time.as_secs_f64() * 1e3,
             setup_time_ms: l.setup_time.as_secs_f64() * 1e3,
             engage_after: spec.engage_after,

@@ -307,6 +307,8 @@ mod tests {
             uniform_samples: 1,
             inference_calls: 1,
             inference_time_ms: 0.1,
+            inference_wait_ms: 0.0,
+            stalls: 0,
             encoder_time_ms: 0.1,
             setup_time_ms: 0.1,
             engage_after: 500,

@@ -130,6 +130,7 @@ pub fn planner_for(
     let learned_only = [
         ("uniform_ratio", params.uniform_ratio.is_some()),
         ("engage_after", params.engage_after.is_some()),
+        ("inference_lag", params.inference_lag.is_some()),
     ];
     if let Some((name, _)) = learned_only.iter().find(|(_, set)| *set && !kind.learned()) {
         return Err(ApiError::new(

@@ -42,6 +42,8 @@ pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
             uniform_samples: learned.map(|l| l.stats.uniform_samples),
             inference_calls: learned.map(|l| l.stats.inference_calls),
             inference_time_ms: learned.map(|l| ms(l.stats.inference_time)),
+            inference_wait_ms: learned.map(|l| ms(l.stats.inference_wait)),
+            model_stalls: learned.map(|l| l.stats.stalls),
             encoder_time_ms: learned.map(|l| ms(l.encoder_time)),
             encoder_cache_hit: learned.map(|l| l.cache_hit),
             engaged_at_iteration: learned.and_then(|l| l.engaged_at),

@@ -178,6 +178,7 @@ fn solve_learned<const D: usize>(
             grid,
             LearnedSamplerConfig {
                 uniform_ratio: params.uniform_ratio,
+                inference_lag: params.inference_lag,
                 ..LearnedSamplerConfig::default()
             },
         )

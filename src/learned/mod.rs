@@ -21,6 +21,7 @@ pub mod model;
 pub mod registry;
 pub mod runtime;
 pub mod sampler;
+mod worker;
 
 use std::path::PathBuf;
 

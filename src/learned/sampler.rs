@@ -28,6 +28,19 @@
 //!      (offsets are relative); a component is picked per draw.
 //! 4. The draw maps back to world coordinates and clamps to the bounds.
 //!
+//! # Backing off when the model does not help
+//!
+//! A model call is *productive* when, by the next call, the tree's node
+//! nearest the goal has come at least half a training step closer.
+//! After `max_unproductive_calls` unproductive calls in a row (the model's
+//! trajectories keep running into walls it cannot see a way through, as
+//! with the holes of `gaps3d`), the sampler pauses the model: the next
+//! `stall_pause` learned draws are uniform, the pause doubles at each
+//! stall, and the model resumes from the node nearest the goal. Its cost
+//! on a map where it does not help is so bounded (about
+//! `max_unproductive_calls` calls per stall), while it keeps guiding
+//! where it does.
+//!
 //! The map's encoder features are computed once, when the sampler is built
 //! (or passed in, for a caller that caches them per map version).
 //!
@@ -54,6 +67,7 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 
 use super::model::{Features, LearnedModel, Mixture};
+use super::worker::{InferenceWorker, Request};
 use super::LearnedError;
 use crate::map::Grid;
 use crate::planning::{PlannerRng, Point, SampleContext, Sampler, Tree};
@@ -81,6 +95,18 @@ pub struct LearnedSamplerConfig {
     /// (with it on, the final cost at 1 s was 2 % worse than `rrt_star`'s on
     /// `paper2d`).
     pub learned_after_solution: bool,
+    /// Unproductive model calls in a row before the model pauses (see the
+    /// module docs); 0 never pauses it (the paper's behaviour).
+    pub max_unproductive_calls: u32,
+    /// Learned draws made uniform at the first pause (doubling after).
+    pub stall_pause: u32,
+    /// Concurrent inference: the sampler graph runs on a thread of its own
+    /// and a request's prediction is used this many iterations after it
+    /// was submitted (uniform draws meanwhile; the planner waits only if
+    /// the thread is slower than that). While a trajectory is followed,
+    /// its continuation is requested. 0 runs the model on the planner's
+    /// thread and waits for every call.
+    pub inference_lag: u64,
 }
 
 impl Default for LearnedSamplerConfig {
@@ -91,9 +117,28 @@ impl Default for LearnedSamplerConfig {
             max_failures: DEFAULT_MAX_FAILURES,
             min_spread_steps: DEFAULT_MIN_SPREAD_STEPS,
             learned_after_solution: false,
+            max_unproductive_calls: DEFAULT_MAX_UNPRODUCTIVE_CALLS,
+            stall_pause: DEFAULT_STALL_PAUSE,
+            inference_lag: DEFAULT_INFERENCE_LAG,
         }
     }
 }
+
+/// Default [`LearnedSamplerConfig::inference_lag`], by measurement
+/// (`bench --stop-on-first-solution`, 30 scenes each of gaps2d,
+/// warehouse2d, rooms2d and large2d, engaged after 500 iterations,
+/// learned ÷ uniform wall time, range over the four families):
+/// 0 (synchronous) 1.59–2.59, 80 1.32–2.36, 160 1.32–1.96, 320 1.20–1.70.
+/// Longer lags wait less for the thread but use the model less; at 320
+/// (about twice a call's time in RRT* iterations) the planner rarely
+/// waits.
+pub const DEFAULT_INFERENCE_LAG: u64 = 320;
+
+/// Default [`LearnedSamplerConfig::max_unproductive_calls`].
+pub const DEFAULT_MAX_UNPRODUCTIVE_CALLS: u32 = 6;
+
+/// Default [`LearnedSamplerConfig::stall_pause`].
+pub const DEFAULT_STALL_PAUSE: u32 = 500;
 
 /// Default [`LearnedSamplerConfig::min_spread_steps`] (a quarter step,
 /// one cell on a 100-cell map).
@@ -133,6 +178,11 @@ pub struct LearnedStats {
     pub last_error: Option<String>,
     /// Nodes given up as dead ends (learned draws from them kept failing).
     pub dead_ends: u64,
+    /// Times the model was paused for making no progress.
+    pub stalls: u64,
+    /// Time the planner waited for the inference thread (concurrent mode;
+    /// `inference_time` is then the thread's time, off the planner's).
+    pub inference_wait: Duration,
 }
 
 /// Resamples a grid's occupancy to the model's size (`model_size`, x
@@ -191,6 +241,26 @@ pub fn resample_occupancy<const D: usize>(grid: &Grid<D>, model_size: &[usize]) 
     data.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
 }
 
+/// What [`LearnedSampler::take_pending`] found.
+enum Take {
+    /// No usable request: submit one.
+    Nothing,
+    /// A request is on its way; draw uniform meanwhile.
+    Waiting,
+    /// Its prediction is installed.
+    Ready,
+}
+
+/// A request on the inference thread (dropped, and its reply skipped,
+/// when the draws it would continue fail).
+struct Pending {
+    id: u64,
+    /// The node whose branch it was computed for.
+    node: u32,
+    anchor: Vec<f64>,
+    requested_at: u64,
+}
+
 struct Prediction {
     /// The tree node the model was run for, and its normalised position.
     node: u32,
@@ -229,6 +299,18 @@ pub struct LearnedSampler<const D: usize> {
     prediction: Option<Prediction>,
     /// The node (and its normalised position) the draws start from.
     from: Option<(u32, [f64; D])>,
+    /// Normalised distance from the node nearest the goal to the goal at
+    /// the last model call, and the unproductive calls in a row since.
+    progress_mark: Option<f64>,
+    unproductive: u32,
+    /// Learned draws left to make uniform, and the next pause's length.
+    pause_left: u32,
+    next_pause: u32,
+    /// The inference thread (concurrent mode), its pending request, and the
+    /// last request id.
+    worker: Option<InferenceWorker>,
+    in_flight: Option<Pending>,
+    next_request: u64,
 }
 
 impl<const D: usize> std::fmt::Debug for LearnedSampler<D> {
@@ -282,6 +364,7 @@ impl<const D: usize> LearnedSampler<D> {
         for a in 0..D {
             extent[a] = size[a] as f64 * grid.resolution();
         }
+        let next_pause = config_pause(&config);
         Ok(Self {
             model,
             features,
@@ -298,6 +381,13 @@ impl<const D: usize> LearnedSampler<D> {
             goal_seen: None,
             prediction: None,
             from: None,
+            progress_mark: None,
+            unproductive: 0,
+            pause_left: 0,
+            next_pause,
+            worker: None,
+            in_flight: None,
+            next_request: 0,
         })
     }
 
@@ -372,7 +462,16 @@ impl<const D: usize> LearnedSampler<D> {
         if self.failures >= self.config.max_failures {
             self.failures = 0;
             self.head = None;
-            self.prediction = None;
+            // A trajectory that keeps failing is given up; a next-node
+            // prediction stays for the next node within its reuse radius.
+            if self
+                .prediction
+                .as_ref()
+                .is_some_and(|p| p.mixture.horizon > 1)
+            {
+                self.prediction = None;
+            }
+            self.in_flight = None; // its reply is skipped when it comes
             if let Some((id, _)) = self.from {
                 if id != 0 {
                     self.dead_ends.insert(id);
@@ -395,16 +494,54 @@ impl<const D: usize> LearnedSampler<D> {
         }
     }
 
-    fn predict(
-        &mut self,
+    /// Books a model call about to be made: whether the previous one was
+    /// productive, and whether the model must pause now (true: draw
+    /// uniform instead of calling it).
+    fn stalled(&mut self, ctx: &SampleContext<'_, D>) -> bool {
+        if self.config.max_unproductive_calls == 0 {
+            return false;
+        }
+        let nearest = self.nearest_to_goal(ctx.tree, &ctx.goal);
+        let (a, b) = (
+            self.to_norm(&ctx.tree.node(nearest).pos),
+            self.to_norm(&ctx.goal),
+        );
+        let d = dist(&a, &b);
+        if let Some(mark) = self.progress_mark {
+            if mark - d >= 0.5 * self.model.info().step {
+                self.unproductive = 0;
+            } else {
+                self.unproductive += 1;
+            }
+        }
+        self.progress_mark = Some(d);
+        if self.unproductive < self.config.max_unproductive_calls {
+            return false;
+        }
+        self.unproductive = 0;
+        self.progress_mark = None;
+        self.pause_left = self.next_pause;
+        self.next_pause = self.next_pause.saturating_mul(2);
+        self.head = None;
+        self.stats.stalls += 1;
+        true
+    }
+
+    /// The model's inputs for the branch ending at `node`, followed by
+    /// `tail` (normalised points not in the tree yet: the waypoints of the
+    /// trajectory being followed, for a continuation), and the anchor the
+    /// prediction's offsets start from (the last token).
+    fn inputs(
+        &self,
         node: u32,
+        tail: &[[f64; D]],
         ctx: &SampleContext<'_, D>,
-        rng: &mut PlannerRng,
-    ) -> Result<(), LearnedError> {
+    ) -> (Vec<f32>, Vec<f32>, Vec<f64>) {
         let branch = ctx.tree.branch(node);
         let info = self.model.info();
         let norm: Vec<[f64; D]> = branch.iter().map(|p| self.to_norm(p)).collect();
         let mut nodes = resample_polyline(&norm, info.step);
+        nodes.extend_from_slice(tail);
         if nodes.len() > info.max_nodes {
             nodes.drain(..nodes.len() - info.max_nodes);
         }
@@ -414,15 +551,23 @@ impl<const D: usize> LearnedSampler<D> {
             .flat_map(|u| u.iter().map(|&v| v as f32))
             .collect();
         let mask = vec![1.0f32; nodes.len()];
+        (tokens, mask, last.to_vec())
+    }
+
+    fn start_goal(&self, ctx: &SampleContext<'_, D>) -> (Vec<f32>, Vec<f32>) {
         let start: Vec<f32> = self.to_norm(&ctx.start).iter().map(|&v| v as f32).collect();
         let goal: Vec<f32> = self.to_norm(&ctx.goal).iter().map(|&v| v as f32).collect();
-        let t = Instant::now();
-        let result = self
-            .model
-            .sample_params(&self.features, &tokens, &mask, &start, &goal);
-        self.stats.inference_calls += 1;
-        self.stats.inference_time += t.elapsed();
-        let mixture = result?;
+        (start, goal)
+    }
+
+    /// Makes `mixture` the prediction for draws from `node`.
+    fn install(
+        &mut self,
+        node: u32,
+        anchor: Vec<f64>,
+        mixture: Mixture,
+        rng: &mut PlannerRng,
+    ) -> Result<(), LearnedError> {
         if mixture.dim != D || mixture.horizon == 0 {
             return Err(LearnedError::Shape(format!(
                 "mixture of dimension {} and horizon {}",
@@ -437,12 +582,121 @@ impl<const D: usize> LearnedSampler<D> {
         };
         self.prediction = Some(Prediction {
             node,
-            anchor: last.to_vec(),
+            anchor,
             mixture,
             component,
             next: 0,
         });
         Ok(())
+    }
+
+    /// Runs the model for `node` on the planner's thread.
+    fn predict(
+        &mut self,
+        node: u32,
+        ctx: &SampleContext<'_, D>,
+        rng: &mut PlannerRng,
+    ) -> Result<(), LearnedError> {
+        let (tokens, mask, anchor) = self.inputs(node, &[], ctx);
+        let (start, goal) = self.start_goal(ctx);
+        let t = Instant::now();
+        let result = self
+            .model
+            .sample_params(&self.features, &tokens, &mask, &start, &goal);
+        self.stats.inference_calls += 1;
+        self.stats.inference_time += t.elapsed();
+        self.install(node, anchor, result?, rng)
+    }
+
+    /// Submits a request to the inference thread (started on first use):
+    /// for `node`'s branch, or, with `continuation`, for the branch
+    /// continued by the waypoints of the trajectory being followed.
+    fn request(&mut self, node: u32, continuation: bool, ctx: &SampleContext<'_, D>) {
+        let mut tail: Vec<[f64; D]> = Vec::new();
+        if continuation {
+            let Some(p) = &self.prediction else { return };
+            let m = &p.mixture;
+            for t in 0..m.horizon {
+                let at = m.at(p.component, t);
+                let mut w = [0.0; D];
+                for a in 0..D {
+                    w[a] = p.anchor[a] + m.means[at + a] as f64;
+                }
+                tail.push(w);
+            }
+        }
+        let from = if continuation {
+            self.prediction.as_ref().map_or(node, |p| p.node)
+        } else {
+            node
+        };
+        let (tokens, mask, anchor) = self.inputs(from, &tail, ctx);
+        let (start, goal) = self.start_goal(ctx);
+        if self.worker.is_none() {
+            match InferenceWorker::spawn(self.model.clone(), self.features.clone()) {
+                Ok(w) => self.worker = Some(w),
+                Err(e) => {
+                    self.stats.last_error = Some(e.to_string());
+                    return;
+                }
+            }
+        }
+        self.next_request += 1;
+        let id = self.next_request;
+        let sent = self.worker.as_ref().is_some_and(|w| {
+            w.submit(Request {
+                id,
+                tokens,
+                mask,
+                start,
+                goal,
+            })
+        });
+        if !sent {
+            self.stats.last_error = Some("the inference thread stopped".into());
+            return;
+        }
+        self.stats.inference_calls += 1;
+        self.in_flight = Some(Pending {
+            id,
+            node,
+            anchor,
+            requested_at: ctx.iteration,
+        });
+    }
+
+    /// The pending request's prediction, once `inference_lag` iterations
+    /// have passed since it was submitted (waiting for the thread then if
+    /// it is not done: iteration counts, not timing, decide, so a seed
+    /// gives the same plan every run).
+    fn take_pending(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Take {
+        let Some(p) = &self.in_flight else {
+            return Take::Nothing;
+        };
+        if ctx.iteration < p.requested_at + self.config.inference_lag {
+            return Take::Waiting;
+        }
+        let Some(p) = self.in_flight.take() else {
+            return Take::Nothing;
+        };
+        let t = Instant::now();
+        let reply = self.worker.as_ref().and_then(|w| w.wait_for(p.id));
+        self.stats.inference_wait += t.elapsed();
+        let Some(reply) = reply else {
+            self.stats.last_error = Some("the inference thread stopped".into());
+            return Take::Nothing;
+        };
+        self.stats.inference_time += reply.elapsed;
+        match reply
+            .result
+            .and_then(|m| self.install(p.node, p.anchor, m, rng))
+        {
+            Ok(()) => Take::Ready,
+            Err(e) => {
+                self.stats.last_error = Some(e.to_string());
+                Take::Nothing
+            }
+        }
     }
 
     /// Whether the cached prediction may serve draws from `node` at `u`:
@@ -454,7 +708,10 @@ impl<const D: usize> LearnedSampler<D> {
             return false;
         };
         if p.mixture.horizon > 1 {
-            return p.next < p.mixture.horizon && (p.node == node || self.head == Some(node));
+            // Waypoints are anchored where the model ran: they guide the
+            // tree wherever the draw's nearest node is, until used up or
+            // given up (failed draws, see `book_previous_draw`).
+            return p.next < p.mixture.horizon;
         }
         if p.node == node {
             return true;
@@ -513,6 +770,10 @@ fn pick_component(logits: &[f32], rng: &mut PlannerRng) -> Option<usize> {
         r -= w;
     }
     Some(weights.len() - 1)
+}
+
+fn config_pause(c: &LearnedSamplerConfig) -> u32 {
+    c.stall_pause.max(1)
 }
 
 /// A totally ordered `f64` (distances are finite) for the candidate heap.
@@ -608,16 +869,57 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
             self.stats.uniform_samples += 1;
             return ctx.bounds.sample_uniform(rng);
         }
+        if self.pause_left > 0 {
+            // Paused for making no progress (see the module docs).
+            self.pause_left -= 1;
+            self.stats.uniform_samples += 1;
+            return ctx.bounds.sample_uniform(rng);
+        }
         let id = self.draw_origin(ctx.tree, &ctx.goal);
         if self.from.is_some_and(|(prev, _)| prev != id) {
             self.failures = 0;
         }
         let u = self.to_norm(&ctx.tree.node(id).pos);
         if !self.prediction_serves(id, &u) {
-            self.prediction = None;
-            if let Err(e) = self.predict(id, ctx, rng) {
-                self.stats.last_error = Some(e.to_string());
+            if self.config.inference_lag > 0 {
+                match self.take_pending(ctx, rng) {
+                    Take::Ready => {}
+                    Take::Waiting => {
+                        self.prediction = None;
+                        self.stats.uniform_samples += 1;
+                        return ctx.bounds.sample_uniform(rng);
+                    }
+                    Take::Nothing => {
+                        self.prediction = None;
+                        if !self.stalled(ctx) {
+                            self.request(id, false, ctx);
+                        }
+                        self.stats.uniform_samples += 1;
+                        return ctx.bounds.sample_uniform(rng);
+                    }
+                }
+            } else {
+                self.prediction = None;
+                if self.stalled(ctx) {
+                    self.stats.uniform_samples += 1;
+                    return ctx.bounds.sample_uniform(rng);
+                }
+                if let Err(e) = self.predict(id, ctx, rng) {
+                    self.stats.last_error = Some(e.to_string());
+                }
             }
+        }
+        // Concurrent mode: while a trajectory is followed, its continuation
+        // is computed on the inference thread.
+        if self.config.inference_lag > 0
+            && self.in_flight.is_none()
+            && self
+                .prediction
+                .as_ref()
+                .is_some_and(|p| p.mixture.horizon > 1)
+            && !self.stalled(ctx)
+        {
+            self.request(id, true, ctx);
         }
         // Draws start from the node itself (its exact position; the
         // prediction's offsets are relative, so they translate).

@@ -46,6 +46,8 @@ fn no_run<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
             uniform_samples: None,
             inference_calls: None,
             inference_time_ms: None,
+            inference_wait_ms: None,
+            model_stalls: None,
             encoder_time_ms: None,
             encoder_cache_hit: None,
             engaged_at_iteration: None,
