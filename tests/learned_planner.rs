@@ -16,7 +16,7 @@ use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
 use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
 use rrtformer::learned::{LearnedError, ModelRegistry};
-use rrtformer::scenes::{gaps2d, generate, Scene};
+use rrtformer::scenes::{gaps3d, generate, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
 
@@ -209,17 +209,17 @@ fn the_default_planner_is_the_measured_best_with_or_without_models() {
 
 #[test]
 fn one_trajectory_call_serves_several_learned_samples() {
-    // The bundled models predict a trajectory of `horizon` waypoints per
+    // The bundled 3D model predicts a trajectory of `horizon` waypoints per
     // call; the sampler hands them out one learned draw at a time, so calls
     // are a fraction of the learned samples (a next-node model without
     // reuse would make one call per sample).
-    let horizon = registry().for_dim(2).expect("2D model").info().horizon;
-    assert!(horizon > 1, "the bundled 2D model is a trajectory model");
+    let horizon = registry().for_dim(3).expect("3D model").info().horizon;
+    assert!(horizon > 1, "the bundled 3D model is a trajectory model");
     let (mut calls, mut learned) = (0, 0);
-    for seed in 0..6 {
-        let scene = gaps2d(seed);
+    for seed in 0..4 {
+        let scene = gaps3d(seed);
         let step = 4.0 * scene.grid.resolution();
-        let mut p = params(seed, step, 0.5, 50_000);
+        let mut p = params(seed, step, 0.5, 60_000);
         p.stop_on_first_solution = true;
         let job = PlanJob::new(
             &scene.grid,
@@ -231,7 +231,7 @@ fn one_trajectory_call_serves_several_learned_samples() {
         )
         .unwrap();
         let sol = solve(&job, &limits(), None).unwrap();
-        assert!(sol.outcome.solved(), "gaps2d seed {seed}");
+        assert!(sol.outcome.solved(), "gaps3d seed {seed}");
         let stats = sol.learned.unwrap().stats;
         calls += stats.inference_calls;
         learned += stats.learned_samples;
