@@ -30,7 +30,8 @@
 //!
 //! # Backing off when the model does not help
 //!
-//! A model call is *productive* when, by the next call, the tree's node
+//! A model call is *productive* when, by the next call (or within 64
+//! learned draws, for a prediction that serves many draws), the tree's node
 //! nearest the goal has come at least half a training step closer.
 //! After `max_unproductive_calls` unproductive calls in a row (the model's
 //! trajectories keep running into walls it cannot see a way through, as
@@ -136,6 +137,10 @@ pub const DEFAULT_INFERENCE_LAG: u64 = 320;
 
 /// Default [`LearnedSamplerConfig::max_unproductive_calls`].
 pub const DEFAULT_MAX_UNPRODUCTIVE_CALLS: u32 = 6;
+
+/// Learned draws between progress checks when no model call comes (see
+/// [`LearnedSamplerConfig::max_unproductive_calls`]).
+const PROGRESS_WINDOW: u32 = 64;
 
 /// Default [`LearnedSamplerConfig::stall_pause`].
 pub const DEFAULT_STALL_PAUSE: u32 = 500;
@@ -306,6 +311,8 @@ pub struct LearnedSampler<const D: usize> {
     /// Learned draws left to make uniform, and the next pause's length.
     pause_left: u32,
     next_pause: u32,
+    /// Learned draws since progress was last checked.
+    draws_since_check: u32,
     /// The inference thread (concurrent mode), its pending request, and the
     /// last request id.
     worker: Option<InferenceWorker>,
@@ -385,6 +392,7 @@ impl<const D: usize> LearnedSampler<D> {
             unproductive: 0,
             pause_left: 0,
             next_pause,
+            draws_since_check: 0,
             worker: None,
             in_flight: None,
             next_request: 0,
@@ -498,6 +506,7 @@ impl<const D: usize> LearnedSampler<D> {
     /// productive, and whether the model must pause now (true: draw
     /// uniform instead of calling it).
     fn stalled(&mut self, ctx: &SampleContext<'_, D>) -> bool {
+        self.draws_since_check = 0;
         if self.config.max_unproductive_calls == 0 {
             return false;
         }
@@ -872,6 +881,16 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
         if self.pause_left > 0 {
             // Paused for making no progress (see the module docs).
             self.pause_left -= 1;
+            self.stats.uniform_samples += 1;
+            return ctx.bounds.sample_uniform(rng);
+        }
+        // Progress is also checked every PROGRESS_WINDOW learned draws: a
+        // next-node prediction can serve thousands of draws without a new
+        // call (seen on maze2d: 36 000 draws from 10 calls, no solution
+        // in 1 s).
+        self.draws_since_check += 1;
+        if self.draws_since_check >= PROGRESS_WINDOW && self.stalled(ctx) {
+            self.prediction = None;
             self.stats.uniform_samples += 1;
             return ctx.bounds.sample_uniform(rng);
         }
