@@ -276,11 +276,12 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
     let bounds = Bounds::new(lo, hi);
     let mut tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let goal = Point::<2>::new(90.0, 90.0);
-    // Synchronous inference: this test drives the sampler by hand at
-    // iteration 0, where a concurrent request would never come due.
+    // Synchronous inference and no back-off: this checks how draws are
+    // served, on a tree that never grows (no progress, by design).
     let config = LearnedSamplerConfig {
         uniform_ratio: 0.1,
         inference_lag: 0,
+        max_unproductive_calls: 0,
         ..LearnedSamplerConfig::default()
     };
     let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
@@ -422,6 +423,48 @@ fn concurrent_inference_is_used_after_its_lag_and_is_deterministic() {
     // Timing decides nothing: the same seed gives the same samples.
     let (b, _) = run();
     assert_eq!(a, b);
+}
+
+#[test]
+fn the_model_pauses_when_the_tree_makes_no_progress() {
+    // A tree that never grows: every check finds no progress, so after
+    // max_unproductive_calls checks the learned draws go uniform.
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
+    let goal = Point::<2>::new(90.0, 90.0);
+    let config = LearnedSamplerConfig {
+        uniform_ratio: 0.0,
+        inference_lag: 0,
+        ..LearnedSamplerConfig::default()
+    };
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config.clone()).unwrap();
+    let mut rng = PlannerRng::seed_from_u64(4);
+    for _ in 0..1_000 {
+        s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    }
+    let st = s.stats();
+    assert!(st.stalls >= 1, "{st:?}");
+    assert!(
+        st.uniform_samples >= u64::from(config.stall_pause),
+        "{st:?}"
+    );
+    // Off: it never pauses.
+    let off = LearnedSamplerConfig {
+        max_unproductive_calls: 0,
+        ..config
+    };
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, off).unwrap();
+    for _ in 0..1_000 {
+        s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    }
+    assert_eq!(
+        (s.stats().stalls, s.stats().uniform_samples),
+        (0, 0),
+        "{:?}",
+        s.stats()
+    );
 }
 
 #[test]

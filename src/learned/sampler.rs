@@ -709,9 +709,8 @@ impl<const D: usize> LearnedSampler<D> {
     }
 
     /// Whether the cached prediction may serve draws from `node` at `u`:
-    /// a trajectory (`T > 1`) while waypoints are left and the draws go on
-    /// from the node it was predicted for or one its waypoints added; a
-    /// next-node prediction (`T = 1`) within the reuse radius.
+    /// a trajectory (`T > 1`) while waypoints are left; a next-node
+    /// prediction (`T = 1`) within the reuse radius of where it ran.
     fn prediction_serves(&self, node: u32, u: &[f64; D]) -> bool {
         let Some(p) = &self.prediction else {
             return false;
