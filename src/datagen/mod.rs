@@ -56,7 +56,9 @@
 //! `[N, D]` (the step in normalised units per axis, step cells / source
 //! size), and `meta.json`.
 
+mod meta;
 pub mod npy;
+mod paths;
 pub mod variety;
 
 use std::collections::BTreeMap;
@@ -66,9 +68,9 @@ use crate::map::Grid;
 use crate::scenes::generate::{paper2d, paper3d};
 use crate::scenes::reference::theta_star;
 use crate::scenes::{self, Family, Scene};
-use crate::validate::segment_is_free;
 
 use npy::{Dtype, NpyWriter};
+use paths::resample;
 use variety::{to_model_grid, VarietyParams, VARIETY2D, VARIETY3D};
 
 /// The smallest allowed training seed.
@@ -373,84 +375,6 @@ fn to_model<const D: usize>(
     (q, m)
 }
 
-/// Resamples a polyline (source cells) at `step` by arc length, inserting
-/// polyline vertices where a chord is not free on the model grid. Returns the
-/// normalised points and the number of inserted vertices, or `None` when a
-/// segment of the result is not free on the model grid.
-fn resample<const D: usize>(
-    poly: &[[f64; D]],
-    step: f64,
-    src: [usize; D],
-    model: &Grid<D>,
-) -> Option<(Vec<[f32; D]>, usize)> {
-    let msize = model.size();
-    let goal = *poly.last()?;
-    // Cumulative arc length at each vertex.
-    let mut cum = vec![0.0];
-    for w in poly.windows(2) {
-        cum.push(cum.last()? + dist(w[0], w[1]));
-    }
-    let total = *cum.last()?;
-    let point_at = |t: f64| -> [f64; D] {
-        let mut i = 0;
-        while i + 2 < cum.len() && cum[i + 1] < t {
-            i += 1;
-        }
-        let len = cum[i + 1] - cum[i];
-        let f = if len > 0.0 {
-            ((t - cum[i]) / len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let mut p = [0.0; D];
-        for a in 0..D {
-            p[a] = poly[i][a] + f * (poly[i + 1][a] - poly[i][a]);
-        }
-        p
-    };
-    // (arc length, point) samples.
-    let mut samples: Vec<(f64, [f64; D])> = Vec::new();
-    let mut k = 0u64;
-    loop {
-        let t = k as f64 * step;
-        if t >= total - 1e-9 {
-            break;
-        }
-        samples.push((t, point_at(t)));
-        k += 1;
-    }
-    samples.push((total, goal));
-    if poly.len() == 1 {
-        samples = vec![(0.0, goal)];
-    }
-    let mut out: Vec<[f64; D]> = vec![samples[0].1];
-    let mut corners = 0;
-    for w in samples.windows(2) {
-        let ((ta, a), (tb, b)) = (w[0], w[1]);
-        let (_, ma) = to_model(a, src, msize);
-        let (_, mb) = to_model(b, src, msize);
-        if !segment_is_free(model, ma, mb) {
-            for (i, &c) in cum.iter().enumerate() {
-                if c > ta + 1e-12 && c < tb - 1e-12 {
-                    out.push(poly[i]);
-                    corners += 1;
-                }
-            }
-        }
-        out.push(b);
-    }
-    let pts: Vec<([f32; D], [f64; D])> = out.iter().map(|&p| to_model(p, src, msize)).collect();
-    if pts.len() == 1 && !segment_is_free(model, pts[0].1, pts[0].1) {
-        return None;
-    }
-    for w in pts.windows(2) {
-        if !segment_is_free(model, w[0].1, w[1].1) {
-            return None;
-        }
-    }
-    Some((pts.into_iter().map(|p| p.0).collect(), corners))
-}
-
 fn make_sample<const D: usize, K: Dim<D>>(seed: u64, mix: Mix) -> Result<Sample<D>, Skip> {
     let family = family_of::<D, K>(seed, mix);
     let (grid, start, goal) = match family {
@@ -690,94 +614,18 @@ fn run_dim<const D: usize, K: Dim<D>>(
         let path = p(name);
         npy::write_array(&path, *dtype, shape, data).map_err(io_err(&path))?;
     }
-    let model: Vec<usize> = K::MODEL.to_vec();
-    let step_native: Vec<f64> = K::MODEL.iter().map(|&s| STEP_CELLS / s as f64).collect();
-    let params = K::params();
-    let paper_desc = if D == 2 {
-        "paper2d benchmark generator (BENCHMARK.md): 100x100, 16-20 circles r in [0, 12], \
-         start/goal clearance >= 2, distance >= 50"
-    } else {
-        "paper3d benchmark generator (BENCHMARK.md): 50^3, 6-10 spheres r in [8, 12], \
-         start/goal clearance >= 2, distance >= 40"
-    };
-    let variety_desc = format!(
-        "{}: circles/spheres (45 %) and axis-aligned boxes (55 %); size classes small/medium/large \
-         (50/35/15 %) with radius or half-extent {:?} cells at model size, scaled by the map's \
-         smallest side; {}-{} obstacles per model-size area, scaled by area; map size = model size \
-         with p = {}, else {}-{} cells per axis (independently, non-square); start/goal clearance \
-         >= {}, distance >= {} x diagonal, A*-solvable; resampled to the model grid conservatively",
-        K::VARIETY_NAME,
-        params.classes,
-        params.count.0,
-        params.count.1,
-        variety::NATIVE_SIZE_FRACTION,
-        params.size_range.0,
-        params.size_range.1,
-        params.min_clearance,
-        params.min_distance_fraction
+    let meta = meta::describe::<D, K>(
+        config,
+        mix,
+        meta::Counts {
+            count,
+            nodes: m,
+            family_counts: &family_counts,
+            skipped: &skipped,
+            replanned,
+            corners,
+        },
     );
-    let mut codes = serde_json::Map::new();
-    for f in [TrainFamily::Paper, TrainFamily::Variety]
-        .into_iter()
-        .chain(K::HARD.iter().map(|k| TrainFamily::Hard(k.0)))
-    {
-        codes.insert(
-            family_code::<D, K>(f).to_string(),
-            family_name::<D, K>(f).into(),
-        );
-    }
-    let hard_weights: serde_json::Map<String, serde_json::Value> = K::HARD
-        .iter()
-        .map(|&(k, w)| (k.name().to_string(), w.into()))
-        .collect();
-    let meta = serde_json::json!({
-        "format_version": FORMAT_VERSION,
-        "dim": D,
-        "model_size": model,
-        "count": count,
-        "seeds_tried": config.scenes,
-        "first_seed": config.first_seed,
-        "mix": {
-            K::PAPER_NAME: {"fraction": 1.0 - mix.variety - mix.hard, "description": paper_desc},
-            K::VARIETY_NAME: {"fraction": mix.variety, "description": variety_desc},
-            "hard": {
-                "fraction": mix.hard,
-                "weights": hard_weights,
-                "description": "the benchmark's hard-family generators (scenes::hard, \
-                                scenes::indoor) on training seeds, in cell units",
-            },
-            "selection": "u = splitmix64(seed ^ b\"dgmix\") / 2^64: variety when u < variety, \
-                          hard when u < variety + hard (kind by splitmix64(seed ^ b\"dghard\") \
-                          over the weights), paper otherwise",
-        },
-        "family_codes": codes,
-        "families": family_counts,
-        "skipped": skipped,
-        "replanned_on_model_grid": replanned,
-        "corner_points_inserted": corners,
-        "step_cells": STEP_CELLS,
-        "step_normalised": step_native,
-        "step_note": "step_normalised is 4 cells at the model size; per-scene steps (4 model \
-                      cells on the largest axis, at least 4 source cells, / source size per \
-                      axis) are in steps.npy",
-        "normalisation": "cell coordinates / model size, x first",
-        "map_resampling": "model cell blocked iff any source cell it overlaps is blocked",
-        "path_planner": "lazy theta* + string pulling",
-        "path_resampling": "arc length 0, s, 2s, ... (s = the scene's step), exact goal last; polyline \
-                            vertices inserted where a chord is not free on the model grid",
-        "nodes": m,
-        "examples": m - count,
-        "files": {
-            "maps.npy": "uint8 [N, H, W] (2D, [n, y, x]) or [N, Z, Y, X] (3D); 1 = blocked",
-            "starts.npy": "float32 [N, D]", "goals.npy": "float32 [N, D]",
-            "nodes.npy": "float32 [M, D], paths concatenated",
-            "offsets.npy": "int64 [N + 1], path n = nodes[offsets[n]:offsets[n+1]]",
-            "seeds.npy": "uint64 [N]",
-            "families.npy": "uint8 [N], 0 = paper, 1 = variety, 2+ = hard kinds (family_codes)",
-            "source_sizes.npy": "int32 [N, D] source map size, x first",
-            "steps.npy": "float32 [N, D] step in normalised units",
-        },
-    });
     let meta_path = p("meta.json");
     let text = serde_json::to_string_pretty(&meta).unwrap_or_default();
     std::fs::write(&meta_path, text + "\n").map_err(io_err(&meta_path))?;

@@ -2,6 +2,7 @@
 
 use super::npy::parse_header;
 use super::*;
+use crate::validate::segment_is_free;
 
 fn tmp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("rrtformer-datagen-{}-{name}", std::process::id()))

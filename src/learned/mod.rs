@@ -19,6 +19,7 @@
 
 pub mod model;
 pub mod registry;
+mod resample;
 pub mod runtime;
 pub mod sampler;
 mod worker;
@@ -27,8 +28,9 @@ use std::path::PathBuf;
 
 pub use model::{Features, LearnedModel, Mixture, ModelInfo};
 pub use registry::{MapFeatures, ModelRegistry, DEFAULT_FEATURE_CACHE};
+pub use resample::resample_occupancy;
 pub use runtime::{init_runtime, ORT_LIBRARY_FILE};
-pub use sampler::{resample_occupancy, LearnedSampler, LearnedSamplerConfig, LearnedStats};
+pub use sampler::{LearnedSampler, LearnedSamplerConfig, LearnedStats};
 
 /// The command that fetches the ONNX Runtime library; named in errors.
 pub const FETCH_COMMAND: &str = "bash scripts/fetch_onnxruntime.sh";

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use sha2::{Digest, Sha256};
 
 use super::model::{Features, LearnedModel};
-use super::sampler::resample_occupancy;
+use super::resample::resample_occupancy;
 use super::LearnedError;
 use crate::map::Grid;
 

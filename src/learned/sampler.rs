@@ -68,10 +68,18 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 
 use super::model::{Features, LearnedModel, Mixture};
-use super::worker::{InferenceWorker, Request};
+use super::worker::InferenceWorker;
+use pipeline::{Pending, Take};
+
+mod backoff;
+mod draws;
+mod pipeline;
+use super::resample::{resample_occupancy, resample_polyline};
 use super::LearnedError;
 use crate::map::Grid;
 use crate::planning::{PlannerRng, Point, SampleContext, Sampler, Tree};
+use backoff::{config_pause, PROGRESS_WINDOW};
+use draws::{pick_component, standard_normal};
 
 /// Tuning of a [`LearnedSampler`].
 #[derive(Debug, Clone, PartialEq)]
@@ -138,10 +146,6 @@ pub const DEFAULT_INFERENCE_LAG: u64 = 320;
 /// Default [`LearnedSamplerConfig::max_unproductive_calls`].
 pub const DEFAULT_MAX_UNPRODUCTIVE_CALLS: u32 = 6;
 
-/// Learned draws between progress checks when no model call comes (see
-/// [`LearnedSamplerConfig::max_unproductive_calls`]).
-const PROGRESS_WINDOW: u32 = 64;
-
 /// Default [`LearnedSamplerConfig::stall_pause`].
 pub const DEFAULT_STALL_PAUSE: u32 = 500;
 
@@ -188,82 +192,6 @@ pub struct LearnedStats {
     /// Time the planner waited for the inference thread (concurrent mode;
     /// `inference_time` is then the thread's time, off the planner's).
     pub inference_wait: Duration,
-}
-
-/// Resamples a grid's occupancy to the model's size (`model_size`, x
-/// first), conservatively: a model cell is blocked iff any source cell it
-/// overlaps is blocked. Returns row-major values, x fastest (`[y, x]` /
-/// `[z, y, x]` arrays), 1.0 = blocked.
-///
-/// # Panics
-/// Never for a valid grid; `model_size` must have `D` non-zero entries
-/// (checked by [`LearnedSampler::new`]).
-pub fn resample_occupancy<const D: usize>(grid: &Grid<D>, model_size: &[usize]) -> Vec<f32> {
-    let mut dims: Vec<usize> = grid.size().to_vec();
-    let mut data: std::borrow::Cow<'_, [bool]> = grid.blocked_cells().into();
-    // The OR is separable, so the axes can go in any order: the outermost
-    // first, where whole rows (planes) are ORed as contiguous slices, so the
-    // large reductions run vectorised and the per-cell pass over the
-    // innermost axis only sees what is left (the 1006 × 1674 warehouse map
-    // to 100 × 100: 1.2 ms innermost-first, 0.38 ms this way).
-    for axis in (0..D).rev() {
-        let (n, s) = (dims[axis], model_size[axis]);
-        if n == s {
-            continue;
-        }
-        let stride: usize = dims[..axis].iter().product();
-        let outer: usize = dims[axis + 1..].iter().product();
-        let ranges: Vec<(usize, usize)> = (0..s)
-            .map(|j| {
-                let lo = (j * n / s).min(n - 1);
-                let hi = ((j + 1) * n).div_ceil(s).clamp(lo + 1, n);
-                (lo, hi)
-            })
-            .collect();
-        let mut out = vec![false; stride * s * outer];
-        for o in 0..outer {
-            for (j, &(lo, hi)) in ranges.iter().enumerate() {
-                let base = o * n;
-                if stride == 1 {
-                    out[o * s + j] = data[base + lo..base + hi].contains(&true);
-                    continue;
-                }
-                // OR whole source rows into the output row: contiguous
-                // slices (this pass dominated the set-up on large maps
-                // when it walked one column at a time).
-                let dest = &mut out[(o * s + j) * stride..][..stride];
-                for src in lo..hi {
-                    let row = &data[(base + src) * stride..][..stride];
-                    for (d, &b) in dest.iter_mut().zip(row) {
-                        *d |= b;
-                    }
-                }
-            }
-        }
-        dims[axis] = s;
-        data = out.into();
-    }
-    data.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
-}
-
-/// What [`LearnedSampler::take_pending`] found.
-enum Take {
-    /// No usable request: submit one.
-    Nothing,
-    /// A request is on its way; draw uniform meanwhile.
-    Waiting,
-    /// Its prediction is installed.
-    Ready,
-}
-
-/// A request on the inference thread (dropped, and its reply skipped,
-/// when the draws it would continue fail).
-struct Pending {
-    id: u64,
-    /// The node whose branch it was computed for.
-    node: u32,
-    anchor: Vec<f64>,
-    requested_at: u64,
 }
 
 struct Prediction {
@@ -502,40 +430,6 @@ impl<const D: usize> LearnedSampler<D> {
         }
     }
 
-    /// Books a model call about to be made: whether the previous one was
-    /// productive, and whether the model must pause now (true: draw
-    /// uniform instead of calling it).
-    fn stalled(&mut self, ctx: &SampleContext<'_, D>) -> bool {
-        self.draws_since_check = 0;
-        if self.config.max_unproductive_calls == 0 {
-            return false;
-        }
-        let nearest = self.nearest_to_goal(ctx.tree, &ctx.goal);
-        let (a, b) = (
-            self.to_norm(&ctx.tree.node(nearest).pos),
-            self.to_norm(&ctx.goal),
-        );
-        let d = dist(&a, &b);
-        if let Some(mark) = self.progress_mark {
-            if mark - d >= 0.5 * self.model.info().step {
-                self.unproductive = 0;
-            } else {
-                self.unproductive += 1;
-            }
-        }
-        self.progress_mark = Some(d);
-        if self.unproductive < self.config.max_unproductive_calls {
-            return false;
-        }
-        self.unproductive = 0;
-        self.progress_mark = None;
-        self.pause_left = self.next_pause;
-        self.next_pause = self.next_pause.saturating_mul(2);
-        self.head = None;
-        self.stats.stalls += 1;
-        true
-    }
-
     /// The model's inputs for the branch ending at `node`, followed by
     /// `tail` (normalised points not in the tree yet: the waypoints of the
     /// trajectory being followed, for a continuation), and the anchor the
@@ -617,97 +511,6 @@ impl<const D: usize> LearnedSampler<D> {
         self.install(node, anchor, result?, rng)
     }
 
-    /// Submits a request to the inference thread (started on first use):
-    /// for `node`'s branch, or, with `continuation`, for the branch
-    /// continued by the waypoints of the trajectory being followed.
-    fn request(&mut self, node: u32, continuation: bool, ctx: &SampleContext<'_, D>) {
-        let mut tail: Vec<[f64; D]> = Vec::new();
-        if continuation {
-            let Some(p) = &self.prediction else { return };
-            let m = &p.mixture;
-            for t in 0..m.horizon {
-                let at = m.at(p.component, t);
-                let mut w = [0.0; D];
-                for a in 0..D {
-                    w[a] = p.anchor[a] + m.means[at + a] as f64;
-                }
-                tail.push(w);
-            }
-        }
-        let from = if continuation {
-            self.prediction.as_ref().map_or(node, |p| p.node)
-        } else {
-            node
-        };
-        let (tokens, mask, anchor) = self.inputs(from, &tail, ctx);
-        let (start, goal) = self.start_goal(ctx);
-        if self.worker.is_none() {
-            match InferenceWorker::spawn(self.model.clone(), self.features.clone()) {
-                Ok(w) => self.worker = Some(w),
-                Err(e) => {
-                    self.stats.last_error = Some(e.to_string());
-                    return;
-                }
-            }
-        }
-        self.next_request += 1;
-        let id = self.next_request;
-        let sent = self.worker.as_ref().is_some_and(|w| {
-            w.submit(Request {
-                id,
-                tokens,
-                mask,
-                start,
-                goal,
-            })
-        });
-        if !sent {
-            self.stats.last_error = Some("the inference thread stopped".into());
-            return;
-        }
-        self.stats.inference_calls += 1;
-        self.in_flight = Some(Pending {
-            id,
-            node,
-            anchor,
-            requested_at: ctx.iteration,
-        });
-    }
-
-    /// The pending request's prediction, once `inference_lag` iterations
-    /// have passed since it was submitted (waiting for the thread then if
-    /// it is not done: iteration counts, not timing, decide, so a seed
-    /// gives the same plan every run).
-    fn take_pending(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Take {
-        let Some(p) = &self.in_flight else {
-            return Take::Nothing;
-        };
-        if ctx.iteration < p.requested_at + self.config.inference_lag {
-            return Take::Waiting;
-        }
-        let Some(p) = self.in_flight.take() else {
-            return Take::Nothing;
-        };
-        let t = Instant::now();
-        let reply = self.worker.as_ref().and_then(|w| w.wait_for(p.id));
-        self.stats.inference_wait += t.elapsed();
-        let Some(reply) = reply else {
-            self.stats.last_error = Some("the inference thread stopped".into());
-            return Take::Nothing;
-        };
-        self.stats.inference_time += reply.elapsed;
-        match reply
-            .result
-            .and_then(|m| self.install(p.node, p.anchor, m, rng))
-        {
-            Ok(()) => Take::Ready,
-            Err(e) => {
-                self.stats.last_error = Some(e.to_string());
-                Take::Nothing
-            }
-        }
-    }
-
     /// Whether the cached prediction may serve draws from `node` at `u`:
     /// a trajectory (`T > 1`) while waypoints are left; a next-node
     /// prediction (`T = 1`) within the reuse radius of where it ran.
@@ -761,29 +564,6 @@ impl<const D: usize> LearnedSampler<D> {
     }
 }
 
-/// A component index drawn by `softmax(logits)`; `None` when the logits
-/// are not finite.
-fn pick_component(logits: &[f32], rng: &mut PlannerRng) -> Option<usize> {
-    let max = logits.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
-    let weights: Vec<f64> = logits.iter().map(|&l| (l as f64 - max).exp()).collect();
-    let total: f64 = weights.iter().sum();
-    if !(total.is_finite() && total > 0.0) {
-        return None;
-    }
-    let mut r = rng.random::<f64>() * total;
-    for (i, w) in weights.iter().enumerate() {
-        if r < *w {
-            return Some(i);
-        }
-        r -= w;
-    }
-    Some(weights.len() - 1)
-}
-
-fn config_pause(c: &LearnedSamplerConfig) -> u32 {
-    c.stall_pause.max(1)
-}
-
 /// A totally ordered `f64` (distances are finite) for the candidate heap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct OrdF64(f64);
@@ -811,55 +591,6 @@ fn check_dim<const D: usize>(model: &LearnedModel) -> Result<(), LearnedError> {
         )));
     }
     Ok(())
-}
-
-/// Points along the polyline at arc-length multiples of `step` from its
-/// first point, then its last point (unless it coincides with the previous
-/// one). A single point stays a single point.
-fn resample_polyline<const D: usize>(pts: &[[f64; D]], step: f64) -> Vec<[f64; D]> {
-    let Some(&first) = pts.first() else {
-        return Vec::new();
-    };
-    let mut out = vec![first];
-    if !(step.is_finite() && step > 0.0) {
-        out.extend_from_slice(&pts[1..]);
-        return out;
-    }
-    let mut since = 0.0; // arc length since the last emitted point
-    for w in pts.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let len = dist(&a, &b);
-        let mut t = 0.0; // distance along this segment already consumed
-        while since + (len - t) >= step {
-            t += step - since;
-            since = 0.0;
-            let f = t / len;
-            let mut p = a;
-            for i in 0..D {
-                p[i] = a[i] + f * (b[i] - a[i]);
-            }
-            out.push(p);
-        }
-        since += len - t;
-    }
-    let last = pts[pts.len() - 1];
-    if dist(out.last().expect("non-empty"), &last) > 1e-6 * step {
-        out.push(last);
-    } else {
-        *out.last_mut().expect("non-empty") = last;
-    }
-    out
-}
-
-fn dist<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
-    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
-}
-
-/// Box–Muller standard normal.
-fn standard_normal(rng: &mut PlannerRng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 impl<const D: usize> Sampler<D> for LearnedSampler<D> {
@@ -957,84 +688,5 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
                 ctx.bounds.sample_uniform(rng)
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn polyline_resampling_keeps_ends_and_spacing() {
-        let pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.5]];
-        let r = resample_polyline(&pts, 0.4);
-        assert_eq!(r.first(), Some(&[0.0, 0.0]));
-        assert_eq!(r.last(), Some(&[1.0, 0.5]));
-        // Arc length 1.5 → points at 0, 0.4, 0.8, 1.2 and the end.
-        assert_eq!(r.len(), 5);
-        assert!((r[3][0] - 1.0).abs() < 1e-12 && (r[3][1] - 0.2).abs() < 1e-12);
-        assert_eq!(resample_polyline(&[[0.3, 0.3]], 0.1), vec![[0.3, 0.3]]);
-        // An end on the grid is not duplicated.
-        assert_eq!(resample_polyline(&[[0.0, 0.0], [0.8, 0.0]], 0.4).len(), 3);
-    }
-
-    /// The definition, cell by cell: a model cell is blocked iff a source
-    /// cell in its (per-axis) range is.
-    fn naive_resample(grid: &Grid<2>, model: [usize; 2]) -> Vec<f32> {
-        let [w, h] = grid.size();
-        let range = |j: usize, n: usize, s: usize| {
-            let lo = (j * n / s).min(n - 1);
-            (lo, ((j + 1) * n).div_ceil(s).clamp(lo + 1, n))
-        };
-        let mut out = Vec::new();
-        for y in 0..model[1] {
-            for x in 0..model[0] {
-                let (x0, x1) = range(x, w, model[0]);
-                let (y0, y1) = range(y, h, model[1]);
-                let any =
-                    (y0..y1).any(|cy| (x0..x1).any(|cx| grid.is_blocked([cx as i64, cy as i64])));
-                out.push(if any { 1.0 } else { 0.0 });
-            }
-        }
-        out
-    }
-
-    proptest::proptest! {
-        #[test]
-        fn occupancy_resampling_matches_its_definition(
-            w in 1usize..60, h in 1usize..60, mw in 1usize..30, mh in 1usize..30,
-            seed in 0u64..1000,
-        ) {
-            let mut g = Grid::<2>::empty([w, h], 1.0, [0.0, 0.0]).unwrap();
-            let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-            for i in 0..w * h {
-                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                if (x >> 60) == 0 {
-                    g.set_blocked([(i % w) as i64, (i / w) as i64], true);
-                }
-            }
-            proptest::prop_assert_eq!(resample_occupancy(&g, &[mw, mh]), naive_resample(&g, [mw, mh]));
-        }
-    }
-
-    #[test]
-    fn occupancy_resampling_is_conservative() {
-        // 10 × 4 grid, one blocked cell at x = 3, y = 1 → 5 × 2 model.
-        let mut g = Grid::<2>::empty([10, 4], 1.0, [0.0, 0.0]).unwrap();
-        g.set_blocked([3, 1], true);
-        let occ = resample_occupancy(&g, &[5, 2]);
-        assert_eq!(occ.len(), 10);
-        let blocked: Vec<usize> = (0..10).filter(|&i| occ[i] == 1.0).collect();
-        assert_eq!(blocked, vec![1]); // x = 1 (cells 2..4), y = 0 (cells 0..2)
-                                      // Upsampling 3 → 4: source cell 1 spans model cells 1 and 2.
-        let mut g = Grid::<2>::empty([3, 1], 1.0, [0.0, 0.0]).unwrap();
-        g.set_blocked([1, 0], true);
-        assert_eq!(resample_occupancy(&g, &[4, 1]), vec![0.0, 1.0, 1.0, 0.0]);
-        // Same size: identity.
-        let mut g = Grid::<3>::empty([3, 2, 2], 1.0, [0.0, 0.0, 0.0]).unwrap();
-        g.set_blocked([2, 1, 0], true);
-        let occ = resample_occupancy(&g, &[3, 2, 2]);
-        assert_eq!(occ.iter().filter(|&&v| v == 1.0).count(), 1);
-        assert_eq!(occ[g.index([2, 1, 0]).unwrap()], 1.0);
     }
 }
