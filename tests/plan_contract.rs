@@ -285,24 +285,23 @@ fn cli_prints_response_problem_and_svg() {
     assert_eq!(problem["status"], 400);
     // Models that cannot load: a malformed map still gets its own 422, and
     // only a plan that needs the model answers MODEL_UNAVAILABLE.
-    let no_models = ["--models", "/nonexistent/manifest.json"];
-    std::fs::write(&bad, r#"{"map": {"format": "grid", "size": [4, 4], "cells": [0]}, "start": [1.5, 1.5], "goal": [2.5, 2.5], "planner": "rrt_star_former"}"#).unwrap();
-    let out = Command::new(bin)
-        .arg("plan")
-        .arg(&bad)
-        .args(no_models)
-        .output()
-        .unwrap();
-    let problem: Value = serde_json::from_slice(&out.stderr).unwrap();
+    let plan_without_models = |body: &str| -> Value {
+        std::fs::write(&bad, body).unwrap();
+        let out = Command::new(bin)
+            .arg("plan")
+            .arg(&bad)
+            .args(["--models", "/nonexistent/manifest.json"])
+            .output()
+            .unwrap();
+        serde_json::from_slice(&out.stderr).unwrap()
+    };
+    let problem = plan_without_models(
+        r#"{"map": {"format": "grid", "size": [4, 4], "cells": [0]}, "start": [1.5, 1.5], "goal": [2.5, 2.5], "planner": "rrt_star_former"}"#,
+    );
     assert_eq!(problem["code"], "INVALID_MAP", "{problem}");
-    std::fs::write(&bad, r#"{"map": {"format": "grid", "size": [4, 4], "cells": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]}, "start": [1.5, 1.5], "goal": [2.5, 2.5], "planner": "rrt_star_former"}"#).unwrap();
-    let out = Command::new(bin)
-        .arg("plan")
-        .arg(&bad)
-        .args(no_models)
-        .output()
-        .unwrap();
-    let problem: Value = serde_json::from_slice(&out.stderr).unwrap();
+    let problem = plan_without_models(
+        r#"{"map": {"format": "grid", "size": [4, 4], "cells": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]}, "start": [1.5, 1.5], "goal": [2.5, 2.5], "planner": "rrt_star_former"}"#,
+    );
     assert_eq!(problem["code"], "MODEL_UNAVAILABLE", "{problem}");
     assert!(problem["detail"]
         .as_str()
