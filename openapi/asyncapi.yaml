@@ -230,6 +230,7 @@ components:
       - INVALID_REQUEST
       - INVALID_MAP
       - MAP_TOO_LARGE
+      - BUDGET_EXCEEDED
       - START_OUTSIDE_MAP
       - GOAL_OUTSIDE_MAP
       - START_OCCUPIED
@@ -655,7 +656,8 @@ components:
     Update:
       description: |-
         One incremental change, as sent to `POST /v1/sessions/{id}/updates` or
-        over the stream.
+        over the stream (its `Deserialize` is in [`de`]: one pass, no untyped
+        buffer).
       oneOf:
       - description: |-
           Cells replaced in a rectangle (box in 3D), with ROS

@@ -613,6 +613,117 @@ async fn overloaded_when_the_only_worker_is_busy_and_there_is_no_queue() {
     );
 }
 
+/// A body that the body budget cannot hold next to one in flight is
+/// refused before it is read, with `Retry-After`; the budget comes back
+/// when the first request is answered.
+#[tokio::test]
+async fn overloaded_when_the_bodies_in_flight_would_exceed_their_budget() {
+    let (gate, exec) = Gate::new();
+    let body = serde_json::to_vec(&plan_body(1)).unwrap();
+    let state = AppState::with_executor(
+        Config {
+            workers: 2,
+            max_body_bytes: 4096,
+            // Room for one body of this size, not two.
+            max_body_bytes_in_flight: (body.len() * 3 / 2).max(4096),
+            retry_after_s: 3,
+            ..Config::default()
+        },
+        exec,
+    );
+    let app = app(state.clone());
+    let first = tokio::spawn({
+        let (app, body) = (app.clone(), body.clone());
+        async move { send(&app, post_json("/v1/plan", body)).await }
+    });
+    for _ in 0..2000 {
+        if gate.entered() == 1 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    assert_eq!(
+        gate.entered(),
+        1,
+        "the first request never reached a worker"
+    );
+    let resp = send(&app, post_json("/v1/plan", body.clone())).await;
+    assert_eq!(header_str(&resp, "retry-after"), Some("3"));
+    let problem = expect_problem(resp, ErrorCode::Overloaded).await;
+    assert!(
+        problem["detail"]
+            .as_str()
+            .unwrap()
+            .contains("max_body_bytes_in_flight"),
+        "{problem}"
+    );
+    assert_eq!(gate.entered(), 1, "the refused request must not run");
+    gate.open();
+    assert_eq!(first.await.unwrap().status(), StatusCode::OK);
+    assert_eq!(
+        send(&app, post_json("/v1/plan", body)).await.status(),
+        StatusCode::OK,
+        "the budget is given back"
+    );
+    assert_eq!(
+        state.body_budget.available_bytes(),
+        state.config.max_body_bytes_in_flight.div_ceil(1024) * 1024
+    );
+}
+
+fn circles_map(side: f64, circles: &[[f64; 3]], max_time_ms: f64) -> Value {
+    json!({
+        "map": {"format": "obstacles", "bounds": [[0, 0], [side, side]], "resolution": 1.0,
+                "circles": circles},
+        "start": [1.5, 1.5], "goal": [side - 1.5, side - 1.5], "planner": "rrt_star",
+        "params": {"max_time_ms": max_time_ms, "robot_radius": 0.5, "seed": 1}
+    })
+}
+
+/// The 10 KB request that froze both workers for 37 s (200 circles of
+/// radius 3000 on a 4096² grid) is refused before any work; a map that is
+/// merely slow to build for its budget answers `BUDGET_EXCEEDED`, and
+/// plans with a budget that covers it.
+#[tokio::test]
+async fn expensive_maps_are_refused_up_front_or_bounded_by_the_budget() {
+    let app = router();
+    let huge: Vec<[f64; 3]> = (0..200)
+        .map(|i| [2048.0 + i as f64, 2048.0, 3000.0])
+        .collect();
+    let body = plan_problem(
+        &app,
+        circles_map(4096.0, &huge, 10.0),
+        ErrorCode::MapTooLarge,
+    )
+    .await;
+    assert!(
+        body["detail"]
+            .as_str()
+            .unwrap()
+            .contains("max_raster_cells"),
+        "{body}"
+    );
+
+    // 40 small circles away from the corners, on a 2048² grid: building
+    // (rasterising, inflating 4 M cells) takes longer than 0.01 ms.
+    let small: Vec<[f64; 3]> = (0..40)
+        .map(|i| [300.0 + 35.0 * i as f64, 1024.0, 20.0])
+        .collect();
+    let body = plan_problem(
+        &app,
+        circles_map(2048.0, &small, 0.01),
+        ErrorCode::BudgetExceeded,
+    )
+    .await;
+    assert!(
+        body["detail"].as_str().unwrap().contains("max_time_ms"),
+        "{body}"
+    );
+    let resp = send(&app, plan_req(&circles_map(2048.0, &small, 5000.0))).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert!(body_json(resp).await["status"].is_string());
+}
+
 #[tokio::test]
 async fn unauthorized_without_the_right_key() {
     let app = app_with(Config {
@@ -689,6 +800,7 @@ async fn every_error_code_has_a_test_here() {
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
+        ErrorCode::BudgetExceeded,
         ErrorCode::StartOutsideMap,
         ErrorCode::GoalOutsideMap,
         ErrorCode::StartOccupied,
@@ -762,6 +874,7 @@ async fn max_time_ms_is_capped_by_the_configuration() {
     let v = body_json(resp).await;
     assert_eq!(v["stats"]["stop_reason"], "time_budget", "{v}");
     let t = v["stats"]["planning_time_ms"].as_f64().unwrap();
-    assert!((100.0..5000.0).contains(&t), "planning_time_ms {t}");
+    // The budget covers the whole request: building the map took a little.
+    assert!((50.0..=100.5).contains(&t), "planning_time_ms {t}");
     assert!(wall < Duration::from_secs(30), "{wall:?}");
 }

@@ -15,8 +15,12 @@ pub enum ErrorCode {
     InvalidRequest,
     /// Size/cells mismatch, bad base64 or image, bad YAML fields.
     InvalidMap,
-    /// More cells than the configured limit.
+    /// More cells than the configured limit, or `obstacles` whose shapes
+    /// cover more cells than `max_raster_cells`.
     MapTooLarge,
+    /// The request's `max_time_ms` ran out while its map was being built
+    /// (decoded, rasterised, inflated), before planning could start.
+    BudgetExceeded,
     /// The start is not strictly inside the map.
     StartOutsideMap,
     /// The goal is not strictly inside the map.
@@ -57,10 +61,11 @@ pub enum ErrorCode {
 
 impl ErrorCode {
     /// Every code, for documentation and tests.
-    pub const ALL: [ErrorCode; 20] = [
+    pub const ALL: [ErrorCode; 21] = [
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
+        ErrorCode::BudgetExceeded,
         ErrorCode::StartOutsideMap,
         ErrorCode::GoalOutsideMap,
         ErrorCode::StartOccupied,
@@ -86,6 +91,7 @@ impl ErrorCode {
             ErrorCode::InvalidRequest => "INVALID_REQUEST",
             ErrorCode::InvalidMap => "INVALID_MAP",
             ErrorCode::MapTooLarge => "MAP_TOO_LARGE",
+            ErrorCode::BudgetExceeded => "BUDGET_EXCEEDED",
             ErrorCode::StartOutsideMap => "START_OUTSIDE_MAP",
             ErrorCode::GoalOutsideMap => "GOAL_OUTSIDE_MAP",
             ErrorCode::StartOccupied => "START_OCCUPIED",
@@ -124,7 +130,8 @@ impl ErrorCode {
             | ErrorCode::GoalOccupied
             | ErrorCode::InvalidParameter
             | ErrorCode::UnknownPlanner
-            | ErrorCode::InvalidUpdate => 422,
+            | ErrorCode::InvalidUpdate
+            | ErrorCode::BudgetExceeded => 422,
             ErrorCode::Internal => 500,
         }
     }
@@ -135,6 +142,7 @@ impl ErrorCode {
             ErrorCode::InvalidRequest => "The request is malformed",
             ErrorCode::InvalidMap => "The map is invalid",
             ErrorCode::MapTooLarge => "The map is too large",
+            ErrorCode::BudgetExceeded => "The time budget ran out before planning",
             ErrorCode::StartOutsideMap => "The start is outside the map",
             ErrorCode::GoalOutsideMap => "The goal is outside the map",
             ErrorCode::StartOccupied => "The start is in collision",
@@ -191,7 +199,13 @@ impl From<MapError> for ApiError {
     fn from(e: MapError) -> Self {
         match e {
             MapError::Invalid(_) => ApiError::new(ErrorCode::InvalidMap, e.to_string()),
-            MapError::TooLarge { .. } => ApiError::new(ErrorCode::MapTooLarge, e.to_string()),
+            MapError::TooLarge { .. } | MapError::TooComplex { .. } => {
+                ApiError::new(ErrorCode::MapTooLarge, e.to_string())
+            }
+            // The client is gone when it cancelled: nobody reads this one.
+            MapError::OutOfTime { .. } | MapError::Cancelled => {
+                ApiError::new(ErrorCode::BudgetExceeded, e.to_string())
+            }
         }
     }
 }

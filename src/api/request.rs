@@ -45,7 +45,10 @@ pub struct PlanParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.0, maximum = 1.0)]
     pub goal_bias: Option<f64>,
-    /// Time budget in milliseconds. Default 200.
+    /// Time budget in milliseconds for the whole request: building the map
+    /// (decoding, rasterising, inflating) counts against it, planning gets
+    /// the rest. A map that uses it all up answers `BUDGET_EXCEEDED`.
+    /// Default 200.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(exclusive_minimum = 0.0, maximum = 3_600_000.0, example = 200)]
     pub max_time_ms: Option<f64>,

@@ -4,9 +4,10 @@
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
+use std::time::Instant;
 
 use crate::learned::ModelRegistry;
-use crate::map::MapLimits;
+use crate::map::{MapLimits, WorkBudget};
 
 /// The caller's side of a plan: limits it imposes, the models it loaded and
 /// how it cancels.
@@ -18,6 +19,10 @@ pub struct PlanContext {
     pub max_time_ms_cap: Option<f64>,
     /// Raised to cancel the run early.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// When the whole request must be done: set by [`super::execute`] from
+    /// `max_time_ms` when the request starts, so that building the map and
+    /// planning share one budget (planning stops at it with `time_budget`).
+    pub deadline: Option<Instant>,
     /// Keep the tree's edges in [`super::PlanRun::tree_edges`] (for drawing).
     pub keep_tree: bool,
     /// The learned models (`rrt_star_former`); `None` → that planner
@@ -29,6 +34,12 @@ pub struct PlanContext {
 }
 
 impl PlanContext {
+    /// The budget that bounds building a map: this context's deadline and
+    /// cancellation flag.
+    pub fn work_budget(&self) -> WorkBudget<'_> {
+        WorkBudget::new(self.deadline, self.cancel.as_deref())
+    }
+
     /// Whether a learned model for `dim`-dimensional maps is loaded.
     pub fn learned_available(&self, dim: usize) -> bool {
         self.models

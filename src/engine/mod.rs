@@ -41,7 +41,9 @@ pub use solve::{free_volume, solve, LearnedReport, Solution, MAX_TREE_NODES};
 
 use crate::api::planners::PlannerKind;
 use crate::api::problem::ApiError;
-use crate::api::request::PlanRequest;
+use std::time::{Duration, Instant};
+
+use crate::api::request::{PlanParams, PlanRequest, DEFAULT_MAX_TIME_MS, MAX_TIME_MS_LIMIT};
 use crate::api::response::PlanResponse;
 use crate::map::{AnyGrid, Grid};
 
@@ -67,12 +69,32 @@ pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError
         PlannerKind::from_name(name)?;
     }
     let options = req.params.map_options()?;
-    let grid = req.map.to_grid(&options, &ctx.map)?;
+    let ctx = &with_request_deadline(ctx, &req.params);
+    let grid = req
+        .map
+        .to_grid_within(&options, &ctx.map, &ctx.work_budget())?;
     let kind = planner_for(req.planner.as_deref(), &req.params, grid.dimension(), ctx)?;
     match grid {
         AnyGrid::D2(g) => execute_on(req, kind, g, ctx, AnyGrid::D2),
         AnyGrid::D3(g) => execute_on(req, kind, g, ctx, AnyGrid::D3),
     }
+}
+
+/// `ctx` with the deadline of a request that starts now: `max_time_ms`
+/// (capped like the planner's budget) bounds the whole request, map
+/// building included. A bad `max_time_ms` sets none here; parameter
+/// resolution rejects it before planning.
+pub fn with_request_deadline(ctx: &PlanContext, params: &PlanParams) -> PlanContext {
+    let mut ms = params.max_time_ms.unwrap_or(DEFAULT_MAX_TIME_MS);
+    if let Some(cap) = ctx.max_time_ms_cap {
+        ms = ms.min(cap);
+    }
+    let mut ctx = ctx.clone();
+    if ms.is_finite() && ms > 0.0 && ms <= MAX_TIME_MS_LIMIT {
+        let deadline = Instant::now() + Duration::from_secs_f64(ms / 1e3);
+        ctx.deadline = Some(ctx.deadline.map_or(deadline, |d| d.min(deadline)));
+    }
+    ctx
 }
 
 fn execute_on<const D: usize>(

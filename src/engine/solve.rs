@@ -98,6 +98,9 @@ pub fn solve<const D: usize>(
     if let Some(flag) = &ctx.cancel {
         termination = termination.with_cancel(flag.clone());
     }
+    if let Some(deadline) = ctx.deadline {
+        termination = termination.with_deadline(deadline);
+    }
     let mut rng = PlannerRng::seed_from_u64(params.seed);
     let tree = warm.unwrap_or_else(|| Tree::new(problem.start));
     let run = move |sampler: &mut dyn Sampler<D>, rng: &mut PlannerRng| {

@@ -35,6 +35,16 @@ pub struct Config {
     pub max_cells_2d: u64,
     /// Largest 3D map, cells.
     pub max_cells_3d: u64,
+    /// Grid cells that an `obstacles` map's shapes may cover with their
+    /// bounding boxes, all shapes together (the work of rasterising them);
+    /// more is 413 `MAP_TOO_LARGE` before any work.
+    pub max_raster_cells: u64,
+    /// Request bodies (and stream messages) held at once, bytes, all
+    /// requests together, counted from the first byte until the answer is
+    /// sent; a request that would exceed it gets 503 `OVERLOADED`. A
+    /// request's peak memory is about 3× its body, so this bounds the
+    /// memory of requests in flight (see docker/README.md).
+    pub max_body_bytes_in_flight: usize,
     /// API keys; when non-empty, `/v1` routes need `Authorization: Bearer <key>`.
     pub api_keys: Vec<String>,
     /// Paths that stay open when auth is on. `/docs` also opens everything
@@ -79,6 +89,8 @@ impl Default for Config {
             max_time_ms: 10_000.0,
             max_cells_2d: 4096 * 4096,
             max_cells_3d: 256 * 256 * 256,
+            max_raster_cells: crate::map::DEFAULT_MAX_RASTER_CELLS,
+            max_body_bytes_in_flight: 256 * 1024 * 1024,
             api_keys: Vec::new(),
             auth_exempt: vec![
                 "/healthz".into(),
@@ -107,7 +119,7 @@ impl Default for Config {
 pub struct ConfigError(pub String);
 
 /// The environment variables the service reads, with the field each sets.
-pub const ENV_VARS: [(&str, &str); 19] = [
+pub const ENV_VARS: [(&str, &str); 21] = [
     ("RRTFORMER_ADDR", "addr"),
     ("RRTFORMER_WORKERS", "workers"),
     ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
@@ -115,6 +127,11 @@ pub const ENV_VARS: [(&str, &str); 19] = [
     ("RRTFORMER_MAX_TIME_MS", "max_time_ms"),
     ("RRTFORMER_MAX_CELLS_2D", "max_cells_2d"),
     ("RRTFORMER_MAX_CELLS_3D", "max_cells_3d"),
+    ("RRTFORMER_MAX_RASTER_CELLS", "max_raster_cells"),
+    (
+        "RRTFORMER_MAX_BODY_BYTES_IN_FLIGHT",
+        "max_body_bytes_in_flight",
+    ),
     ("RRTFORMER_API_KEYS", "api_keys"),
     ("RRTFORMER_AUTH_EXEMPT", "auth_exempt"),
     ("RRTFORMER_LOG_FORMAT", "log_format"),
@@ -197,6 +214,10 @@ impl Config {
                 "RRTFORMER_MAX_TIME_MS" => c.max_time_ms = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_CELLS_2D" => c.max_cells_2d = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_CELLS_3D" => c.max_cells_3d = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_RASTER_CELLS" => c.max_raster_cells = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_BODY_BYTES_IN_FLIGHT" => {
+                    c.max_body_bytes_in_flight = parse_env(&name, &value)?
+                }
                 "RRTFORMER_API_KEYS" => c.api_keys = list(&value),
                 "RRTFORMER_AUTH_EXEMPT" => c.auth_exempt = list(&value),
                 "RRTFORMER_LOG_FORMAT" => {
@@ -273,10 +294,17 @@ impl Config {
                 self.workers
             )));
         }
-        if self.max_cells_2d == 0 || self.max_cells_3d == 0 {
+        if self.max_cells_2d == 0 || self.max_cells_3d == 0 || self.max_raster_cells == 0 {
             return Err(ConfigError(
-                "max_cells_2d and max_cells_3d must be positive".into(),
+                "max_cells_2d, max_cells_3d and max_raster_cells must be positive".into(),
             ));
+        }
+        if self.max_body_bytes_in_flight < self.max_body_bytes {
+            return Err(ConfigError(format!(
+                "max_body_bytes_in_flight ({}) must be at least max_body_bytes ({}), or the \
+                 largest allowed body could never be accepted",
+                self.max_body_bytes_in_flight, self.max_body_bytes
+            )));
         }
         if self.api_keys.iter().any(|k| k.len() < 16) {
             return Err(ConfigError(

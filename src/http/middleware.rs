@@ -10,7 +10,7 @@ use axum::response::{IntoResponse, Response};
 use subtle::ConstantTimeEq;
 use tracing::Instrument;
 
-use super::extract::BodyLimit;
+use super::extract::{BodyLimit, BodyReservation};
 use super::AppState;
 use crate::api::problem::{ApiError, ErrorCode};
 
@@ -39,9 +39,15 @@ pub async fn observe(State(state): State<AppState>, mut req: Request, next: Next
         .unwrap_or_else(|| "unmatched".into());
     req.extensions_mut()
         .insert(BodyLimit(state.config.max_body_bytes));
+    // The body bytes this request reserves are held until its response is
+    // ready (or the client goes away and this future is dropped).
+    let reservation = BodyReservation::default();
+    req.extensions_mut().insert(state.body_budget.clone());
+    req.extensions_mut().insert(reservation.clone());
     let span =
         tracing::info_span!("request", request_id = %id, method = %req.method(), route = %route);
     let mut resp = next.run(req).instrument(span.clone()).await;
+    drop(reservation);
     let elapsed = started.elapsed().as_secs_f64();
     let status = resp.status().as_u16();
     state.metrics.observe_request(&route, status, elapsed);

@@ -122,6 +122,8 @@ pub struct AppState {
     pub models: Option<Arc<ModelRegistry>>,
     /// Planning sessions.
     pub sessions: Arc<sessions::SessionStore>,
+    /// Request body bytes in flight (`max_body_bytes_in_flight`).
+    pub body_budget: extract::BodyBudget,
 }
 
 impl AppState {
@@ -139,9 +141,11 @@ impl AppState {
             config.max_update_rate,
         );
         Self {
+            body_budget: extract::BodyBudget::new(config.max_body_bytes_in_flight),
             map_limits: MapLimits {
                 max_cells_2d: config.max_cells_2d,
                 max_cells_3d: config.max_cells_3d,
+                max_raster_cells: config.max_raster_cells,
             },
             config: Arc::new(config),
             pool: Arc::new(pool),
@@ -160,6 +164,7 @@ impl AppState {
             map: self.map_limits,
             max_time_ms_cap: Some(self.config.max_time_ms),
             cancel,
+            deadline: None,
             keep_tree: false,
             models: self.models.clone(),
             cache_features: true,

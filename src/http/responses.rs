@@ -20,6 +20,9 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::InvalidRequest => "missing field `goal` at line 1 column 120",
         ErrorCode::InvalidMap => "grid has 299 cells but size [20, 15] needs 300",
         ErrorCode::MapTooLarge => "2D map has 67108864 cells; the limit is 16777216",
+        ErrorCode::BudgetExceeded => {
+            "the time budget (max_time_ms) ran out while inflating the map; raise max_time_ms, or send a smaller or coarser map"
+        }
         ErrorCode::StartOutsideMap => "start (25, 2.5) is outside the map",
         ErrorCode::GoalOutsideMap => "goal (17.5, -1) is outside the map",
         ErrorCode::StartOccupied => "start (10.5, 2.5) is in collision",
@@ -127,10 +130,10 @@ problem_responses! {
     Unauthorized = 401, "Auth is on and the request has no valid `Authorization: Bearer <key>`";
     NotFound = 404, "No such route, or no such session (unknown, expired, or created with another API key)";
     MethodNotAllowed = 405, "The route exists but not for this method";
-    PayloadTooLarge = 413, "The map has more cells than the configured limit, or the body (also after gzip decompression) is larger than `max_body_bytes`";
+    PayloadTooLarge = 413, "The map has more cells than the configured limit (or its obstacles would rasterise more than `max_raster_cells`), or the body (also after gzip decompression) is larger than `max_body_bytes`";
     UnsupportedMediaType = 415, "The body is not `application/json`, or its `Content-Encoding` is neither `gzip` nor `identity`";
-    Unprocessable = 422, "The request is well-formed but cannot be planned (bad map, start or goal, parameter or planner name)";
+    Unprocessable = 422, "The request is well-formed but cannot be planned (bad map, start or goal, parameter or planner name), or its `max_time_ms` ran out while the map was being built";
     TooManyRequests = 429, "A session received update messages faster than `max_update_rate` (per second); nothing of the rejected message was applied";
     Internal = 500, "A bug; the details are in the service log, not in the response";
-    Overloaded = 503, "The service cannot take the request now: every planning worker is busy and the queue is full (retry after `Retry-After` seconds), the learned model is unavailable, or the session limit is reached";
+    Overloaded = 503, "The service cannot take the request now: every planning worker is busy and the queue is full (retry after `Retry-After` seconds), the request bodies in flight would exceed `max_body_bytes_in_flight` (retry after `Retry-After` seconds), the learned model is unavailable, or the session limit is reached";
 }

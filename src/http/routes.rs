@@ -45,11 +45,13 @@ impl Drop for CancelOnDrop {
     tag = "planning",
     operation_id = "plan",
     summary = "Plan a path",
-    description = "Validates the map, start, goal and parameters, plans on a worker thread \
-                   within `params.max_time_ms` (capped by the service's `max_time_ms`), \
-                   checks the path independently and returns it. `status` is `no_path` \
-                   (still 200) when the budget ran out without a solution. The body may be \
-                   gzip-compressed (`Content-Encoding: gzip`).",
+    description = "Validates the map, start, goal and parameters, builds the map and plans on \
+                   a worker thread within `params.max_time_ms` (capped by the service's \
+                   `max_time_ms`; building the map counts against it), checks the path \
+                   independently and returns it. `status` is `no_path` (still 200) when the \
+                   budget ran out without a solution; 422 `BUDGET_EXCEEDED` when it ran out \
+                   before planning could start. The body may be gzip-compressed \
+                   (`Content-Encoding: gzip`).",
     params(
         ("Content-Encoding" = Option<String>, Header,
          description = "`gzip` or `identity` (default). The size limit also applies after decompression."),

@@ -812,6 +812,7 @@ pub(crate) mod tests {
         let small = MapLimits {
             max_cells_2d: 10,
             max_cells_3d: 10,
+            ..MapLimits::default()
         };
         let m = meta(MapMode::Trinary, false);
         // Header claims a huge image; no pixel data follows.
@@ -1011,6 +1012,7 @@ pub(crate) mod tests {
         let small = MapLimits {
             max_cells_2d: 1000,
             max_cells_3d: 1000,
+            ..MapLimits::default()
         };
         assert!(
             load_map_server_yaml(Path::new(&format!("{NAV2}/depot.yaml")), &opts, &small).is_err()

@@ -6,41 +6,67 @@
 //! Felzenszwalb & Huttenlocher ("Distance Transforms of Sampled Functions",
 //! 2012): one lower-envelope-of-parabolas pass per axis, `O(cells)` in total,
 //! for any dimension `D`. The result is a true disc/ball, not a square kernel.
+//!
+//! The transform runs on integers (squared distances in cells² are
+//! integers), exactly, in 4 bytes per cell: a partial distance above the
+//! radius can only grow in later passes, so it is stored as "far"
+//! ([`FAR`]), which keeps every stored value small. That is half the memory
+//! of a float transform, which matters on the largest maps (16.7 M cells:
+//! 67 MB instead of 134 MB).
 
-use super::Grid;
+use super::budget::CHECK_EVERY_CELLS;
+use super::{Grid, MapError, WorkBudget};
 
 /// Relative slack on the squared radius so that e.g. `0.1 / 0.05` cells,
 /// which is not exactly 2 in floating point, still includes distance 2.
 const RADIUS_SLACK: f64 = 1e-9;
 
+/// A squared distance above the cap (or no obstacle at all).
+pub const FAR: u32 = u32::MAX;
+
 /// Squared Euclidean distance, in cells², from every cell centre to the
-/// nearest obstacle cell centre; `f64::INFINITY` when the grid has no
-/// obstacle. Row-major, x fastest, like [`Grid::blocked_cells`].
-pub fn squared_distance_transform<const D: usize>(grid: &Grid<D>) -> Vec<f64> {
+/// nearest obstacle cell centre when it is at most `cap`, [`FAR`] otherwise
+/// (also when the grid has no obstacle). Row-major, x fastest, like
+/// [`Grid::blocked_cells`]. Exact for any `cap < FAR`.
+///
+/// # Errors
+/// [`MapError::OutOfTime`] / [`MapError::Cancelled`] from `budget`
+/// (checked every few thousand cells).
+pub fn capped_squared_distances<const D: usize>(
+    grid: &Grid<D>,
+    cap: u32,
+    budget: &WorkBudget,
+) -> Result<Vec<u32>, MapError> {
+    let cap = cap.min(FAR - 1);
     let size = grid.size();
-    let mut dist: Vec<f64> = grid
+    let mut dist: Vec<u32> = grid
         .blocked_cells()
         .iter()
-        .map(|&b| if b { 0.0 } else { f64::INFINITY })
+        .map(|&b| if b { 0 } else { FAR })
         .collect();
     let cells = dist.len();
     let mut stride = 1usize;
     let mut line_in = Vec::new();
     let mut line_out = Vec::new();
-    let mut v = Vec::new();
-    let mut z = Vec::new();
+    let mut envelope = Envelope::default();
+    let mut since_check = 0usize;
     for &n in size.iter() {
         let block = n * stride;
-        line_in.resize(n, 0.0);
-        line_out.resize(n, 0.0);
+        line_in.resize(n, 0);
+        line_out.resize(n, 0);
         let mut outer = 0;
         while outer < cells {
             for inner in 0..stride {
+                since_check += n;
+                if since_check >= CHECK_EVERY_CELLS {
+                    since_check = 0;
+                    budget.check("inflating")?;
+                }
                 let start = outer + inner;
                 for (i, slot) in line_in.iter_mut().enumerate() {
                     *slot = dist[start + i * stride];
                 }
-                edt_1d(&line_in, &mut line_out, &mut v, &mut z);
+                envelope.transform(&line_in, &mut line_out, cap);
                 for (i, &d) in line_out.iter().enumerate() {
                     dist[start + i * stride] = d;
                 }
@@ -49,54 +75,69 @@ pub fn squared_distance_transform<const D: usize>(grid: &Grid<D>) -> Vec<f64> {
         }
         stride = block;
     }
-    dist
+    Ok(dist)
 }
 
-/// One-dimensional squared distance transform of a sampled function:
-/// `d[q] = min_p (q − p)² + f[p]`, skipping `p` with infinite `f[p]`.
-fn edt_1d(f: &[f64], d: &mut [f64], v: &mut Vec<usize>, z: &mut Vec<f64>) {
-    v.clear();
-    z.clear();
-    for (q, &fq) in f.iter().enumerate() {
-        if !fq.is_finite() {
-            continue;
-        }
-        let qf = q as f64;
-        let hq = fq + qf * qf;
-        loop {
-            match (v.last(), z.last()) {
-                (Some(&p), Some(&zk)) => {
-                    let pf = p as f64;
-                    let s = (hq - (f[p] + pf * pf)) / (2.0 * (qf - pf));
-                    if s <= zk {
-                        v.pop();
-                        z.pop();
-                        continue;
-                    }
-                    v.push(q);
-                    z.push(s);
-                }
-                _ => {
-                    v.push(q);
-                    z.push(f64::NEG_INFINITY);
-                }
+/// Scratch space of the one-dimensional transform: the parabolas of the
+/// lower envelope and the boundaries between them, kept as fractions
+/// `num / den` (`den > 0`) so that every comparison is exact.
+#[derive(Debug, Default)]
+struct Envelope {
+    vertices: Vec<usize>,
+    starts: Vec<(i64, i64)>,
+}
+
+impl Envelope {
+    /// `d[q] = min_p (q − p)² + f[p]` over `p` with `f[p] != FAR`, then
+    /// [`FAR`] where that exceeds `cap`.
+    fn transform(&mut self, f: &[u32], d: &mut [u32], cap: u32) {
+        let (v, z) = (&mut self.vertices, &mut self.starts);
+        v.clear();
+        z.clear();
+        let height = |p: usize| f[p] as i64 + (p * p) as i64;
+        for (q, &fq) in f.iter().enumerate() {
+            if fq == FAR {
+                continue;
             }
-            break;
+            let hq = height(q);
+            // Pop parabolas that the new one hides from their start on.
+            while let (Some(&p), Some(&(zn, zd))) = (v.last(), z.last()) {
+                // Intersection of parabolas p and q: s = num / den.
+                let (num, den) = (hq - height(p), 2 * (q - p) as i64);
+                // The first parabola starts at −∞ (den 0 marks it).
+                if zd != 0 && num * zd <= zn * den {
+                    v.pop();
+                    z.pop();
+                    continue;
+                }
+                v.push(q);
+                z.push((num, den));
+                break;
+            }
+            if v.is_empty() {
+                v.push(q);
+                z.push((0, 0));
+            }
         }
-    }
-    if v.is_empty() {
-        d.fill(f64::INFINITY);
-        return;
-    }
-    let mut k = 0usize;
-    for (q, out) in d.iter_mut().enumerate() {
-        let qf = q as f64;
-        while k + 1 < v.len() && z[k + 1] < qf {
-            k += 1;
+        if v.is_empty() {
+            d.fill(FAR);
+            return;
         }
-        let p = v[k];
-        let dq = qf - p as f64;
-        *out = dq * dq + f[p];
+        let mut k = 0usize;
+        for (q, out) in d.iter_mut().enumerate() {
+            // Advance while the next parabola starts before q: num/den < q.
+            while k + 1 < v.len() && z[k + 1].0 < q as i64 * z[k + 1].1 {
+                k += 1;
+            }
+            let p = v[k];
+            let dq = q.abs_diff(p) as u64;
+            let value = dq * dq + f[p] as u64;
+            *out = if value <= cap as u64 {
+                value as u32
+            } else {
+                FAR
+            };
+        }
     }
 }
 
@@ -107,19 +148,42 @@ fn edt_1d(f: &[f64], d: &mut [f64], v: &mut Vec<usize>, z: &mut Vec<f64>) {
 /// floating-point noise in `radius / resolution`). A `radius` that is `<= 0`
 /// or NaN returns an unchanged clone. Never fails.
 pub fn inflate<const D: usize>(grid: &Grid<D>, radius: f64) -> Grid<D> {
+    match inflate_within(grid, radius, &WorkBudget::unlimited()) {
+        Ok(g) => g,
+        Err(_) => unreachable!("an unlimited budget never runs out"),
+    }
+}
+
+/// [`inflate`] within `budget`.
+///
+/// # Errors
+/// [`MapError::OutOfTime`] / [`MapError::Cancelled`] from `budget`.
+pub fn inflate_within<const D: usize>(
+    grid: &Grid<D>,
+    radius: f64,
+    budget: &WorkBudget,
+) -> Result<Grid<D>, MapError> {
     let mut out = grid.clone();
     // NaN compares as neither greater nor less, so it is caught here too.
     if radius.is_nan() || radius <= 0.0 || grid.blocked_count() == 0 {
-        return out;
+        return Ok(out);
     }
     let r_cells = radius / grid.resolution();
     let r2 = r_cells * r_cells;
     let limit = r2 + RADIUS_SLACK * r2.max(1.0);
-    let dist = squared_distance_transform(grid);
-    for (b, d) in out.blocked_cells_mut().iter_mut().zip(dist) {
-        *b = d.is_finite() && d <= limit;
+    // Squared distances are integers: `d <= limit` ⇔ `d <= floor(limit)`.
+    // A limit beyond u32 (or infinite) blocks every cell of a grid with an
+    // obstacle, as no grid is that wide.
+    if limit >= (FAR - 1) as f64 {
+        out.blocked_cells_mut().fill(true);
+        return Ok(out);
     }
-    out
+    let cap = limit.floor() as u32;
+    let dist = capped_squared_distances(grid, cap, budget)?;
+    for (b, d) in out.blocked_cells_mut().iter_mut().zip(dist) {
+        *b = d != FAR;
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -251,9 +315,61 @@ mod tests {
     fn distance_transform_values() {
         let mut g = Grid::<2>::empty([5, 1], 1.0, [0.0; 2]).unwrap();
         g.set_blocked([1, 0], true);
+        let all = WorkBudget::unlimited();
         assert_eq!(
-            squared_distance_transform(&g),
-            vec![1.0, 0.0, 1.0, 4.0, 9.0]
+            capped_squared_distances(&g, 100, &all).unwrap(),
+            vec![1, 0, 1, 4, 9]
+        );
+        assert_eq!(
+            capped_squared_distances(&g, 4, &all).unwrap(),
+            vec![1, 0, 1, 4, FAR]
+        );
+        let empty = Grid::<2>::empty([3, 2], 1.0, [0.0; 2]).unwrap();
+        assert_eq!(
+            capped_squared_distances(&empty, 100, &all).unwrap(),
+            vec![FAR; 6]
+        );
+    }
+
+    /// The exact squared distances (uncapped) against brute force, on
+    /// grids with long runs where the envelope has many parabolas.
+    #[test]
+    fn capped_distances_match_brute_force() {
+        let mut rng = Rng(0xDEAD_BEEF_0BAD_F00D);
+        for trial in 0..20 {
+            let size = [
+                1 + (rng.next() % 40) as usize,
+                1 + (rng.next() % 30) as usize,
+            ];
+            let mut g = Grid::<2>::empty(size, 1.0, [0.0; 2]).unwrap();
+            for b in g.blocked_cells_mut() {
+                *b = rng.next() % 100 < 3;
+            }
+            let cap = (rng.next() % 400) as u32;
+            let got = capped_squared_distances(&g, cap, &WorkBudget::unlimited()).unwrap();
+            for (i, &d) in got.iter().enumerate() {
+                let c = g.cell_of_index(i);
+                let best = (0..g.cell_count())
+                    .filter(|&j| g.blocked_cells()[j])
+                    .map(|j| {
+                        let o = g.cell_of_index(j);
+                        (c[0].abs_diff(o[0]).pow(2) + c[1].abs_diff(o[1]).pow(2)) as u32
+                    })
+                    .min();
+                let want = best.filter(|&b| b <= cap).unwrap_or(FAR);
+                assert_eq!(d, want, "trial {trial} cell {c:?} cap {cap}");
+            }
+        }
+    }
+
+    #[test]
+    fn stops_when_the_budget_runs_out() {
+        let mut g = Grid::<2>::empty([600, 600], 1.0, [0.0; 2]).unwrap();
+        g.set_blocked([3, 3], true);
+        let past = std::time::Instant::now() - std::time::Duration::from_millis(1);
+        assert_eq!(
+            inflate_within(&g, 2.0, &WorkBudget::new(Some(past), None)).unwrap_err(),
+            MapError::OutOfTime { stage: "inflating" }
         );
     }
 }

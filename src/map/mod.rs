@@ -9,13 +9,18 @@
 //! - [`rasterize`]: circles/rectangles and spheres/boxes → grid.
 //! - [`image`]: PGM/PNG images and map_server YAML, read like nav2's
 //!   `map_server`.
+//! - [`decode`]: each request map format's fields → an inflated grid.
+//! - [`budget`]: the deadline and cancellation that bound map building.
 
+pub mod budget;
+pub mod decode;
 pub mod grid;
 pub mod image;
 pub mod inflate;
 pub mod rasterize;
 pub mod values;
 
+pub use budget::WorkBudget;
 pub use grid::{AnyGrid, Grid};
 
 /// Why a map was rejected.
@@ -32,6 +37,30 @@ pub enum MapError {
         /// The configured maximum.
         limit: u64,
     },
+    /// Geometric obstacles whose bounding boxes cover more grid cells, all
+    /// shapes together, than the configured limit: refused before any work.
+    #[error(
+        "the obstacles' bounding boxes cover {cells} grid cells in total, more than the limit \
+         of {limit} (max_raster_cells); use fewer or smaller shapes, or a coarser resolution"
+    )]
+    TooComplex {
+        /// Cells the shapes' bounding boxes cover, summed over shapes.
+        cells: u64,
+        /// The configured maximum.
+        limit: u64,
+    },
+    /// The request's time budget ran out while the map was being built.
+    #[error(
+        "the time budget (max_time_ms) ran out while {stage} the map; raise max_time_ms, \
+         or send a smaller or coarser map"
+    )]
+    OutOfTime {
+        /// What was being done (e.g. `"inflating"`).
+        stage: &'static str,
+    },
+    /// The caller cancelled (the client went away).
+    #[error("cancelled while building the map")]
+    Cancelled,
 }
 
 /// How cell values become obstacles, and how far obstacles are inflated.
@@ -63,13 +92,22 @@ pub struct MapLimits {
     pub max_cells_2d: u64,
     /// Maximum cells of a 3D map.
     pub max_cells_3d: u64,
+    /// Maximum grid cells that an `obstacles` map's shapes may cover with
+    /// their (clipped) bounding boxes, summed over shapes: the work of
+    /// rasterising them.
+    pub max_raster_cells: u64,
 }
+
+/// Default [`MapLimits::max_raster_cells`]: 16 full 4096² maps' worth,
+/// about 0.1 s of rasterising.
+pub const DEFAULT_MAX_RASTER_CELLS: u64 = 16 * 4096 * 4096;
 
 impl Default for MapLimits {
     fn default() -> Self {
         Self {
             max_cells_2d: 4096 * 4096,
             max_cells_3d: 256 * 256 * 256,
+            max_raster_cells: DEFAULT_MAX_RASTER_CELLS,
         }
     }
 }

@@ -55,6 +55,10 @@ pub struct Termination {
     pub cost_threshold: Option<f64>,
     /// External cancellation.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// An absolute deadline (the caller's whole budget, when work before
+    /// planning already used part of it); reported as
+    /// [`StopReason::TimeBudget`].
+    pub deadline: Option<Instant>,
 }
 
 impl Termination {
@@ -90,6 +94,12 @@ impl Termination {
         self
     }
 
+    /// Adds an absolute deadline.
+    pub fn with_deadline(mut self, deadline: Instant) -> Self {
+        self.deadline = Some(deadline);
+        self
+    }
+
     /// Whether to stop now, and why.
     pub fn check(
         &self,
@@ -117,8 +127,14 @@ impl Termination {
         if self.max_nodes.is_some_and(|m| nodes >= m) {
             return Some(StopReason::MaxNodes);
         }
-        if self.time_budget.is_some_and(|b| started.elapsed() >= b) {
-            return Some(StopReason::TimeBudget);
+        if self.time_budget.is_some() || self.deadline.is_some() {
+            let now = Instant::now();
+            let over_budget = self
+                .time_budget
+                .is_some_and(|b| now.saturating_duration_since(started) >= b);
+            if over_budget || self.deadline.is_some_and(|d| now >= d) {
+                return Some(StopReason::TimeBudget);
+            }
         }
         None
     }

@@ -62,8 +62,8 @@ use crate::api::planners::PlannerKind;
 use crate::api::problem::ApiError;
 use crate::api::request::{PlanParams, PlanRequest};
 use crate::api::session::Update;
-use crate::engine::{planner_for, EngineError, PlanContext, PlanJob};
-use crate::map::inflate::inflate;
+use crate::engine::{planner_for, with_request_deadline, EngineError, PlanContext, PlanJob};
+use crate::map::inflate::{inflate, inflate_within};
 use crate::map::{AnyGrid, Grid, MapOptions};
 use crate::planning::Changed;
 
@@ -190,7 +190,12 @@ impl AnySession {
             robot_radius: 0.0,
             ..options
         };
-        let base = req.map.to_grid(&flat, &ctx.map).map_err(rejected)?;
+        // The first plan's `max_time_ms` bounds building the map too.
+        let ctx = &with_request_deadline(ctx, &req.params);
+        let base = req
+            .map
+            .to_grid_within(&flat, &ctx.map, &ctx.work_budget())
+            .map_err(rejected)?;
         let settings = |resolution: f64| Settings {
             options,
             planner: req.planner.clone(),
@@ -254,7 +259,8 @@ impl<const D: usize> Session<D> {
             MapSpec::Obstacles(o) => Some(ObstacleSet::from_spec(o).map_err(rejected)?),
             _ => None,
         };
-        let grid = inflate(&base, settings.options.robot_radius);
+        let grid = inflate_within(&base, settings.options.robot_radius, &ctx.work_budget())
+            .map_err(rejected)?;
         let kind =
             planner_for(settings.planner.as_deref(), &req.params, D, ctx).map_err(rejected)?;
         let job =

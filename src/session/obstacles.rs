@@ -9,7 +9,7 @@
 use crate::api::map_spec::ObstaclesSpec;
 use crate::api::session::NamedObstacle;
 use crate::map::rasterize::rasterize;
-use crate::map::{Grid, MapError, MapLimits};
+use crate::map::{Grid, MapError, MapLimits, WorkBudget};
 
 /// The shape kinds as the wire names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -260,7 +260,14 @@ impl<const D: usize> ObstacleSet<D> {
                 Geometry::Aabb { corner, extent } => boxes.push((corner, extent)),
             }
         }
-        rasterize(self.bounds, self.resolution, &balls, &boxes, limits)
+        rasterize(
+            self.bounds,
+            self.resolution,
+            &balls,
+            &boxes,
+            limits,
+            &WorkBudget::unlimited(),
+        )
     }
 }
 

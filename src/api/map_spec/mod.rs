@@ -39,19 +39,17 @@
 //! corner, width, height) and boxes `[x, y, z, w, h, d]` (see
 //! [`crate::map::rasterize`]).
 
-use base64::engine::general_purpose::{GeneralPurpose, GeneralPurposeConfig};
-use base64::engine::DecodePaddingMode;
-use base64::Engine;
+mod de;
+
 use serde::{Deserialize, Serialize};
 
-use crate::map::image::{grid_from_map_image, max_image_bytes, MapMode, MapServerMeta, NegateFlag};
-use crate::map::inflate::inflate;
-use crate::map::rasterize::{rasterize_2d, rasterize_3d};
-use crate::map::values::grid_from_values;
-use crate::map::{AnyGrid, MapError, MapLimits, MapOptions};
+use crate::map::decode::{self, Cells, GridFields, MapFields, ObstacleFields, OccupancyFields};
+use crate::map::image::{MapMode, MapServerMeta, NegateFlag};
+use crate::map::{AnyGrid, MapError, MapLimits, MapOptions, WorkBudget};
 
+// `Deserialize` is in `de` (one pass, no untyped buffer).
 /// A map in one of the supported request formats.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 #[serde(tag = "format", rename_all = "snake_case")]
 pub enum MapSpec {
     /// Raw ROS values on a 2D or 3D grid.
@@ -175,8 +173,9 @@ impl Default for Quaternion {
     }
 }
 
+// `Deserialize` is in `de`.
 /// `OccupancyGrid.data`: a JSON array or a base64 string of the int8 bytes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 #[serde(untagged)]
 pub enum OccupancyData {
     /// `[0, 100, -1, …]`.
@@ -272,183 +271,12 @@ pub struct ObstaclesSpec {
     pub boxes: Vec<Vec<f64>>,
 }
 
-/// Standard alphabet, padding optional.
-const B64: GeneralPurpose = GeneralPurpose::new(
-    &base64::alphabet::STANDARD,
-    GeneralPurposeConfig::new().with_decode_padding_mode(DecodePaddingMode::Indifferent),
-);
-
-/// The longest base64 text that can decode to `bytes` bytes (padded).
-fn b64_len_for(bytes: u64) -> u64 {
-    bytes.div_ceil(3).saturating_mul(4)
-}
-
-/// Decodes base64 of exactly `cells` int8 values; the text length is
-/// checked before decoding.
-fn decode_cells_b64(text: &str, cells: u64, field: &str) -> Result<Vec<i8>, MapError> {
-    let max = b64_len_for(cells);
-    if text.len() as u64 > max {
-        return Err(MapError::Invalid(format!(
-            "{field} has {} characters but {cells} cells need at most {max}",
-            text.len()
-        )));
-    }
-    let bytes = B64
-        .decode(text)
-        .map_err(|e| MapError::Invalid(format!("{field} is not valid base64: {e}")))?;
-    if bytes.len() as u64 != cells {
-        return Err(MapError::Invalid(format!(
-            "{field} decodes to {} values but the map has {cells} cells",
-            bytes.len()
-        )));
-    }
-    Ok(bytes.into_iter().map(|b| b as i8).collect())
-}
-
-/// Product of sizes; overflow counts as too large for dimension `dim`.
-fn checked_cells(size: &[u64], dim: usize, limits: &MapLimits) -> Result<u64, MapError> {
-    let cells = size
-        .iter()
-        .try_fold(1u64, |acc, &s| acc.checked_mul(s))
-        .unwrap_or(u64::MAX);
-    limits.check(dim, cells)?;
-    Ok(cells)
-}
-
-fn to_usize(v: u64) -> Result<usize, MapError> {
-    usize::try_from(v).map_err(|_| MapError::Invalid(format!("size {v} does not fit in memory")))
-}
-
-fn finite(name: &str, v: &[f64]) -> Result<(), MapError> {
-    if v.iter().any(|x| !x.is_finite()) {
-        return Err(MapError::Invalid(format!(
-            "{name} must be finite numbers, got {v:?}"
-        )));
-    }
-    Ok(())
-}
-
-/// Converts shape lists with arity checks.
-fn shapes<const N: usize>(
-    kind: &str,
-    form: &str,
-    list: &[Vec<f64>],
-) -> Result<Vec<[f64; N]>, MapError> {
-    list.iter()
-        .enumerate()
-        .map(|(i, s)| {
-            <[f64; N]>::try_from(s.as_slice()).map_err(|_| {
-                MapError::Invalid(format!(
-                    "{kind} {i} has {} numbers, expected {N}: {form}",
-                    s.len()
-                ))
-            })
-        })
-        .collect()
-}
-
-impl GridSpec {
-    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
-        let dim = self.size.len();
-        if dim != 2 && dim != 3 {
-            return Err(MapError::Invalid(format!(
-                "grid size must have 2 or 3 entries, got {}",
-                dim
-            )));
+impl OccupancyData {
+    fn cells(&self) -> Cells<'_> {
+        match self {
+            OccupancyData::Values(v) => Cells::Values(v),
+            OccupancyData::Base64(b) => Cells::Base64(b),
         }
-        let cells = checked_cells(&self.size, dim, limits)?;
-        let origin = match &self.origin {
-            None => vec![0.0; dim],
-            Some(o) if o.len() == dim => o.clone(),
-            Some(o) => {
-                return Err(MapError::Invalid(format!(
-                    "grid origin has {} numbers but the size has {dim}",
-                    o.len()
-                )))
-            }
-        };
-        finite("grid origin", &origin)?;
-        let decoded;
-        let values: &[i8] = match (&self.cells, &self.cells_base64) {
-            (Some(c), None) => c,
-            (None, Some(b)) => {
-                decoded = decode_cells_b64(b, cells, "cells_base64")?;
-                &decoded
-            }
-            (Some(_), Some(_)) => {
-                return Err(MapError::Invalid(
-                    "grid has both cells and cells_base64; give exactly one".into(),
-                ))
-            }
-            (None, None) => {
-                return Err(MapError::Invalid("grid needs cells or cells_base64".into()))
-            }
-        };
-        if values.len() as u64 != cells {
-            return Err(MapError::Invalid(format!(
-                "grid has {} cells but size {:?} needs {cells}",
-                values.len(),
-                self.size
-            )));
-        }
-        if dim == 2 {
-            let size = [to_usize(self.size[0])?, to_usize(self.size[1])?];
-            let g = grid_from_values(size, self.resolution, [origin[0], origin[1]], values, opts)?;
-            Ok(AnyGrid::D2(inflate(&g, opts.robot_radius)))
-        } else {
-            let size = [
-                to_usize(self.size[0])?,
-                to_usize(self.size[1])?,
-                to_usize(self.size[2])?,
-            ];
-            let g = grid_from_values(
-                size,
-                self.resolution,
-                [origin[0], origin[1], origin[2]],
-                values,
-                opts,
-            )?;
-            Ok(AnyGrid::D3(inflate(&g, opts.robot_radius)))
-        }
-    }
-}
-
-impl OccupancyGridSpec {
-    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
-        let info = &self.info;
-        let q = info.origin.orientation;
-        finite("info.origin.orientation", &[q.x, q.y, q.z, q.w])?;
-        if q.x.abs() > 1e-9
-            || q.y.abs() > 1e-9
-            || q.z.abs() > 1e-9
-            || (q.w.abs() - 1.0).abs() > 1e-9
-        {
-            return Err(MapError::Invalid(format!(
-                "rotated map origins are not supported; info.origin.orientation must be the \
-                 identity quaternion, got (x {}, y {}, z {}, w {})",
-                q.x, q.y, q.z, q.w
-            )));
-        }
-        let p = info.origin.position;
-        finite("info.origin.position", &[p.x, p.y, p.z])?;
-        let cells = checked_cells(&[info.width, info.height], 2, limits)?;
-        let decoded;
-        let values: &[i8] = match &self.data {
-            OccupancyData::Values(v) => v,
-            OccupancyData::Base64(b) => {
-                decoded = decode_cells_b64(b, cells, "data")?;
-                &decoded
-            }
-        };
-        if values.len() as u64 != cells {
-            return Err(MapError::Invalid(format!(
-                "occupancy grid data has {} values but width·height is {cells}",
-                values.len()
-            )));
-        }
-        let size = [to_usize(info.width)?, to_usize(info.height)?];
-        let g = grid_from_values(size, info.resolution, [p.x, p.y], values, opts)?;
-        Ok(AnyGrid::D2(inflate(&g, opts.robot_radius)))
     }
 }
 
@@ -481,103 +309,70 @@ impl ImageSpec {
             ),
         }
     }
-
-    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
-        let meta = self.meta()?;
-        let max = b64_len_for(max_image_bytes(limits));
-        if self.image_base64.len() as u64 > max {
-            return Err(MapError::Invalid(format!(
-                "image_base64 has {} characters, more than a map within the limits can need ({max})",
-                self.image_base64.len()
-            )));
-        }
-        let bytes = B64
-            .decode(&self.image_base64)
-            .map_err(|e| MapError::Invalid(format!("image_base64 is not valid base64: {e}")))?;
-        Ok(AnyGrid::D2(grid_from_map_image(
-            &bytes, &meta, opts, limits,
-        )?))
-    }
-}
-
-impl ObstaclesSpec {
-    fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
-        let [lo, hi] = self.bounds.as_slice() else {
-            return Err(MapError::Invalid(format!(
-                "obstacles bounds must be [[min…], [max…]], got {} corners",
-                self.bounds.len()
-            )));
-        };
-        finite("obstacles bounds", lo)?;
-        finite("obstacles bounds", hi)?;
-        match (lo.as_slice(), hi.as_slice()) {
-            (&[x0, y0], &[x1, y1]) => {
-                if !(self.spheres.is_empty() && self.boxes.is_empty()) {
-                    return Err(MapError::Invalid(
-                        "2D obstacles (2-number bounds) cannot have spheres or boxes".into(),
-                    ));
-                }
-                let circles = shapes::<3>("circle", "[x, y, r]", &self.circles)?;
-                let rects = shapes::<4>("rectangle", "[x, y, w, h]", &self.rectangles)?;
-                let g = rasterize_2d(
-                    ([x0, y0], [x1, y1]),
-                    self.resolution,
-                    &circles,
-                    &rects,
-                    limits,
-                )?;
-                Ok(AnyGrid::D2(inflate(&g, opts.robot_radius)))
-            }
-            (&[x0, y0, z0], &[x1, y1, z1]) => {
-                if !(self.circles.is_empty() && self.rectangles.is_empty()) {
-                    return Err(MapError::Invalid(
-                        "3D obstacles (3-number bounds) cannot have circles or rectangles".into(),
-                    ));
-                }
-                let spheres = shapes::<4>("sphere", "[x, y, z, r]", &self.spheres)?;
-                let boxes = shapes::<6>("box", "[x, y, z, w, h, d]", &self.boxes)?;
-                let g = rasterize_3d(
-                    ([x0, y0, z0], [x1, y1, z1]),
-                    self.resolution,
-                    &spheres,
-                    &boxes,
-                    limits,
-                )?;
-                Ok(AnyGrid::D3(inflate(&g, opts.robot_radius)))
-            }
-            _ => Err(MapError::Invalid(format!(
-                "obstacles bounds corners must both have 2 or both have 3 numbers, got {} and {}",
-                lo.len(),
-                hi.len()
-            ))),
-        }
-    }
 }
 
 impl MapSpec {
-    /// Builds the grid: values → obstacles under `opts`, then inflation by
-    /// `opts.robot_radius`; limits are checked before decoding/allocating.
+    /// The map's fields, borrowed, for [`crate::map::decode`].
     ///
     /// # Errors
-    /// - [`MapError::Invalid`] for malformed input: size/cell-count
-    ///   mismatch, bad base64, a bad image or YAML, wrong number of corner
-    ///   or shape coordinates, non-finite numbers, rotated origins, cell
-    ///   values outside −1..=100, or a negative/non-finite
-    ///   `opts.robot_radius`;
-    /// - [`MapError::TooLarge`] when the map exceeds `limits`.
+    /// [`MapError::Invalid`] for `image` metadata that [`ImageSpec::meta`]
+    /// rejects.
+    pub fn fields(&self) -> Result<MapFields<'_>, MapError> {
+        Ok(match self {
+            MapSpec::Grid(g) => MapFields::Grid(GridFields {
+                size: &g.size,
+                resolution: g.resolution,
+                origin: g.origin.as_deref(),
+                cells: g.cells.as_deref(),
+                cells_base64: g.cells_base64.as_deref(),
+            }),
+            MapSpec::OccupancyGrid(o) => {
+                let (p, q) = (o.info.origin.position, o.info.origin.orientation);
+                MapFields::OccupancyGrid(OccupancyFields {
+                    width: o.info.width,
+                    height: o.info.height,
+                    resolution: o.info.resolution,
+                    position: [p.x, p.y, p.z],
+                    orientation: [q.x, q.y, q.z, q.w],
+                    data: o.data.cells(),
+                })
+            }
+            MapSpec::Image(i) => MapFields::Image {
+                image_base64: &i.image_base64,
+                meta: i.meta()?,
+            },
+            MapSpec::Obstacles(o) => MapFields::Obstacles(ObstacleFields {
+                bounds: &o.bounds,
+                resolution: o.resolution,
+                circles: &o.circles,
+                rectangles: &o.rectangles,
+                spheres: &o.spheres,
+                boxes: &o.boxes,
+            }),
+        })
+    }
+
+    /// Builds the (inflated) grid with [`crate::map::decode::decode`] and no
+    /// time budget.
+    ///
+    /// # Errors
+    /// As [`crate::map::decode::decode`].
     pub fn to_grid(&self, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
-        if !(opts.robot_radius.is_finite() && opts.robot_radius >= 0.0) {
-            return Err(MapError::Invalid(format!(
-                "robot_radius must be a finite number >= 0, got {}",
-                opts.robot_radius
-            )));
-        }
-        match self {
-            MapSpec::Grid(g) => g.to_grid(opts, limits),
-            MapSpec::OccupancyGrid(g) => g.to_grid(opts, limits),
-            MapSpec::Image(i) => i.to_grid(opts, limits),
-            MapSpec::Obstacles(o) => o.to_grid(opts, limits),
-        }
+        self.to_grid_within(opts, limits, &WorkBudget::unlimited())
+    }
+
+    /// [`MapSpec::to_grid`] within `budget`.
+    ///
+    /// # Errors
+    /// As [`crate::map::decode::decode`].
+    pub fn to_grid_within(
+        &self,
+        opts: &MapOptions,
+        limits: &MapLimits,
+        budget: &WorkBudget,
+    ) -> Result<AnyGrid, MapError> {
+        decode::check_robot_radius(opts.robot_radius)?;
+        decode::decode(&self.fields()?, opts, limits, budget)
     }
 }
 
@@ -586,6 +381,7 @@ mod tests {
     use super::*;
     use crate::map::image::tests::{p5, png_bytes};
     use crate::map::Grid;
+    use base64::Engine;
     use serde_json::json;
 
     fn parse(v: serde_json::Value) -> MapSpec {
@@ -930,6 +726,7 @@ mod tests {
         let tiny = MapLimits {
             max_cells_2d: 1,
             max_cells_3d: 1,
+            ..MapLimits::default()
         };
         // Text far longer than any map within the limits could need.
         let long = "A".repeat(30 << 20);

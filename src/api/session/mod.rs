@@ -2,14 +2,17 @@
 //! messages of its stream. Sessions themselves ([`crate::session`]) work on
 //! domain types; the HTTP edge converts to these.
 
+mod de;
+
 use serde::{Deserialize, Serialize};
 
 use super::problem::ErrorCode;
 use super::response::PlanResponse;
 
+// `Deserialize` is in `de` (one pass, no untyped buffer).
 /// One incremental change, as sent to `POST /v1/sessions/{id}/updates` or
 /// over the stream.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Update {
     /// Cells replaced in a rectangle (box in 3D), with ROS
@@ -141,8 +144,9 @@ pub struct SessionInfo {
     pub improvements: u64,
 }
 
+// `Deserialize` is in `de` (one pass, and errors that keep their reason).
 /// One update or a batch, applied in order and atomically.
-#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[derive(Debug, utoipa::ToSchema)]
 #[serde(untagged)]
 pub enum UpdateBatch {
     /// A single update.

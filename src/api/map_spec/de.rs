@@ -1,0 +1,382 @@
+//! `Deserialize` for [`MapSpec`] and [`OccupancyData`] that reads the body
+//! in one pass, straight into the typed fields.
+//!
+//! Serde's derived forms for an internally tagged enum (`"format"`) and an
+//! untagged one first copy the whole value into an untyped buffer (about
+//! 32 bytes per number), so a 64 MiB `cells` array cost about 1 GB before
+//! a single cell was read. Here every key goes straight to its field's
+//! type, whatever the order of the keys; the rules are the derived ones:
+//! `format` is required, each format takes only its own fields
+//! (`occupancy_grid` ignores unknown ones, as a ROS message may carry
+//! more), a field may appear once, and the defaults are those of the
+//! structs in the parent module.
+
+use std::fmt;
+
+use serde::de::{self, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+
+use super::{
+    GridSpec, ImageSpec, MapMetaData, MapSpec, ObstaclesSpec, OccupancyData, OccupancyGridSpec,
+};
+use crate::map::image::{MapMode, NegateFlag};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Format {
+    Grid,
+    OccupancyGrid,
+    Image,
+    Obstacles,
+}
+
+const GRID: &[&str] = &[
+    "format",
+    "size",
+    "resolution",
+    "origin",
+    "cells",
+    "cells_base64",
+];
+const OCCUPANCY: &[&str] = &["format", "header", "info", "data"];
+const IMAGE: &[&str] = &[
+    "format",
+    "image_base64",
+    "yaml",
+    "resolution",
+    "origin",
+    "negate",
+    "occupied_thresh",
+    "free_thresh",
+    "mode",
+];
+const OBSTACLES: &[&str] = &[
+    "format",
+    "bounds",
+    "resolution",
+    "circles",
+    "rectangles",
+    "spheres",
+    "boxes",
+];
+
+/// Every field of every format, as read (`None`: absent).
+#[derive(Default)]
+struct Fields {
+    format: Option<Format>,
+    size: Option<Vec<u64>>,
+    /// `Some(None)`: an explicit `null`.
+    resolution: Option<Option<f64>>,
+    origin: Option<Option<Vec<f64>>>,
+    cells: Option<Option<Vec<i8>>>,
+    cells_base64: Option<Option<String>>,
+    header: Option<Option<serde_json::Value>>,
+    info: Option<MapMetaData>,
+    data: Option<OccupancyData>,
+    image_base64: Option<String>,
+    yaml: Option<Option<String>>,
+    negate: Option<Option<NegateFlag>>,
+    occupied_thresh: Option<Option<f64>>,
+    free_thresh: Option<Option<f64>>,
+    mode: Option<Option<MapMode>>,
+    bounds: Option<Vec<Vec<f64>>>,
+    circles: Option<Vec<Vec<f64>>>,
+    rectangles: Option<Vec<Vec<f64>>>,
+    spheres: Option<Vec<Vec<f64>>>,
+    boxes: Option<Vec<Vec<f64>>>,
+    /// Names of the fields present, for the per-format check.
+    present: Vec<&'static str>,
+    /// Keys no format knows.
+    unknown: Vec<String>,
+}
+
+/// Reads the value of `name` into `slot`, refusing a second occurrence.
+fn read<'de, A: MapAccess<'de>, T: Deserialize<'de>>(
+    map: &mut A,
+    slot: &mut Option<T>,
+    name: &'static str,
+    present: &mut Vec<&'static str>,
+) -> Result<(), A::Error> {
+    if slot.is_some() {
+        return Err(de::Error::duplicate_field(name));
+    }
+    *slot = Some(map.next_value()?);
+    present.push(name);
+    Ok(())
+}
+
+/// A number field with a default: absent → `default`, `null` refused.
+fn number_or<E: de::Error>(v: Option<Option<f64>>, default: f64) -> Result<f64, E> {
+    match v {
+        None => Ok(default),
+        Some(Some(x)) => Ok(x),
+        Some(None) => Err(de::Error::invalid_type(de::Unexpected::Unit, &"f64")),
+    }
+}
+
+fn required<T, E: de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
+    v.ok_or_else(|| de::Error::missing_field(name))
+}
+
+impl Fields {
+    fn read_entry<'de, A: MapAccess<'de>>(
+        &mut self,
+        key: &str,
+        map: &mut A,
+    ) -> Result<(), A::Error> {
+        let p = &mut self.present;
+        match key {
+            "format" => read(map, &mut self.format, "format", p),
+            "size" => read(map, &mut self.size, "size", p),
+            "resolution" => read(map, &mut self.resolution, "resolution", p),
+            "origin" => read(map, &mut self.origin, "origin", p),
+            "cells" => read(map, &mut self.cells, "cells", p),
+            "cells_base64" => read(map, &mut self.cells_base64, "cells_base64", p),
+            "header" => read(map, &mut self.header, "header", p),
+            "info" => read(map, &mut self.info, "info", p),
+            "data" => read(map, &mut self.data, "data", p),
+            "image_base64" => read(map, &mut self.image_base64, "image_base64", p),
+            "yaml" => read(map, &mut self.yaml, "yaml", p),
+            "negate" => read(map, &mut self.negate, "negate", p),
+            "occupied_thresh" => read(map, &mut self.occupied_thresh, "occupied_thresh", p),
+            "free_thresh" => read(map, &mut self.free_thresh, "free_thresh", p),
+            "mode" => read(map, &mut self.mode, "mode", p),
+            "bounds" => read(map, &mut self.bounds, "bounds", p),
+            "circles" => read(map, &mut self.circles, "circles", p),
+            "rectangles" => read(map, &mut self.rectangles, "rectangles", p),
+            "spheres" => read(map, &mut self.spheres, "spheres", p),
+            "boxes" => read(map, &mut self.boxes, "boxes", p),
+            other => {
+                map.next_value::<IgnoredAny>()?;
+                self.unknown.push(other.to_string());
+                Ok(())
+            }
+        }
+    }
+
+    /// Refuses fields outside `allowed` (and unknown keys, unless
+    /// `ignore_unknown`).
+    fn only<E: de::Error>(
+        &self,
+        allowed: &'static [&'static str],
+        ignore_unknown: bool,
+    ) -> Result<(), E> {
+        if let Some(name) = self.present.iter().find(|n| !allowed.contains(n)) {
+            if !ignore_unknown {
+                return Err(de::Error::unknown_field(name, allowed));
+            }
+        }
+        match self.unknown.first() {
+            Some(name) if !ignore_unknown => Err(de::Error::unknown_field(name, allowed)),
+            _ => Ok(()),
+        }
+    }
+
+    fn build<E: de::Error>(self) -> Result<MapSpec, E> {
+        let format = required(self.format, "format")?;
+        match format {
+            Format::Grid => {
+                self.only(GRID, false)?;
+                Ok(MapSpec::Grid(GridSpec {
+                    size: required(self.size, "size")?,
+                    resolution: number_or(self.resolution, 1.0)?,
+                    origin: self.origin.flatten(),
+                    cells: self.cells.flatten(),
+                    cells_base64: self.cells_base64.flatten(),
+                }))
+            }
+            Format::OccupancyGrid => {
+                self.only(OCCUPANCY, true)?;
+                Ok(MapSpec::OccupancyGrid(OccupancyGridSpec {
+                    header: self.header.flatten(),
+                    info: required(self.info, "info")?,
+                    data: required(self.data, "data")?,
+                }))
+            }
+            Format::Image => {
+                self.only(IMAGE, false)?;
+                Ok(MapSpec::Image(ImageSpec {
+                    image_base64: required(self.image_base64, "image_base64")?,
+                    yaml: self.yaml.flatten(),
+                    resolution: self.resolution.flatten(),
+                    origin: self.origin.flatten(),
+                    negate: self.negate.flatten(),
+                    occupied_thresh: self.occupied_thresh.flatten(),
+                    free_thresh: self.free_thresh.flatten(),
+                    mode: self.mode.flatten(),
+                }))
+            }
+            Format::Obstacles => {
+                self.only(OBSTACLES, false)?;
+                Ok(MapSpec::Obstacles(ObstaclesSpec {
+                    bounds: required(self.bounds, "bounds")?,
+                    resolution: number_or(self.resolution, 1.0)?,
+                    circles: self.circles.unwrap_or_default(),
+                    rectangles: self.rectangles.unwrap_or_default(),
+                    spheres: self.spheres.unwrap_or_default(),
+                    boxes: self.boxes.unwrap_or_default(),
+                }))
+            }
+        }
+    }
+}
+
+struct MapSpecVisitor;
+
+impl<'de> Visitor<'de> for MapSpecVisitor {
+    type Value = MapSpec;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a map object with a \"format\" field")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<MapSpec, A::Error> {
+        let mut fields = Fields::default();
+        while let Some(key) = map.next_key::<String>()? {
+            fields.read_entry(&key, &mut map)?;
+        }
+        fields.build()
+    }
+}
+
+impl<'de> Deserialize<'de> for MapSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_map(MapSpecVisitor)
+    }
+}
+
+struct OccupancyDataVisitor;
+
+impl<'de> Visitor<'de> for OccupancyDataVisitor {
+    type Value = OccupancyData;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("an array of ROS values (int8) or a base64 string of the int8 bytes")
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<OccupancyData, A::Error> {
+        let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
+        while let Some(v) = seq.next_element::<i8>()? {
+            values.push(v);
+        }
+        Ok(OccupancyData::Values(values))
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<OccupancyData, E> {
+        Ok(OccupancyData::Base64(v.to_string()))
+    }
+
+    fn visit_string<E: de::Error>(self, v: String) -> Result<OccupancyData, E> {
+        Ok(OccupancyData::Base64(v))
+    }
+}
+
+impl<'de> Deserialize<'de> for OccupancyData {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(OccupancyDataVisitor)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn parse(v: serde_json::Value) -> Result<MapSpec, String> {
+        serde_json::from_str(&v.to_string()).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn key_order_does_not_matter() {
+        let first = parse(json!({"format": "grid", "size": [2, 1], "cells": [0, 100]})).unwrap();
+        let last = parse(json!({"cells": [0, 100], "size": [2, 1], "format": "grid"})).unwrap();
+        assert_eq!(first, last);
+        let MapSpec::Grid(g) = last else { panic!() };
+        assert_eq!((g.resolution, g.cells), (1.0, Some(vec![0, 100])));
+    }
+
+    #[test]
+    fn the_derived_rules_hold() {
+        let err = |v| parse(v).unwrap_err();
+        assert!(err(json!({"size": [1, 1], "cells": [0]})).contains("missing field `format`"));
+        assert!(err(json!({"format": "hex"})).contains("unknown variant `hex`"));
+        let e = err(json!({"format": "grid", "size": [1, 1], "cells": [0], "colour": 1}));
+        assert!(
+            e.contains("unknown field `colour`, expected one of `format`, `size`"),
+            "{e}"
+        );
+        let e = err(json!({"format": "grid", "size": [1, 1], "image_base64": "AA=="}));
+        assert!(e.contains("unknown field `image_base64`"), "{e}");
+        let dup = serde_json::from_str::<MapSpec>(r#"{"format":"grid","size":[1,1],"size":[2,2]}"#);
+        let e = dup.unwrap_err().to_string();
+        assert!(e.contains("duplicate field `size`"), "{e}");
+        assert!(err(json!({"format": "grid", "cells": [0]})).contains("missing field `size`"));
+        let e = err(json!({"format": "grid", "size": [1, 1], "cells": [0], "resolution": null}));
+        assert!(e.contains("invalid type: null"), "{e}");
+        assert!(err(json!({"format": "grid", "size": [1, 1], "cells": [200]})).contains("200"));
+        assert!(err(json!({"format": "obstacles"})).contains("missing field `bounds`"));
+        assert!(err(json!({"format": "image"})).contains("missing field `image_base64`"));
+        assert!(err(json!([1, 2])).contains("a map object"));
+    }
+
+    #[test]
+    fn each_format_reads_its_defaults() {
+        let MapSpec::Image(i) =
+            parse(json!({"format": "image", "image_base64": "AA==", "resolution": null})).unwrap()
+        else {
+            panic!()
+        };
+        assert_eq!((i.resolution, i.mode, i.negate), (None, None, None));
+        let MapSpec::Obstacles(o) =
+            parse(json!({"bounds": [[0, 0], [1, 1]], "format": "obstacles",
+            "circles": [[0.5, 0.5, 0.1]]}))
+            .unwrap()
+        else {
+            panic!()
+        };
+        assert_eq!((o.resolution, o.circles.len(), o.boxes.len()), (1.0, 1, 0));
+    }
+
+    /// A ROS message may carry fields of its own: `occupancy_grid` ignores
+    /// unknown keys, and `data` is an array or a base64 string.
+    #[test]
+    fn occupancy_grid_ignores_extra_fields_and_takes_both_data_forms() {
+        let info = json!({"resolution": 0.5, "width": 2, "height": 1,
+                          "origin": {"position": {"x": 0, "y": 0}}});
+        let a = parse(
+            json!({"format": "occupancy_grid", "info": info, "data": [0, 100],
+                             "header": {"frame_id": "map"}, "extra": [1, 2, 3]}),
+        )
+        .unwrap();
+        let MapSpec::OccupancyGrid(a) = a else {
+            panic!()
+        };
+        assert_eq!(a.data, OccupancyData::Values(vec![0, 100]));
+        let b = parse(json!({"data": "AGQ=", "format": "occupancy_grid", "info": info})).unwrap();
+        let MapSpec::OccupancyGrid(b) = b else {
+            panic!()
+        };
+        assert_eq!(b.data, OccupancyData::Base64("AGQ=".into()));
+        let e =
+            parse(json!({"format": "occupancy_grid", "info": info, "data": {"x": 1}})).unwrap_err();
+        assert!(
+            e.contains("an array of ROS values (int8) or a base64 string"),
+            "{e}"
+        );
+    }
+
+    /// What it is for: the JSON of a large map is read once, into the typed
+    /// cells, with no untyped copy (the derived form kept ~32 bytes per
+    /// cell; a Vec<i8> is 1).
+    #[test]
+    fn a_large_cells_array_round_trips() {
+        let cells: Vec<i8> = (0..100_000)
+            .map(|i| if i % 7 == 0 { 100 } else { 0 })
+            .collect();
+        let text = json!({"cells": cells, "format": "grid", "size": [1000, 100]}).to_string();
+        let MapSpec::Grid(g) = serde_json::from_str::<MapSpec>(&text).unwrap() else {
+            panic!()
+        };
+        assert_eq!(g.cells.as_deref(), Some(cells.as_slice()));
+    }
+}

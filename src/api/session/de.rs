@@ -1,0 +1,249 @@
+//! `Deserialize` for [`Update`] and [`UpdateBatch`] in one pass, straight
+//! into the typed fields.
+//!
+//! The derived forms of an internally tagged enum (`"type"`) and an
+//! untagged one first copy the whole value into an untyped buffer (about
+//! 32 bytes per number: a large `map_patch` cost about 1 GB), and the
+//! untagged one loses the reason of a failure ("did not match any variant
+//! of untagged enum UpdateBatch"). Here the keys may come in any order,
+//! each variant takes only its own fields, a field may appear once, and an
+//! error says what was wrong.
+
+use std::fmt;
+
+use serde::de::{self, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+
+use super::{NamedObstacle, Update, UpdateBatch};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Kind {
+    MapPatch,
+    Obstacles,
+    Robot,
+    Goal,
+}
+
+const MAP_PATCH: &[&str] = &["type", "x", "y", "z", "width", "height", "depth", "data"];
+const OBSTACLES: &[&str] = &["type", "remove", "add"];
+const POSITION: &[&str] = &["type", "position"];
+const ANY: &[&str] = &[
+    "type", "x", "y", "z", "width", "height", "depth", "data", "remove", "add", "position",
+];
+
+/// Every field of every update kind, as read (`None`: absent; `Some(None)`:
+/// an explicit `null`).
+#[derive(Default)]
+struct Fields {
+    kind: Option<Kind>,
+    x: Option<usize>,
+    y: Option<usize>,
+    z: Option<Option<usize>>,
+    width: Option<usize>,
+    height: Option<usize>,
+    depth: Option<Option<usize>>,
+    data: Option<Vec<i8>>,
+    remove: Option<Vec<String>>,
+    add: Option<Vec<NamedObstacle>>,
+    position: Option<Vec<f64>>,
+    present: Vec<&'static str>,
+}
+
+fn read<'de, A: MapAccess<'de>, T: Deserialize<'de>>(
+    map: &mut A,
+    slot: &mut Option<T>,
+    name: &'static str,
+    present: &mut Vec<&'static str>,
+) -> Result<(), A::Error> {
+    if slot.is_some() {
+        return Err(de::Error::duplicate_field(name));
+    }
+    *slot = Some(map.next_value()?);
+    present.push(name);
+    Ok(())
+}
+
+fn required<T, E: de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
+    v.ok_or_else(|| de::Error::missing_field(name))
+}
+
+impl Fields {
+    fn read_entry<'de, A: MapAccess<'de>>(
+        &mut self,
+        key: &str,
+        map: &mut A,
+    ) -> Result<(), A::Error> {
+        let p = &mut self.present;
+        match key {
+            "type" => read(map, &mut self.kind, "type", p),
+            "x" => read(map, &mut self.x, "x", p),
+            "y" => read(map, &mut self.y, "y", p),
+            "z" => read(map, &mut self.z, "z", p),
+            "width" => read(map, &mut self.width, "width", p),
+            "height" => read(map, &mut self.height, "height", p),
+            "depth" => read(map, &mut self.depth, "depth", p),
+            "data" => read(map, &mut self.data, "data", p),
+            "remove" => read(map, &mut self.remove, "remove", p),
+            "add" => read(map, &mut self.add, "add", p),
+            "position" => read(map, &mut self.position, "position", p),
+            other => Err(de::Error::unknown_field(other, ANY)),
+        }
+    }
+
+    fn build<E: de::Error>(self) -> Result<Update, E> {
+        let kind = required(self.kind, "type")?;
+        let allowed = match kind {
+            Kind::MapPatch => MAP_PATCH,
+            Kind::Obstacles => OBSTACLES,
+            Kind::Robot | Kind::Goal => POSITION,
+        };
+        if let Some(name) = self.present.iter().find(|n| !allowed.contains(n)) {
+            return Err(de::Error::unknown_field(name, allowed));
+        }
+        Ok(match kind {
+            Kind::MapPatch => Update::MapPatch {
+                x: required(self.x, "x")?,
+                y: required(self.y, "y")?,
+                z: self.z.flatten(),
+                width: required(self.width, "width")?,
+                height: required(self.height, "height")?,
+                depth: self.depth.flatten(),
+                data: required(self.data, "data")?,
+            },
+            Kind::Obstacles => Update::Obstacles {
+                remove: self.remove.unwrap_or_default(),
+                add: self.add.unwrap_or_default(),
+            },
+            Kind::Robot => Update::Robot {
+                position: required(self.position, "position")?,
+            },
+            Kind::Goal => Update::Goal {
+                position: required(self.position, "position")?,
+            },
+        })
+    }
+}
+
+struct UpdateVisitor;
+
+impl<'de> Visitor<'de> for UpdateVisitor {
+    type Value = Update;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("an update object with a \"type\" field")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Update, A::Error> {
+        let mut fields = Fields::default();
+        while let Some(key) = map.next_key::<String>()? {
+            fields.read_entry(&key, &mut map)?;
+        }
+        fields.build()
+    }
+}
+
+impl<'de> Deserialize<'de> for Update {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_map(UpdateVisitor)
+    }
+}
+
+struct BatchVisitor;
+
+impl<'de> Visitor<'de> for BatchVisitor {
+    type Value = UpdateBatch;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("an update object or an array of update objects")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<UpdateBatch, A::Error> {
+        UpdateVisitor.visit_map(map).map(UpdateBatch::One)
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<UpdateBatch, A::Error> {
+        let mut updates = Vec::new();
+        while let Some(u) = seq.next_element::<Update>()? {
+            updates.push(u);
+        }
+        Ok(UpdateBatch::Many(updates))
+    }
+}
+
+impl<'de> Deserialize<'de> for UpdateBatch {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_any(BatchVisitor)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn batch(v: serde_json::Value) -> Result<UpdateBatch, String> {
+        serde_json::from_str(&v.to_string()).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn one_update_or_many_in_any_key_order() {
+        let one = batch(json!({"position": [1, 2], "type": "robot"})).unwrap();
+        assert!(
+            matches!(one, UpdateBatch::One(Update::Robot { ref position }) if position == &[1.0, 2.0])
+        );
+        let many = batch(json!([
+            {"type": "map_patch", "x": 1, "y": 2, "width": 1, "height": 1, "data": [100]},
+            {"remove": ["circles/0"], "type": "obstacles"},
+            {"type": "goal", "position": [3, 4]}
+        ]))
+        .unwrap();
+        let UpdateBatch::Many(v) = many else { panic!() };
+        assert_eq!(v.len(), 3);
+        assert_eq!(
+            v[0],
+            Update::MapPatch {
+                x: 1,
+                y: 2,
+                z: None,
+                width: 1,
+                height: 1,
+                depth: None,
+                data: vec![100]
+            }
+        );
+        assert_eq!(
+            v[1],
+            Update::Obstacles {
+                remove: vec!["circles/0".into()],
+                add: vec![]
+            }
+        );
+    }
+
+    /// The reason of a failure survives (the derived untagged form said only
+    /// "did not match any variant of untagged enum UpdateBatch").
+    #[test]
+    fn errors_keep_their_reason() {
+        let err = |v| batch(v).unwrap_err();
+        let e = err(json!({"type": "robot", "position": [1, 2], "speed": 3}));
+        assert!(e.contains("unknown field `speed`"), "{e}");
+        let e = err(json!({"type": "robot", "data": [1]}));
+        assert!(
+            e.contains("unknown field `data`, expected `type` or `position`"),
+            "{e}"
+        );
+        assert!(err(json!({"type": "teleport"})).contains("unknown variant `teleport`"));
+        assert!(err(json!({"position": [1, 2]})).contains("missing field `type`"));
+        let e = err(json!({"type": "map_patch", "x": 0, "y": 0, "width": 1, "data": [0]}));
+        assert!(e.contains("missing field `height`"), "{e}");
+        let e =
+            err(json!([{"type": "goal", "position": [1, 2]}, {"type": "goal", "position": "far"}]));
+        assert!(e.contains("invalid type: string \"far\""), "{e}");
+        assert!(err(json!("robot")).contains("an update object or an array"));
+        let dup =
+            serde_json::from_str::<UpdateBatch>(r#"{"type":"goal","position":[1],"position":[2]}"#);
+        let e = dup.unwrap_err().to_string();
+        assert!(e.contains("duplicate field `position`"), "{e}");
+    }
+}
