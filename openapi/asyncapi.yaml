@@ -656,8 +656,7 @@ components:
     Update:
       description: |-
         One incremental change, as sent to `POST /v1/sessions/{id}/updates` or
-        over the stream (its `Deserialize` is in [`de`]: one pass, no untyped
-        buffer).
+        over the stream.
       oneOf:
       - description: |-
           Cells replaced in a rectangle (box in 3D), with ROS

@@ -213,6 +213,53 @@ async fn robot_and_goal_updates_replan() {
     assert_eq!(*path_of(&v["plan"]).last().unwrap(), [20.5, 15.5]);
 }
 
+/// A session's memory is admitted before it plans: a create that the
+/// sessions' memory budget cannot hold is refused at once, and with auth on
+/// one key cannot take every place.
+#[tokio::test]
+async fn the_memory_budget_and_the_key_quota_refuse_a_create_before_it_plans() {
+    let one = rrtformer::session::footprint_bytes((W * H) as u64);
+    let app = router(Config {
+        max_session_bytes: one * 3 / 2,
+        ..config()
+    });
+    create(&app, None).await;
+    let (status, v) = send(
+        &app,
+        request(Method::POST, "/v1/sessions", Some(&body()), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+    assert_eq!(v["code"], "TOO_MANY_SESSIONS");
+    assert!(
+        v["detail"].as_str().unwrap().contains("max_session_bytes"),
+        "{v}"
+    );
+
+    let (a, b) = ("key-a-0123456789abcdef", "key-b-0123456789abcdef");
+    let app = router(Config {
+        api_keys: vec![a.into(), b.into()],
+        max_sessions_per_key: 2,
+        ..config()
+    });
+    create(&app, Some(a)).await;
+    create(&app, Some(a)).await;
+    let (status, v) = send(
+        &app,
+        request(Method::POST, "/v1/sessions", Some(&body()), Some(a)),
+    )
+    .await;
+    assert_eq!(status, StatusCode::SERVICE_UNAVAILABLE);
+    assert!(
+        v["detail"]
+            .as_str()
+            .unwrap()
+            .contains("max_sessions_per_key"),
+        "{v}"
+    );
+    create(&app, Some(b)).await;
+}
+
 #[tokio::test]
 async fn delete_expiry_limit_and_unknown_ids() {
     let app = router(Config {

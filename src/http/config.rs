@@ -69,6 +69,13 @@ pub struct Config {
     pub feature_cache: usize,
     /// Planning sessions held at most; more get 503 `TOO_MANY_SESSIONS`.
     pub max_sessions: usize,
+    /// Sessions one API key may hold (auth on); more get 503
+    /// `TOO_MANY_SESSIONS`.
+    pub max_sessions_per_key: usize,
+    /// Memory of all sessions together, bytes (each session counts two
+    /// bytes per map cell plus 256 KiB); a create that would exceed it gets
+    /// 503 `TOO_MANY_SESSIONS` before it plans.
+    pub max_session_bytes: u64,
     /// A session idle this long (seconds) is removed; its id answers 404.
     pub session_ttl_s: f64,
     /// Largest `map_patch` of a session update, cells.
@@ -106,6 +113,8 @@ impl Default for Config {
             onnxruntime: String::new(),
             feature_cache: crate::learned::DEFAULT_FEATURE_CACHE,
             max_sessions: 1000,
+            max_sessions_per_key: 100,
+            max_session_bytes: 1024 * 1024 * 1024,
             session_ttl_s: 600.0,
             max_patch_cells: 1 << 20,
             max_update_rate: 50.0,
@@ -119,7 +128,7 @@ impl Default for Config {
 pub struct ConfigError(pub String);
 
 /// The environment variables the service reads, with the field each sets.
-pub const ENV_VARS: [(&str, &str); 21] = [
+pub const ENV_VARS: [(&str, &str); 23] = [
     ("RRTFORMER_ADDR", "addr"),
     ("RRTFORMER_WORKERS", "workers"),
     ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
@@ -141,6 +150,8 @@ pub const ENV_VARS: [(&str, &str); 21] = [
     ("RRTFORMER_ONNXRUNTIME", "onnxruntime"),
     ("RRTFORMER_FEATURE_CACHE", "feature_cache"),
     ("RRTFORMER_MAX_SESSIONS", "max_sessions"),
+    ("RRTFORMER_MAX_SESSIONS_PER_KEY", "max_sessions_per_key"),
+    ("RRTFORMER_MAX_SESSION_BYTES", "max_session_bytes"),
     ("RRTFORMER_SESSION_TTL_S", "session_ttl_s"),
     ("RRTFORMER_MAX_PATCH_CELLS", "max_patch_cells"),
     ("RRTFORMER_MAX_UPDATE_RATE", "max_update_rate"),
@@ -237,6 +248,10 @@ impl Config {
                 "RRTFORMER_ONNXRUNTIME" => c.onnxruntime = value.trim().to_string(),
                 "RRTFORMER_FEATURE_CACHE" => c.feature_cache = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_SESSIONS" => c.max_sessions = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_SESSIONS_PER_KEY" => {
+                    c.max_sessions_per_key = parse_env(&name, &value)?
+                }
+                "RRTFORMER_MAX_SESSION_BYTES" => c.max_session_bytes = parse_env(&name, &value)?,
                 "RRTFORMER_SESSION_TTL_S" => c.session_ttl_s = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_PATCH_CELLS" => c.max_patch_cells = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_UPDATE_RATE" => c.max_update_rate = parse_env(&name, &value)?,

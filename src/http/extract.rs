@@ -19,7 +19,7 @@ use crate::api::problem::{ApiError, ErrorCode};
 /// Bodies at least this large are parsed on a blocking thread, so that the
 /// async threads keep answering (`/healthz` among them) while a 64 MiB map
 /// is parsed; smaller ones are cheaper to parse in place.
-const PARSE_OFF_RUNTIME_BYTES: usize = 256 * 1024;
+pub(crate) const PARSE_OFF_RUNTIME_BYTES: usize = 256 * 1024;
 
 /// The budget of request body bytes held at once, all requests together
 /// (`max_body_bytes_in_flight`), counted in KiB.

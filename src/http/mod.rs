@@ -102,6 +102,33 @@ impl Shutdown {
     }
 }
 
+/// Raises a cancel flag if dropped while armed: a request future dropped
+/// because its client went away stops the work it started on a worker.
+pub(crate) struct CancelOnDrop {
+    flag: Arc<AtomicBool>,
+    armed: bool,
+}
+
+impl CancelOnDrop {
+    /// Armed, raising `flag` on drop.
+    pub(crate) fn new(flag: Arc<AtomicBool>) -> Self {
+        Self { flag, armed: true }
+    }
+
+    /// The work finished: nothing to cancel.
+    pub(crate) fn disarm(&mut self) {
+        self.armed = false;
+    }
+}
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        if self.armed {
+            self.flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+}
+
 /// Shared state of the service.
 #[derive(Clone)]
 pub struct AppState {
@@ -135,11 +162,13 @@ impl AppState {
     /// State with a custom executor (tests).
     pub fn with_executor(config: Config, executor: Executor) -> Self {
         let pool = WorkerPool::new(config.worker_count(), config.queue_capacity);
-        let sessions = sessions::SessionStore::new(
-            config.max_sessions,
-            std::time::Duration::from_secs_f64(config.session_ttl_s),
-            config.max_update_rate,
-        );
+        let sessions = sessions::SessionStore::new(sessions::SessionLimits {
+            max_sessions: config.max_sessions,
+            max_per_key: config.max_sessions_per_key,
+            max_bytes: config.max_session_bytes,
+            ttl: std::time::Duration::from_secs_f64(config.session_ttl_s),
+            max_update_rate: config.max_update_rate,
+        });
         Self {
             body_budget: extract::BodyBudget::new(config.max_body_bytes_in_flight),
             map_limits: MapLimits {

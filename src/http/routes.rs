@@ -2,7 +2,7 @@
 //! (The session routes are in [`super::sessions`], `/openapi.json` is served
 //! by [`super::openapi`], the document's own module.)
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use axum::extract::State;
@@ -17,26 +17,11 @@ use super::responses::{
     BadRequest, Internal, Overloaded, PayloadTooLarge, Unauthorized, Unprocessable,
     UnsupportedMediaType,
 };
-use super::{docs, AppState};
+use super::{docs, AppState, CancelOnDrop};
 use crate::api::planners::{parameters_of, ParameterSpec, PlannerKind};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::response::PlanResponse;
-
-/// Raises the cancel flag if the request future is dropped (client gone)
-/// before the plan finished, so the worker stops early.
-struct CancelOnDrop {
-    flag: Arc<AtomicBool>,
-    armed: bool,
-}
-
-impl Drop for CancelOnDrop {
-    fn drop(&mut self) {
-        if self.armed {
-            self.flag.store(true, Ordering::Relaxed);
-        }
-    }
-}
 
 /// `POST /v1/plan`.
 #[utoipa::path(
@@ -91,14 +76,11 @@ pub async fn plan(
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Json<PlanResponse>, ApiError> {
     let cancel = Arc::new(AtomicBool::new(false));
-    let mut guard = CancelOnDrop {
-        flag: cancel.clone(),
-        armed: true,
-    };
+    let mut guard = CancelOnDrop::new(cancel.clone());
     let limits = state.execution_limits(Some(cancel));
     let executor = state.executor.clone();
     let result = state.on_worker(move || executor(&req, &limits)).await;
-    guard.armed = false; // finished: nothing to cancel
+    guard.disarm();
     let run = result?;
     let stats = &run.response.stats;
     let inference_ms =

@@ -164,7 +164,30 @@ fn rejected(e: impl Into<ApiError>) -> SessionError {
     SessionError::Engine(EngineError::Rejected(e.into()))
 }
 
+/// Fixed part of a session's memory beyond its maps: the tree (at most
+/// [`MAX_SESSION_TREE_NODES`] nodes), the plan, the settings.
+pub const SESSION_OVERHEAD_BYTES: u64 = 256 * 1024;
+
+/// The memory a session on a map of `cells` cells holds: the map before
+/// and after inflation (one byte per cell each) and
+/// [`SESSION_OVERHEAD_BYTES`]. An update stages a copy of the world while
+/// it runs, so a session being updated briefly holds twice its maps.
+pub fn footprint_bytes(cells: u64) -> u64 {
+    cells
+        .saturating_mul(2)
+        .saturating_add(SESSION_OVERHEAD_BYTES)
+}
+
 impl AnySession {
+    /// [`footprint_bytes`] of this session's map.
+    pub fn footprint_bytes(&self) -> u64 {
+        let cells = match self {
+            AnySession::D2(s) => s.world.grid.cell_count(),
+            AnySession::D3(s) => s.world.grid.cell_count(),
+        };
+        footprint_bytes(cells as u64)
+    }
+
     /// Opens a session for `req` and plans once (with `req.params`'
     /// `max_time_ms`). `replan_time_ms` is the budget of every later
     /// re-plan.

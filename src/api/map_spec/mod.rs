@@ -312,6 +312,35 @@ impl ImageSpec {
 }
 
 impl MapSpec {
+    /// The cells the map says it has, before decoding it (`None` for an
+    /// `image`, whose size is in the file): the product of `size`, of
+    /// `info.width · info.height`, or of the `obstacles` bounds over the
+    /// resolution, saturating. For admission checks; decoding checks the
+    /// real size.
+    pub fn declared_cells(&self) -> Option<u64> {
+        let product =
+            |sizes: &mut dyn Iterator<Item = u64>| sizes.fold(1u64, |acc, s| acc.saturating_mul(s));
+        match self {
+            MapSpec::Grid(g) => Some(product(&mut g.size.iter().copied())),
+            MapSpec::OccupancyGrid(o) => Some(o.info.width.saturating_mul(o.info.height)),
+            MapSpec::Image(_) => None,
+            MapSpec::Obstacles(o) => {
+                let [lo, hi] = o.bounds.as_slice() else {
+                    return None;
+                };
+                let per_axis = lo.iter().zip(hi).map(|(a, b)| {
+                    let n = ((b - a) / o.resolution).ceil();
+                    if n.is_finite() && n >= 1.0 {
+                        n.min(u64::MAX as f64) as u64
+                    } else {
+                        1
+                    }
+                });
+                Some(product(&mut per_axis.into_iter()))
+            }
+        }
+    }
+
     /// The map's fields, borrowed, for [`crate::map::decode`].
     ///
     /// # Errors

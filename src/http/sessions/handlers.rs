@@ -2,7 +2,8 @@
 //! and [`apply_updates`], the one path by which the HTTP route and the
 //! stream change a session.
 
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode};
@@ -20,8 +21,8 @@ use crate::http::responses::{
     BadRequest, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests, Unauthorized,
     Unprocessable, UnsupportedMediaType,
 };
-use crate::http::AppState;
-use crate::session::{AnySession, ReplanReason, UpdateLimits};
+use crate::http::{AppState, CancelOnDrop};
+use crate::session::{footprint_bytes, AnySession, ReplanReason, UpdateLimits};
 
 /// `POST /v1/sessions`.
 #[utoipa::path(
@@ -52,12 +53,22 @@ pub async fn create(
     headers: HeaderMap,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
-    let limits = state.execution_limits(None);
+    // Admitted (count, key quota, memory) before planning; the place is
+    // given back if the plan fails or the client goes away.
+    let declared = req.map.declared_cells().unwrap_or(0);
+    let admission = state
+        .sessions
+        .admit(owner_of(&state, &headers), footprint_bytes(declared))?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let mut guard = CancelOnDrop::new(cancel.clone());
+    let limits = state.execution_limits(Some(cancel));
     let session = state
         .on_worker(move || Ok(AnySession::open(&req, req.params.replan_time_ms, &limits)?))
-        .await?;
+        .await;
+    guard.disarm();
+    let session = session?;
     let plan = dto::plan_of(&session);
-    let id = state.sessions.insert(owner_of(&state, &headers), session)?;
+    let id = state.sessions.insert(admission, session)?;
     let body = SessionCreated {
         id: id.to_string(),
         map_version: 0,

@@ -23,5 +23,5 @@ mod store;
 pub(super) mod stream;
 
 pub use handlers::{create, delete, get, update};
-pub use store::{Owner, SessionHandle, SessionStore};
+pub use store::{Admission, Owner, SessionHandle, SessionLimits, SessionStore};
 pub use stream::stream;

@@ -1,7 +1,8 @@
 //! The in-memory session store: random ids, owners (a hash of the API key),
-//! idle expiry, the session limit, and per session the lock, the plan
-//! channel every stream watches (pub/sub), the cached `GET` view and the
-//! update-rate token bucket.
+//! idle expiry, admission (the session limit, the per-key quota and the
+//! memory budget, checked before a create plans), and per session the lock,
+//! the plan channel every stream watches (pub/sub), the cached `GET` view
+//! and the update-rate token bucket.
 
 use std::collections::HashMap;
 use std::sync::atomic::AtomicBool;
@@ -36,7 +37,70 @@ pub(super) fn owner_of(state: &AppState, headers: &HeaderMap) -> Owner {
 struct Entry {
     owner: Owner,
     last_used: Instant,
+    /// [`AnySession::footprint_bytes`].
+    bytes: u64,
     handle: SessionHandle,
+}
+
+/// A create admitted but not yet inserted: it holds its place in the
+/// limits while it plans.
+struct Pending {
+    owner: Owner,
+    bytes: u64,
+}
+
+#[derive(Default)]
+struct Inner {
+    entries: HashMap<Uuid, Entry>,
+    pending: HashMap<u64, Pending>,
+    next_ticket: u64,
+}
+
+impl Inner {
+    fn count_of(&self, owner: &Owner) -> usize {
+        let held = self.entries.values().filter(|e| &e.owner == owner).count();
+        held + self.pending.values().filter(|p| &p.owner == owner).count()
+    }
+
+    fn bytes(&self) -> u64 {
+        let held: u64 = self.entries.values().map(|e| e.bytes).sum();
+        held + self.pending.values().map(|p| p.bytes).sum::<u64>()
+    }
+
+    fn len(&self) -> usize {
+        self.entries.len() + self.pending.len()
+    }
+}
+
+/// The limits a [`SessionStore`] admits sessions under.
+#[derive(Debug, Clone, Copy)]
+pub struct SessionLimits {
+    /// Sessions held at most (`max_sessions`).
+    pub max_sessions: usize,
+    /// Sessions one API key may hold (`max_sessions_per_key`; with auth
+    /// off there are no keys and only `max_sessions` applies).
+    pub max_per_key: usize,
+    /// [`AnySession::footprint_bytes`] of all sessions together
+    /// (`max_session_bytes`).
+    pub max_bytes: u64,
+    /// Idle time after which a session is removed.
+    pub ttl: Duration,
+    /// Update messages per second per session.
+    pub max_update_rate: f64,
+}
+
+/// A session create that passed admission; dropping it (a failed plan, a
+/// client that went away) gives its place back.
+pub struct Admission<'a> {
+    store: &'a SessionStore,
+    ticket: u64,
+    owner: Owner,
+}
+
+impl Drop for Admission<'_> {
+    fn drop(&mut self) {
+        self.store.lock().pending.remove(&self.ticket);
+    }
 }
 
 /// A session and the channel its plans are published on.
@@ -141,10 +205,8 @@ impl TokenBucket {
 
 /// The sessions of this process.
 pub struct SessionStore {
-    entries: Mutex<HashMap<Uuid, Entry>>,
-    max_sessions: usize,
-    ttl: Duration,
-    max_update_rate: f64,
+    inner: Mutex<Inner>,
+    limits: SessionLimits,
 }
 
 fn not_found(id: &str) -> ApiError {
@@ -154,43 +216,100 @@ fn not_found(id: &str) -> ApiError {
     )
 }
 
+fn too_many(detail: String) -> ApiError {
+    ApiError::new(ErrorCode::TooManySessions, detail)
+}
+
 impl SessionStore {
-    /// A store holding at most `max_sessions`, each removed after `ttl`
-    /// without a request, each taking at most `max_update_rate` update
-    /// messages per second.
-    pub fn new(max_sessions: usize, ttl: Duration, max_update_rate: f64) -> Self {
+    /// A store admitting sessions under `limits`.
+    pub fn new(limits: SessionLimits) -> Self {
         Self {
-            entries: Mutex::new(HashMap::new()),
-            max_sessions,
-            ttl,
-            max_update_rate,
+            inner: Mutex::new(Inner::default()),
+            limits,
         }
     }
 
-    fn lock(&self) -> MutexGuard<'_, HashMap<Uuid, Entry>> {
-        self.entries.lock().unwrap_or_else(|e| e.into_inner())
+    fn lock(&self) -> MutexGuard<'_, Inner> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    fn sweep(&self, entries: &mut HashMap<Uuid, Entry>) {
-        let ttl = self.ttl;
-        entries.retain(|_, e| e.last_used.elapsed() < ttl);
+    fn sweep(&self, inner: &mut Inner) {
+        let ttl = self.limits.ttl;
+        inner.entries.retain(|_, e| e.last_used.elapsed() < ttl);
     }
 
-    /// Adds a session and returns its new (random, v4) id.
+    /// Checks the limits for one more session of `owner` taking `bytes`.
+    fn check(&self, inner: &Inner, owner: &Owner, bytes: u64) -> Result<(), ApiError> {
+        let l = &self.limits;
+        if inner.len() >= l.max_sessions {
+            return Err(too_many(format!(
+                "the service holds its maximum of {} sessions; delete one or retry later",
+                l.max_sessions
+            )));
+        }
+        if owner.is_some() && inner.count_of(owner) >= l.max_per_key {
+            return Err(too_many(format!(
+                "this API key holds its maximum of {} sessions (max_sessions_per_key); delete \
+                 one or retry later",
+                l.max_per_key
+            )));
+        }
+        let total = inner.bytes().saturating_add(bytes);
+        if total > l.max_bytes {
+            return Err(too_many(format!(
+                "a session on this map needs about {bytes} bytes and the sessions' memory budget \
+                 (max_session_bytes = {}) has {} left; delete a session, use a smaller map, or \
+                 retry later",
+                l.max_bytes,
+                l.max_bytes.saturating_sub(inner.bytes())
+            )));
+        }
+        Ok(())
+    }
+
+    /// Admits a create of `owner` expected to take `bytes` (from the map's
+    /// declared size; 0 when unknown until decoded), before it plans.
     ///
     /// # Errors
-    /// `TOO_MANY_SESSIONS` at the limit (after removing expired ones).
-    pub fn insert(&self, owner: Owner, session: AnySession) -> Result<Uuid, ApiError> {
-        let mut entries = self.lock();
-        self.sweep(&mut entries);
-        if entries.len() >= self.max_sessions {
-            return Err(ApiError::new(
-                ErrorCode::TooManySessions,
-                format!(
-                    "the service holds its maximum of {} sessions; delete one or retry later",
-                    self.max_sessions
-                ),
-            ));
+    /// `TOO_MANY_SESSIONS` at the session limit, the key's quota or the
+    /// memory budget (after removing expired sessions).
+    pub fn admit(&self, owner: Owner, bytes: u64) -> Result<Admission<'_>, ApiError> {
+        let mut inner = self.lock();
+        self.sweep(&mut inner);
+        self.check(&inner, &owner, bytes)?;
+        let ticket = inner.next_ticket;
+        inner.next_ticket += 1;
+        inner.pending.insert(ticket, Pending { owner, bytes });
+        Ok(Admission {
+            store: self,
+            ticket,
+            owner,
+        })
+    }
+
+    /// Adds an admitted session and returns its new (random, v4) id; its
+    /// real footprint is checked against the memory budget again.
+    ///
+    /// # Errors
+    /// `TOO_MANY_SESSIONS` when the real footprint does not fit.
+    pub fn insert(&self, admission: Admission<'_>, session: AnySession) -> Result<Uuid, ApiError> {
+        let bytes = session.footprint_bytes();
+        let mut inner = self.lock();
+        inner.pending.remove(&admission.ticket);
+        let owner = admission.owner;
+        // The place is given back here (under the lock), not by the drop.
+        std::mem::forget(admission);
+        self.sweep(&mut inner);
+        let l = &self.limits;
+        let others = inner.bytes();
+        if others.saturating_add(bytes) > l.max_bytes {
+            return Err(too_many(format!(
+                "this session needs {bytes} bytes and the sessions' memory budget \
+                 (max_session_bytes = {}) has {} left; delete a session, use a smaller map, or \
+                 retry later",
+                l.max_bytes,
+                l.max_bytes.saturating_sub(others)
+            )));
         }
         let id = Uuid::new_v4();
         let plan = dto::plan_of(&session);
@@ -201,22 +320,28 @@ impl SessionStore {
         };
         let (events, _) = watch::channel(Arc::new(first));
         let view = dto::info_of(id.to_string(), &session, plan);
-        entries.insert(
+        inner.entries.insert(
             id,
             Entry {
                 owner,
                 last_used: Instant::now(),
+                bytes,
                 handle: SessionHandle {
                     session: Arc::new(Mutex::new(session)),
                     events: Arc::new(events),
                     view: Arc::new(RwLock::new(Arc::new(view))),
-                    rate: Arc::new(Mutex::new(TokenBucket::new(self.max_update_rate))),
+                    rate: Arc::new(Mutex::new(TokenBucket::new(l.max_update_rate))),
                     improving: Arc::new(AtomicBool::new(false)),
                     improve_cancel: Arc::new(AtomicBool::new(false)),
                 },
             },
         );
         Ok(id)
+    }
+
+    /// The footprint of all sessions held and being created, bytes.
+    pub fn bytes(&self) -> u64 {
+        self.lock().bytes()
     }
 
     /// The session `id` if it exists, has not expired and belongs to
@@ -226,9 +351,9 @@ impl SessionStore {
     /// `NOT_FOUND` otherwise.
     pub fn get(&self, id: &str, owner: &Owner) -> Result<SessionHandle, ApiError> {
         let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
-        let mut entries = self.lock();
-        self.sweep(&mut entries);
-        match entries.get_mut(&uuid) {
+        let mut inner = self.lock();
+        self.sweep(&mut inner);
+        match inner.entries.get_mut(&uuid) {
             Some(e) if &e.owner == owner => {
                 e.last_used = Instant::now();
                 Ok(e.handle.clone())
@@ -243,11 +368,11 @@ impl SessionStore {
     /// `NOT_FOUND` as for [`SessionStore::get`].
     pub fn remove(&self, id: &str, owner: &Owner) -> Result<(), ApiError> {
         let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
-        let mut entries = self.lock();
-        self.sweep(&mut entries);
-        match entries.get(&uuid) {
+        let mut inner = self.lock();
+        self.sweep(&mut inner);
+        match inner.entries.get(&uuid) {
             Some(e) if &e.owner == owner => {
-                entries.remove(&uuid);
+                inner.entries.remove(&uuid);
                 Ok(())
             }
             _ => Err(not_found(id)),
@@ -256,7 +381,7 @@ impl SessionStore {
 
     /// Sessions held now (expired ones included until the next sweep).
     pub fn len(&self) -> usize {
-        self.lock().len()
+        self.lock().entries.len()
     }
 
     /// Whether no session is held.
@@ -284,6 +409,59 @@ mod tests {
         AnySession::open(&req, None, &PlanContext::default()).unwrap()
     }
 
+    fn limits(max_sessions: usize, max_per_key: usize, max_bytes: u64) -> SessionLimits {
+        SessionLimits {
+            max_sessions,
+            max_per_key,
+            max_bytes,
+            ttl: Duration::from_secs(60),
+            max_update_rate: 100.0,
+        }
+    }
+
+    /// Places are taken at admission (before planning) and given back when
+    /// a create fails; a key's quota leaves room for other keys; the memory
+    /// budget counts the sessions' footprints.
+    #[test]
+    fn admission_holds_places_for_creates_that_are_planning() {
+        let store = SessionStore::new(limits(3, 2, u64::MAX));
+        let (a, b) = (Some([1u8; 32]), Some([2u8; 32]));
+        let first = store.admit(a, 0).unwrap();
+        let second = store.admit(a, 0).unwrap();
+        let e = store.admit(a, 0).err().unwrap();
+        assert!(e.detail.contains("max_sessions_per_key"), "{}", e.detail);
+        let other = store.admit(b, 0).unwrap();
+        let e = store.admit(b, 0).err().unwrap();
+        assert!(e.detail.contains("maximum of 3 sessions"), "{}", e.detail);
+        drop(second); // its plan failed, or its client went away
+        store.insert(first, session()).unwrap();
+        store.insert(other, session()).unwrap();
+        assert_eq!(store.len(), 2);
+        assert!(store.admit(a, 0).is_ok(), "a's second place is free again");
+
+        let one = session().footprint_bytes();
+        assert_eq!(one, crate::session::footprint_bytes(200));
+        let store = SessionStore::new(limits(10, 10, 2 * one + one / 2));
+        store
+            .insert(store.admit(None, one).unwrap(), session())
+            .unwrap();
+        store
+            .insert(store.admit(None, 0).unwrap(), session())
+            .unwrap();
+        assert_eq!(store.bytes(), 2 * one);
+        let e = store.admit(None, one).err().unwrap();
+        assert_eq!(e.code, ErrorCode::TooManySessions);
+        assert!(e.detail.contains("max_session_bytes"), "{}", e.detail);
+        // Admitted with an estimate of 0 (an image map): the real footprint
+        // is checked at insert.
+        let e = store
+            .insert(store.admit(None, 0).unwrap(), session())
+            .err()
+            .unwrap();
+        assert!(e.detail.contains("max_session_bytes"), "{}", e.detail);
+        assert_eq!(store.len(), 2);
+    }
+
     fn patch(x: usize, v: i8) -> Update {
         serde_json::from_value(
             json!({"type": "map_patch", "x": x, "y": 0, "width": 1, "height": 9, "data": vec![v; 9]}),
@@ -293,8 +471,10 @@ mod tests {
 
     #[tokio::test]
     async fn a_slow_watcher_gets_the_latest_plan_not_every_one() {
-        let store = SessionStore::new(10, Duration::from_secs(60), 100.0);
-        let id = store.insert(None, session()).unwrap();
+        let store = SessionStore::new(limits(10, 10, u64::MAX));
+        let id = store
+            .insert(store.admit(None, 0).unwrap(), session())
+            .unwrap();
         let handle = store.get(&id.to_string(), &None).unwrap();
         let mut watcher = handle.events.subscribe();
         watcher.borrow_and_update();

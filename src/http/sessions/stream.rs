@@ -13,7 +13,7 @@
 use std::time::Duration;
 
 use axum::extract::ws::rejection::WebSocketUpgradeRejection;
-use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket, WebSocketUpgrade};
+use axum::extract::ws::{close_code, CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, State};
 use axum::http::HeaderMap;
 use axum::response::Response;
@@ -23,6 +23,7 @@ use super::store::{owner_of, Owner, SessionHandle};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::session::{StreamMessage, StreamRequest, UpdateResult};
 use crate::http::error::redact;
+use crate::http::extract::PARSE_OFF_RUNTIME_BYTES;
 use crate::http::responses::{BadRequest, NotFound, Unauthorized};
 use crate::http::AppState;
 
@@ -150,7 +151,7 @@ async fn run_stream(
             }
             msg = socket.recv() => {
                 let reply = match msg {
-                    Some(Ok(Message::Text(t))) => handle_message(&state, &id, &owner, t.as_str()).await,
+                    Some(Ok(Message::Text(t))) => handle_message(&state, &id, &owner, t).await,
                     Some(Ok(Message::Binary(_))) => reply(None, Err(ApiError::new(
                         ErrorCode::InvalidRequest,
                         "binary frames are not accepted: send each message as a JSON text frame",
@@ -176,8 +177,31 @@ async fn run_stream(
     }
 }
 
-async fn handle_message(state: &AppState, id: &str, owner: &Owner, text: &str) -> StreamMessage {
-    let req: StreamRequest = match serde_json::from_str(text) {
+async fn handle_message(
+    state: &AppState,
+    id: &str,
+    owner: &Owner,
+    text: Utf8Bytes,
+) -> StreamMessage {
+    // A message counts against the bytes in flight like a request body,
+    // until it is answered.
+    let held = match state.body_budget.reserve(text.len()) {
+        Ok(permit) => permit,
+        Err(e) => return reply(None, Err(e)),
+    };
+    let parse = move || serde_json::from_str::<StreamRequest>(text.as_str());
+    let parsed = if held.num_permits() * 1024 >= PARSE_OFF_RUNTIME_BYTES {
+        match tokio::task::spawn_blocking(parse).await {
+            Ok(parsed) => parsed,
+            Err(_) => {
+                let e = ApiError::new(ErrorCode::Internal, "parsing the message failed");
+                return reply(None, Err(e));
+            }
+        }
+    } else {
+        parse()
+    };
+    let req = match parsed {
         Ok(r) => r,
         Err(e) => {
             let e = ApiError::new(ErrorCode::InvalidRequest, e.to_string());
