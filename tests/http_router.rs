@@ -367,6 +367,43 @@ async fn map_errors() {
     );
 }
 
+/// A start on a cell sent as unknown (−1) is refused as occupied, and the
+/// message says unknown (and how to plan through it).
+#[tokio::test]
+async fn a_start_on_an_unknown_cell_says_unknown() {
+    let app = router();
+    let mut cells = vec![0i8; 20 * 15];
+    cells[2 + 2 * 20] = -1; // the cell holding the start (2.5, 2.5)
+    cells[17 + 2 * 20] = 100; // the goal's (17.5, 2.5)
+    let base = |cells: &[i8], extra: Value| {
+        json!({"map": {"format": "grid", "size": [20, 15], "resolution": 1.0, "cells": cells},
+               "start": [2.5, 2.5], "goal": [17.5, 2.5], "params": extra})
+    };
+    let body = plan_problem(&app, base(&cells, json!({})), ErrorCode::StartOccupied).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("unknown cell") && detail.contains("allow_unknown"),
+        "{detail}"
+    );
+    // The goal's cell is an obstacle: said as before.
+    let mut free_start = cells.clone();
+    free_start[2 + 2 * 20] = 0;
+    let body = plan_problem(&app, base(&free_start, json!({})), ErrorCode::GoalOccupied).await;
+    assert!(
+        body["detail"].as_str().unwrap().contains("obstacle cell"),
+        "{body}"
+    );
+    // With allow_unknown the start is free.
+    let mut free_goal = cells.clone();
+    free_goal[17 + 2 * 20] = 0;
+    let resp = send(
+        &app,
+        plan_req(&base(&free_goal, json!({"allow_unknown": true}))),
+    )
+    .await;
+    assert_eq!(resp.status(), StatusCode::OK);
+}
+
 fn app_with(config: Config) -> Router {
     app(AppState::new(config))
 }

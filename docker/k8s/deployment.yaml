@@ -35,10 +35,15 @@ spec:
             - {name: RRTFORMER_LOG_FORMAT, value: "json"}
             - {name: RRTFORMER_WORKERS, value: "2"}        # match the CPU limit
             - {name: RRTFORMER_QUEUE_CAPACITY, value: "32"}
+            # The memory limit below is derived from these budgets (the
+            # arithmetic is in docker/README.md): 256 MiB of bodies in flight
+            # (≈ 2× that at peak) + 1 GiB of sessions + the process at rest.
+            - {name: RRTFORMER_MAX_BODY_BYTES_IN_FLIGHT, value: "268435456"}
+            - {name: RRTFORMER_MAX_SESSION_BYTES, value: "1073741824"}
             # - name: RRTFORMER_API_KEYS
             #   valueFrom: {secretKeyRef: {name: rrtformer-api-keys, key: keys}}
           resources:
-            requests: {cpu: "2", memory: "512Mi"}
+            requests: {cpu: "2", memory: "1Gi"}
             limits: {cpu: "2", memory: "2Gi"}
           readinessProbe:
             httpGet: {path: /readyz, port: http}

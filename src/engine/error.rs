@@ -30,6 +30,9 @@ pub enum Blocker {
     /// A cell of the map inflated by the robot radius (it may be free in
     /// the map as sent).
     Inflated,
+    /// A cell sent as unknown (−1), which is an obstacle unless
+    /// `allow_unknown`.
+    Unknown,
 }
 
 /// Why the engine refused or failed a plan.
@@ -73,6 +76,10 @@ fn blocked_detail(blocker: Blocker) -> &'static str {
     match blocker {
         Blocker::Obstacle => "touches an obstacle cell",
         Blocker::Inflated => "touches an obstacle cell (after inflating obstacles by robot_radius)",
+        Blocker::Unknown => {
+            "is on an unknown cell (-1), which counts as an obstacle; set allow_unknown to \
+             plan through unknown space"
+        }
     }
 }
 

@@ -97,6 +97,36 @@ pub fn with_request_deadline(ctx: &PlanContext, params: &PlanParams) -> PlanCont
     ctx
 }
 
+/// A start or goal refused as blocked by a cell that was sent as unknown
+/// (−1) is said to be on an unknown cell, not on an obstacle.
+fn name_unknown_blocker<const D: usize>(
+    e: EngineError,
+    req: &PlanRequest,
+    grid: &Grid<D>,
+    ctx: &PlanContext,
+) -> EngineError {
+    let EngineError::Blocked {
+        end,
+        point,
+        blocker: blocker @ (Blocker::Obstacle | Blocker::Inflated),
+    } = e
+    else {
+        return e;
+    };
+    let cell = grid.world_to_cell(std::array::from_fn(|a| point[a]));
+    let unknown = grid
+        .index(cell.map(|c| c.floor() as i64))
+        .zip(req.map.fields().ok())
+        .and_then(|(index, fields)| crate::map::decode::value_at(&fields, &ctx.map, index))
+        == Some(-1);
+    let blocker = if unknown { Blocker::Unknown } else { blocker };
+    EngineError::Blocked {
+        end,
+        point,
+        blocker,
+    }
+}
+
 fn execute_on<const D: usize>(
     req: &PlanRequest,
     kind: PlannerKind,
@@ -104,7 +134,8 @@ fn execute_on<const D: usize>(
     ctx: &PlanContext,
     wrap: fn(Grid<D>) -> AnyGrid,
 ) -> Result<PlanRun, ApiError> {
-    let job = PlanJob::from_request_parts(&grid, &req.start, &req.goal, kind, &req.params, ctx)?;
+    let job = PlanJob::from_request_parts(&grid, &req.start, &req.goal, kind, &req.params, ctx)
+        .map_err(|e| name_unknown_blocker(e, req, &grid, ctx))?;
     let plan = plan(&job, ctx, None)?;
     let tree_edges = if ctx.keep_tree {
         tree_edges(&plan.tree)

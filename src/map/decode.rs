@@ -139,6 +139,35 @@ pub fn decode_uninflated(
     }
 }
 
+/// The value the map was sent with at row-major cell `index` (x fastest,
+/// as in the grid built from it), or `None` for `obstacles` maps (no
+/// values) and indices outside the map. For messages only: a base64 map is
+/// decoded around the one cell, an image map is decoded again.
+pub fn value_at(fields: &MapFields, limits: &MapLimits, index: usize) -> Option<i8> {
+    let from_cells = |cells: Cells| match cells {
+        Cells::Values(v) => v.get(index).copied(),
+        Cells::Base64(text) => {
+            // Each 4 characters hold 3 bytes.
+            let chunk = text.get(index / 3 * 4..(index / 3 * 4 + 4).min(text.len()))?;
+            B64.decode(chunk).ok()?.get(index % 3).map(|&b| b as i8)
+        }
+    };
+    match fields {
+        MapFields::Grid(g) => match (g.cells, g.cells_base64) {
+            (Some(c), None) => from_cells(Cells::Values(c)),
+            (None, Some(b)) => from_cells(Cells::Base64(b)),
+            _ => None,
+        },
+        MapFields::OccupancyGrid(o) => from_cells(o.data),
+        MapFields::Image { image_base64, meta } => {
+            let bytes = B64.decode(image_base64).ok()?;
+            let (_, values) = decode_map_image(&bytes, meta, limits).ok()?;
+            values.get(index).copied()
+        }
+        MapFields::Obstacles(_) => None,
+    }
+}
+
 /// The robot radius must be a finite number ≥ 0.
 ///
 /// # Errors
@@ -401,5 +430,36 @@ fn obstacles(
             lo.len(),
             hi.len()
         ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_at_reads_arrays_and_base64_around_one_cell() {
+        let values: Vec<i8> = vec![0, -1, 100, 50, -1, 7, 0];
+        let text = B64.encode(values.iter().map(|&v| v as u8).collect::<Vec<u8>>());
+        let grid = |cells, b64| {
+            MapFields::Grid(GridFields {
+                size: &[7, 1],
+                resolution: 1.0,
+                origin: None,
+                cells,
+                cells_base64: b64,
+            })
+        };
+        let limits = MapLimits::default();
+        for (i, &v) in values.iter().enumerate() {
+            assert_eq!(value_at(&grid(Some(&values), None), &limits, i), Some(v));
+            assert_eq!(
+                value_at(&grid(None, Some(&text)), &limits, i),
+                Some(v),
+                "cell {i}"
+            );
+        }
+        assert_eq!(value_at(&grid(Some(&values), None), &limits, 7), None);
+        assert_eq!(value_at(&grid(None, Some(&text)), &limits, 9), None);
     }
 }
