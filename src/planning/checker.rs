@@ -79,48 +79,122 @@ impl<'g, const D: usize> GridChecker<'g, D> {
         if a.iter().chain(b.iter()).any(|v| !v.is_finite()) {
             return false;
         }
-        self.clip_axis(0, a, b, 0)
-    }
-
-    /// Recursive slab clipping. `offset` is the flat index contribution of
-    /// the axes already fixed.
-    fn clip_axis(&self, axis: usize, a: [f64; D], b: [f64; D], offset: usize) -> bool {
-        let (lo, hi) = if a[axis] <= b[axis] {
-            (a[axis], b[axis])
-        } else {
-            (b[axis], a[axis])
-        };
-        // Cells j whose closed [j, j+1] meets the widened [lo, hi].
-        let first = fast_ceil(lo - CONTACT_EPS) - 1;
-        let last = fast_floor(hi + CONTACT_EPS);
-        if first < 0 || last >= self.size[axis] {
-            return false; // touches the outside of the map
-        }
         let blocked = self.grid.blocked_cells();
-        if axis == D - 1 {
-            let stride = self.strides[axis];
-            return (first..=last).all(|j| !blocked[offset + j as usize * stride]);
-        }
-        let delta = b[axis] - a[axis];
-        for j in first..=last {
-            let (ca, cb) = if delta.abs() < 1e-12 {
-                (a, b)
-            } else {
-                let t0 = (j as f64 - CONTACT_EPS - a[axis]) / delta;
-                let t1 = (j as f64 + 1.0 + CONTACT_EPS - a[axis]) / delta;
-                let t_lo = t0.min(t1).max(0.0);
-                let t_hi = t0.max(t1).min(1.0);
-                if t_lo > t_hi {
-                    continue;
-                }
-                (lerp(&a, &b, t_lo), lerp(&a, &b, t_hi))
-            };
-            if !self.clip_axis(axis + 1, ca, cb, offset + j as usize * self.strides[axis]) {
-                return false;
+        let last_axis = D - 1;
+        for_each_touched_row(a, b, self.size, &mut |cell, first, last| {
+            let mut base = 0usize;
+            for axis in 0..last_axis {
+                base += cell[axis] as usize * self.strides[axis];
             }
-        }
-        true
+            let stride = self.strides[last_axis];
+            (first..=last).all(|j| !blocked[base + j as usize * stride])
+        })
     }
+}
+
+/// The first and last cell on one axis whose closed interval `[j, j + 1]`
+/// meets `[lo, hi]` widened by [`CONTACT_EPS`].
+#[inline]
+fn first_cell(lo: f64) -> i64 {
+    fast_ceil(lo - CONTACT_EPS) - 1
+}
+
+#[inline]
+fn last_cell(hi: f64) -> i64 {
+    fast_floor(hi + CONTACT_EPS)
+}
+
+#[inline]
+fn min_max(a: f64, b: f64) -> (f64, f64) {
+    if a <= b {
+        (a, b)
+    } else {
+        (b, a)
+    }
+}
+
+/// Visits every cell whose closed square (cube), widened by
+/// [`CONTACT_EPS`], meets the segment `a`–`b` (continuous cell
+/// coordinates, finite, with every touched cell at non-negative
+/// coordinates), in no particular order, possibly more than once; stops
+/// early, returning `false`, as soon as `visit` does. See
+/// [`for_each_touched_row`].
+pub fn for_each_touched_cell<const D: usize>(
+    a: [f64; D],
+    b: [f64; D],
+    visit: &mut impl FnMut([i64; D]) -> bool,
+) -> bool {
+    for_each_touched_row(a, b, [i64::MAX; D], &mut |cell, first, last| {
+        let mut cell = *cell;
+        (first..=last).all(|j| {
+            cell[D - 1] = j;
+            visit(cell)
+        })
+    })
+}
+
+/// The one closed-cell traversal of the crate (the planner's checker, the
+/// reference planners' line of sight and their grid moves use it; the
+/// independent validator does not): the cells touched by `a`–`b`, given as
+/// runs along the last axis — `visit(cell, first, last)` covers `cell` with
+/// its last coordinate from `first` to `last` (the other coordinates are
+/// set, the last is not). Returns `false` without visiting further as soon
+/// as a touched range leaves `0..size` on an axis (the outside of a map is
+/// never free) or `visit` returns `false`.
+///
+/// Recursive slab clipping: clip the segment to each widened slab
+/// `[j − ε, j + 1 + ε]` of axis 0, then of axis 1 inside that, …; on the
+/// last axis the clipped piece's range gives the run. Proportional to the
+/// number of cells touched.
+pub fn for_each_touched_row<const D: usize>(
+    a: [f64; D],
+    b: [f64; D],
+    size: [i64; D],
+    visit: &mut impl FnMut(&[i64; D], i64, i64) -> bool,
+) -> bool {
+    if D == 0 {
+        return true;
+    }
+    let mut cell = [0i64; D];
+    clip_axis(0, a, b, &size, &mut cell, visit)
+}
+
+fn clip_axis<const D: usize>(
+    axis: usize,
+    a: [f64; D],
+    b: [f64; D],
+    size: &[i64; D],
+    cell: &mut [i64; D],
+    visit: &mut impl FnMut(&[i64; D], i64, i64) -> bool,
+) -> bool {
+    let (lo, hi) = min_max(a[axis], b[axis]);
+    let (first, last) = (first_cell(lo), last_cell(hi));
+    if first < 0 || last >= size[axis] {
+        return false; // touches the outside
+    }
+    if axis == D - 1 {
+        return visit(cell, first, last);
+    }
+    let delta = b[axis] - a[axis];
+    for j in first..=last {
+        let (ca, cb) = if delta.abs() < 1e-12 {
+            (a, b)
+        } else {
+            let t0 = (j as f64 - CONTACT_EPS - a[axis]) / delta;
+            let t1 = (j as f64 + 1.0 + CONTACT_EPS - a[axis]) / delta;
+            let t_lo = t0.min(t1).max(0.0);
+            let t_hi = t0.max(t1).min(1.0);
+            if t_lo > t_hi {
+                continue;
+            }
+            (lerp(&a, &b, t_lo), lerp(&a, &b, t_hi))
+        };
+        cell[axis] = j;
+        if !clip_axis(axis + 1, ca, cb, size, cell, visit) {
+            return false;
+        }
+    }
+    true
 }
 
 /// `floor` without a libm call (baseline x86-64 has no `roundsd`); exact

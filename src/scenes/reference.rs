@@ -1,7 +1,9 @@
 //! Reference planners for the benchmark: grid A* (8-connected in 2D,
 //! 26-connected in 3D), any-angle Lazy Theta* followed by string pulling (the
 //! benchmark's `reference_cost`), connected components of the free cells, and
-//! the exact closed-cell line-of-sight test they all share.
+//! the exact closed-cell line-of-sight test they all share — the planner's
+//! own traversal ([`for_each_touched_cell`], [`GridChecker`]); only the
+//! independent validator (`crate::validate`) has a traversal of its own.
 //!
 //! # Semantics
 //! Closed cells, as in `BENCHMARK.md`: a segment is free iff no obstacle
@@ -23,10 +25,12 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use crate::map::Grid;
+use crate::planning::checker::{for_each_touched_cell, GridChecker, CONTACT_EPS};
 
 /// How far (cells) every cell's closed square is grown by the line-of-sight
-/// test, so that exact edge/corner contacts count as collisions.
-pub const LOS_EPS: f64 = 1e-9;
+/// test, so that exact edge/corner contacts count as collisions: the
+/// planner's [`CONTACT_EPS`] (the test is the planner's traversal).
+pub const LOS_EPS: f64 = CONTACT_EPS;
 
 /// The largest dimension the grid planners accept (the 3^D neighbourhood
 /// must stay small); above it they report no path.
@@ -35,88 +39,9 @@ pub const MAX_DIM: usize = 6;
 /// Component label of a blocked cell in [`free_components`].
 pub const BLOCKED: usize = usize::MAX;
 
-/// Visits every cell whose closed square, grown by [`LOS_EPS`], meets the
-/// segment `a`–`b` (cell coordinates), possibly more than once. Stops early
-/// (returning `false`) as soon as `visit` returns `false`.
-///
-/// Slab clipping, axis by axis: the segment's parameter interval is clipped to
-/// each slab `[j − ε, j + 1 + ε]` of axis 0, then of axis 1 inside that, …;
-/// on the last axis the coordinate range of the clipped piece gives the cells.
-/// Exact (up to ε) and proportional to the number of cells touched. The caller
-/// must keep `a` and `b` finite and of moderate size.
-fn for_each_touched<const D: usize>(
-    a: [f64; D],
-    b: [f64; D],
-    visit: &mut impl FnMut([i64; D]) -> bool,
-) -> bool {
-    if D == 0 {
-        return true;
-    }
-    let mut d = [0.0; D];
-    for axis in 0..D {
-        d[axis] = b[axis] - a[axis];
-    }
-    let mut cell = [0i64; D];
-    touched_rec(&a, &d, 0, 0.0, 1.0, &mut cell, visit)
-}
-
-fn touched_rec<const D: usize>(
-    a: &[f64; D],
-    d: &[f64; D],
-    axis: usize,
-    t0: f64,
-    t1: f64,
-    cell: &mut [i64; D],
-    visit: &mut impl FnMut([i64; D]) -> bool,
-) -> bool {
-    let x0 = a[axis] + t0 * d[axis];
-    let x1 = a[axis] + t1 * d[axis];
-    let (lo, hi) = if x0 <= x1 { (x0, x1) } else { (x1, x0) };
-    // Closed square [j − ε, j + 1 + ε] meets [lo, hi].
-    let j_lo = (lo - 1.0 - LOS_EPS).ceil() as i64;
-    let j_hi = (hi + LOS_EPS).floor() as i64;
-    for j in j_lo..=j_hi {
-        cell[axis] = j;
-        if axis + 1 == D {
-            if !visit(*cell) {
-                return false;
-            }
-            continue;
-        }
-        let (s0, s1) = if d[axis] == 0.0 {
-            (t0, t1)
-        } else {
-            let ta = (j as f64 - LOS_EPS - a[axis]) / d[axis];
-            let tb = (j as f64 + 1.0 + LOS_EPS - a[axis]) / d[axis];
-            let (ta, tb) = if ta <= tb { (ta, tb) } else { (tb, ta) };
-            (ta.max(t0), tb.min(t1))
-        };
-        if s0 > s1 {
-            continue;
-        }
-        if !touched_rec(a, d, axis + 1, s0, s1, cell, visit) {
-            return false;
-        }
-    }
-    true
-}
-
 /// Line of sight in cell coordinates (see [`line_of_sight`]).
 pub(crate) fn los_cells<const D: usize>(grid: &Grid<D>, a: [f64; D], b: [f64; D]) -> bool {
-    if D == 0 {
-        return false;
-    }
-    let size = grid.size();
-    for axis in 0..D {
-        let s = size[axis] as f64;
-        for c in [a[axis], b[axis]] {
-            // Also rejects NaN and infinities.
-            if !(c > 0.0 && c < s) {
-                return false;
-            }
-        }
-    }
-    for_each_touched(a, b, &mut |k| !grid.is_blocked(k))
+    D > 0 && GridChecker::new(grid).segment_free_cells(a, b)
 }
 
 /// Whether the segment `a`–`b` (world coordinates) is collision-free under the
@@ -178,7 +103,7 @@ fn moves<const D: usize>() -> Vec<Move<D>> {
             b[axis] += delta[axis] as f64;
         }
         let mut touched = Vec::new();
-        for_each_touched(a, b, &mut |k| {
+        for_each_touched_cell(a, b, &mut |k| {
             let mut o = [0i64; D];
             for axis in 0..D {
                 o[axis] = k[axis] - base;
