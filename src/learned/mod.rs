@@ -8,6 +8,8 @@
 //!   Gaussian mixture over the next offset`), batch 1.
 //! - [`sampler`]: [`LearnedSampler`] — branch selection, resampling,
 //!   prediction caching, mixture draws, uniform mixing and statistics.
+//! - [`manifest`]: `models/manifest.json`, typed (files and sha256, step,
+//!   trained branch length).
 //! - [`registry`]: [`ModelRegistry`] — the models a process serves (one per
 //!   dimension, sha256-checked against the manifest) and a bounded cache of
 //!   encoder features keyed by map content.
@@ -17,6 +19,7 @@
 //! documents. Nothing here knows about HTTP; errors are [`LearnedError`]s,
 //! never panics.
 
+pub mod manifest;
 pub mod model;
 pub mod registry;
 mod resample;

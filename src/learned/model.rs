@@ -30,7 +30,7 @@ use ort::environment::Environment;
 use ort::session::builder::GraphOptimizationLevel;
 use ort::session::Session;
 use ort::value::TensorRef;
-use serde_json::Value;
+use super::manifest::{Manifest, ManifestEntry};
 
 use super::runtime::environment;
 use super::LearnedError;
@@ -172,19 +172,6 @@ fn outlet_shape(
         .ok_or_else(|| LearnedError::Shape(format!("{what} `{name}` is not a tensor")))
 }
 
-fn manifest_entry(manifest: &Path, name: &str) -> Result<Value, LearnedError> {
-    let err = |m: String| LearnedError::Manifest {
-        path: manifest.to_path_buf(),
-        message: m,
-    };
-    let text = std::fs::read_to_string(manifest).map_err(|e| err(e.to_string()))?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
-    v.get("models")
-        .and_then(|m| m.get(name))
-        .cloned()
-        .ok_or_else(|| err(format!("no model named `{name}`")))
-}
-
 /// SHA-256 of a file, lowercase hex.
 fn file_sha256(path: &Path) -> Result<String, LearnedError> {
     use sha2::{Digest, Sha256};
@@ -197,13 +184,17 @@ fn file_sha256(path: &Path) -> Result<String, LearnedError> {
 
 /// Checks a graph file against the manifest's `files.<key>.sha256`, when the
 /// manifest has one, and returns the file's digest.
-fn verified_sha256(path: &Path, entry: Option<&Value>, key: &str) -> Result<String, LearnedError> {
+fn verified_sha256(
+    path: &Path,
+    entry: Option<&ManifestEntry>,
+    key: &str,
+) -> Result<String, LearnedError> {
     if !path.is_file() {
         return Err(model_err(path, "file does not exist"));
     }
     let actual = file_sha256(path)?;
     let expected = entry
-        .and_then(|e| e.get("files")?.get(key)?.get("sha256")?.as_str())
+        .and_then(|e| e.file(key)?.sha256.as_deref())
         .map(str::to_ascii_lowercase);
     match expected {
         Some(exp) if exp != actual => Err(model_err(
@@ -217,15 +208,6 @@ fn verified_sha256(path: &Path, entry: Option<&Value>, key: &str) -> Result<Stri
     }
 }
 
-fn entry_file(entry: &Value, key: &str) -> Option<String> {
-    entry
-        .get("files")?
-        .get(key)?
-        .get("path")?
-        .as_str()
-        .map(str::to_owned)
-}
-
 impl LearnedModel {
     /// Loads `<dir>/<name>.encoder.onnx` and `<dir>/<name>.sampler.onnx`.
     /// When `<dir>/manifest.json` has an entry for `name`, its file names,
@@ -236,13 +218,14 @@ impl LearnedModel {
     /// A missing or corrupt file is [`LearnedError::ModelFile`]; ONNX Runtime
     /// problems are [`LearnedError::RuntimeNotFound`] / `RuntimeLoad`.
     pub fn load(dir: &Path, name: &str) -> Result<Self, LearnedError> {
-        let manifest = dir.join("manifest.json");
-        let entry = if manifest.is_file() {
-            manifest_entry(&manifest, name).ok()
+        let path = dir.join("manifest.json");
+        let manifest = if path.is_file() {
+            Manifest::read(&path).ok()
         } else {
             None
         };
-        Self::load_with(dir, name, entry.as_ref(), 1)
+        let entry = manifest.as_ref().and_then(|m| m.models.get(name));
+        Self::load_with(dir, name, entry, 1)
     }
 
     /// Loads the model `name` listed in a `manifest.json` (e.g.
@@ -256,21 +239,22 @@ impl LearnedModel {
         name: &str,
         pool_size: usize,
     ) -> Result<Self, LearnedError> {
-        let entry = manifest_entry(manifest, name)?;
+        let parsed = Manifest::read(manifest)?;
+        let entry = parsed.entry(name, manifest)?;
         let dir = manifest.parent().unwrap_or(Path::new("."));
-        Self::load_with(dir, name, Some(&entry), pool_size)
+        Self::load_with(dir, name, Some(entry), pool_size)
     }
 
     fn load_with(
         dir: &Path,
         name: &str,
-        entry: Option<&Value>,
+        entry: Option<&ManifestEntry>,
         pool_size: usize,
     ) -> Result<Self, LearnedError> {
         let env = environment()?;
         let file = |key: &str| -> PathBuf {
             let default = format!("{name}.{key}.onnx");
-            dir.join(entry.and_then(|e| entry_file(e, key)).unwrap_or(default))
+            dir.join(entry.and_then(|e| e.file(key)).map_or(default, |f| f.path.clone()))
         };
         let (enc_path, smp_path) = (file("encoder"), file("sampler"));
         let encoder_sha256 = verified_sha256(&enc_path, entry, "encoder")?;
@@ -316,11 +300,11 @@ impl LearnedModel {
                 )))
             }
         };
-        let get_f64 = |ptrs: &[&str]| ptrs.iter().find_map(|p| entry?.pointer(p)?.as_f64());
-        let step =
-            get_f64(&["/normalisation/step", "/config/step"]).unwrap_or(4.0 / model_size[0] as f64);
-        let max_nodes = get_f64(&["/sampler/max_nodes_trained", "/config/max_nodes"])
-            .map(|v| v as usize)
+        let step = entry
+            .and_then(ManifestEntry::step)
+            .unwrap_or(4.0 / model_size[0] as f64);
+        let max_nodes = entry
+            .and_then(ManifestEntry::max_nodes)
             .unwrap_or(16)
             .max(1);
         Ok(Self {

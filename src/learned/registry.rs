@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use sha2::{Digest, Sha256};
 
+use super::manifest::Manifest;
 use super::model::{Features, LearnedModel};
 use super::resample::resample_occupancy;
 use super::LearnedError;
@@ -75,13 +76,7 @@ impl ModelRegistry {
             path: manifest.to_path_buf(),
             message,
         };
-        let text = std::fs::read_to_string(manifest).map_err(|e| err(e.to_string()))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
-        let names: Vec<String> = v
-            .get("models")
-            .and_then(|m| m.as_object())
-            .map(|m| m.keys().cloned().collect())
-            .unwrap_or_default();
+        let names: Vec<String> = Manifest::read(manifest)?.models.into_keys().collect();
         if names.is_empty() {
             return Err(err("lists no models".into()));
         }
