@@ -8,7 +8,10 @@
 //! - [`planners`]: the planners a request can name.
 //! - [`problem`]: RFC 9457 problems and `ErrorCode`.
 //! - [`session`]: the planning-session bodies and stream messages.
+//! - `de`: the shared part of the one-pass `Deserialize` of the tagged
+//!   enums (`MapSpec`, `Update`).
 
+mod de;
 pub mod map_spec;
 pub mod planners;
 pub mod problem;

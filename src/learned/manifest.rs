@@ -142,7 +142,10 @@ mod tests {
         let m = Manifest::read(path).unwrap();
         let e = m.entry("rrtformer2d", path).unwrap();
         assert_eq!(e.file("encoder").unwrap().path, "rrtformer2d.encoder.onnx");
-        assert_eq!(e.file("sampler").unwrap().sha256.as_deref().map(str::len), Some(64));
+        assert_eq!(
+            e.file("sampler").unwrap().sha256.as_deref().map(str::len),
+            Some(64)
+        );
         assert_eq!(e.step(), Some(0.04));
         assert!(e.max_nodes().is_some());
         assert!(m.entry("nope", path).is_err());

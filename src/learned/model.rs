@@ -26,11 +26,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
+use super::manifest::{Manifest, ManifestEntry};
 use ort::environment::Environment;
 use ort::session::builder::GraphOptimizationLevel;
 use ort::session::Session;
 use ort::value::TensorRef;
-use super::manifest::{Manifest, ManifestEntry};
 
 use super::runtime::environment;
 use super::LearnedError;
@@ -254,7 +254,11 @@ impl LearnedModel {
         let env = environment()?;
         let file = |key: &str| -> PathBuf {
             let default = format!("{name}.{key}.onnx");
-            dir.join(entry.and_then(|e| e.file(key)).map_or(default, |f| f.path.clone()))
+            dir.join(
+                entry
+                    .and_then(|e| e.file(key))
+                    .map_or(default, |f| f.path.clone()),
+            )
         };
         let (enc_path, smp_path) = (file("encoder"), file("sampler"));
         let encoder_sha256 = verified_sha256(&enc_path, entry, "encoder")?;

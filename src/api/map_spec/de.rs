@@ -14,6 +14,8 @@
 use std::fmt;
 
 use serde::de::{self, IgnoredAny, MapAccess, SeqAccess, Visitor};
+
+use crate::api::de::{only, read, required, FlatFields, FlatVisitor};
 use serde::{Deserialize, Deserializer};
 
 use super::{
@@ -38,7 +40,6 @@ const GRID: &[&str] = &[
     "cells",
     "cells_base64",
 ];
-const OCCUPANCY: &[&str] = &["format", "header", "info", "data"];
 const IMAGE: &[&str] = &[
     "format",
     "image_base64",
@@ -90,21 +91,6 @@ struct Fields {
     unknown: Vec<String>,
 }
 
-/// Reads the value of `name` into `slot`, refusing a second occurrence.
-fn read<'de, A: MapAccess<'de>, T: Deserialize<'de>>(
-    map: &mut A,
-    slot: &mut Option<T>,
-    name: &'static str,
-    present: &mut Vec<&'static str>,
-) -> Result<(), A::Error> {
-    if slot.is_some() {
-        return Err(de::Error::duplicate_field(name));
-    }
-    *slot = Some(map.next_value()?);
-    present.push(name);
-    Ok(())
-}
-
 /// A number field with a default: absent → `default`, `null` refused.
 fn number_or<E: de::Error>(v: Option<Option<f64>>, default: f64) -> Result<f64, E> {
     match v {
@@ -114,11 +100,10 @@ fn number_or<E: de::Error>(v: Option<Option<f64>>, default: f64) -> Result<f64, 
     }
 }
 
-fn required<T, E: de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
-    v.ok_or_else(|| de::Error::missing_field(name))
-}
+impl FlatFields for Fields {
+    type Value = MapSpec;
+    const EXPECTING: &'static str = "a map object with a \"format\" field";
 
-impl Fields {
     fn read_entry<'de, A: MapAccess<'de>>(
         &mut self,
         key: &str,
@@ -154,29 +139,11 @@ impl Fields {
         }
     }
 
-    /// Refuses fields outside `allowed` (and unknown keys, unless
-    /// `ignore_unknown`).
-    fn only<E: de::Error>(
-        &self,
-        allowed: &'static [&'static str],
-        ignore_unknown: bool,
-    ) -> Result<(), E> {
-        if let Some(name) = self.present.iter().find(|n| !allowed.contains(n)) {
-            if !ignore_unknown {
-                return Err(de::Error::unknown_field(name, allowed));
-            }
-        }
-        match self.unknown.first() {
-            Some(name) if !ignore_unknown => Err(de::Error::unknown_field(name, allowed)),
-            _ => Ok(()),
-        }
-    }
-
     fn build<E: de::Error>(self) -> Result<MapSpec, E> {
         let format = required(self.format, "format")?;
         match format {
             Format::Grid => {
-                self.only(GRID, false)?;
+                self.only(GRID)?;
                 Ok(MapSpec::Grid(GridSpec {
                     size: required(self.size, "size")?,
                     resolution: number_or(self.resolution, 1.0)?,
@@ -186,7 +153,7 @@ impl Fields {
                 }))
             }
             Format::OccupancyGrid => {
-                self.only(OCCUPANCY, true)?;
+                // A ROS message may carry more: ignored.
                 Ok(MapSpec::OccupancyGrid(OccupancyGridSpec {
                     header: self.header.flatten(),
                     info: required(self.info, "info")?,
@@ -194,7 +161,7 @@ impl Fields {
                 }))
             }
             Format::Image => {
-                self.only(IMAGE, false)?;
+                self.only(IMAGE)?;
                 Ok(MapSpec::Image(ImageSpec {
                     image_base64: required(self.image_base64, "image_base64")?,
                     yaml: self.yaml.flatten(),
@@ -207,7 +174,7 @@ impl Fields {
                 }))
             }
             Format::Obstacles => {
-                self.only(OBSTACLES, false)?;
+                self.only(OBSTACLES)?;
                 Ok(MapSpec::Obstacles(ObstaclesSpec {
                     bounds: required(self.bounds, "bounds")?,
                     resolution: number_or(self.resolution, 1.0)?,
@@ -221,27 +188,20 @@ impl Fields {
     }
 }
 
-struct MapSpecVisitor;
-
-impl<'de> Visitor<'de> for MapSpecVisitor {
-    type Value = MapSpec;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a map object with a \"format\" field")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<MapSpec, A::Error> {
-        let mut fields = Fields::default();
-        while let Some(key) = map.next_key::<String>()? {
-            fields.read_entry(&key, &mut map)?;
+impl Fields {
+    /// Refuses fields outside `allowed`, and unknown keys.
+    fn only<E: de::Error>(&self, allowed: &'static [&'static str]) -> Result<(), E> {
+        only(&self.present, allowed)?;
+        match self.unknown.first() {
+            Some(name) => Err(de::Error::unknown_field(name, allowed)),
+            None => Ok(()),
         }
-        fields.build()
     }
 }
 
 impl<'de> Deserialize<'de> for MapSpec {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        deserializer.deserialize_map(MapSpecVisitor)
+        deserializer.deserialize_map(FlatVisitor::<Fields>::new())
     }
 }
 

@@ -12,6 +12,8 @@
 use std::fmt;
 
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
+
+use crate::api::de::{only, read, required, FlatFields, FlatVisitor};
 use serde::{Deserialize, Deserializer};
 
 use super::{NamedObstacle, Update, UpdateBatch};
@@ -50,25 +52,10 @@ struct Fields {
     present: Vec<&'static str>,
 }
 
-fn read<'de, A: MapAccess<'de>, T: Deserialize<'de>>(
-    map: &mut A,
-    slot: &mut Option<T>,
-    name: &'static str,
-    present: &mut Vec<&'static str>,
-) -> Result<(), A::Error> {
-    if slot.is_some() {
-        return Err(de::Error::duplicate_field(name));
-    }
-    *slot = Some(map.next_value()?);
-    present.push(name);
-    Ok(())
-}
+impl FlatFields for Fields {
+    type Value = Update;
+    const EXPECTING: &'static str = "an update object with a \"type\" field";
 
-fn required<T, E: de::Error>(v: Option<T>, name: &'static str) -> Result<T, E> {
-    v.ok_or_else(|| de::Error::missing_field(name))
-}
-
-impl Fields {
     fn read_entry<'de, A: MapAccess<'de>>(
         &mut self,
         key: &str,
@@ -98,9 +85,7 @@ impl Fields {
             Kind::Obstacles => OBSTACLES,
             Kind::Robot | Kind::Goal => POSITION,
         };
-        if let Some(name) = self.present.iter().find(|n| !allowed.contains(n)) {
-            return Err(de::Error::unknown_field(name, allowed));
-        }
+        only(&self.present, allowed)?;
         Ok(match kind {
             Kind::MapPatch => Update::MapPatch {
                 x: required(self.x, "x")?,
@@ -125,27 +110,9 @@ impl Fields {
     }
 }
 
-struct UpdateVisitor;
-
-impl<'de> Visitor<'de> for UpdateVisitor {
-    type Value = Update;
-
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("an update object with a \"type\" field")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Update, A::Error> {
-        let mut fields = Fields::default();
-        while let Some(key) = map.next_key::<String>()? {
-            fields.read_entry(&key, &mut map)?;
-        }
-        fields.build()
-    }
-}
-
 impl<'de> Deserialize<'de> for Update {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        deserializer.deserialize_map(UpdateVisitor)
+        deserializer.deserialize_map(FlatVisitor::<Fields>::new())
     }
 }
 
@@ -159,7 +126,9 @@ impl<'de> Visitor<'de> for BatchVisitor {
     }
 
     fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<UpdateBatch, A::Error> {
-        UpdateVisitor.visit_map(map).map(UpdateBatch::One)
+        FlatVisitor::<Fields>::new()
+            .visit_map(map)
+            .map(UpdateBatch::One)
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<UpdateBatch, A::Error> {
