@@ -23,7 +23,7 @@ python3 - "$TMP/body.json" "$MIB" <<'PY'
 import sys
 path, mib = sys.argv[1], float(sys.argv[2])
 n = 4096
-target = int(mib * 2**20) - 4096
+target = int(mib * 2**20) - 16384  # the header and the commas between rows
 # Pad the values with spaces so that the body reaches the target size.
 row_budget = target // n
 values = ["100" if x % 512 == 0 else "0" for x in range(n)]
