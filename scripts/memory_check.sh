@@ -10,12 +10,13 @@
 # prints each answer's status, the server's VmHWM, and /healthz p50/p99
 # from a keep-alive prober running throughout. Set
 # RRTFORMER_MAX_BODY_BYTES_IN_FLIGHT etc. in the environment to try other
-# budgets. Needs python3 and curl; Linux (/proc).
+# budgets, and MEMORY_CHECK_BIN to measure another binary. Needs python3
+# and curl; Linux (/proc).
 set -euo pipefail
 N=${1:-6}
 MIB=${2:-64}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-BIN=${RRTFORMER_BIN:-$ROOT/target/release/rrtformer}
+BIN=${MEMORY_CHECK_BIN:-$ROOT/target/release/rrtformer}  # not RRTFORMER_*: the service refuses unknown ones
 TMP=$(mktemp -d)
 trap 'kill $PID 2>/dev/null || true; rm -rf "$TMP"' EXIT
 
