@@ -1,8 +1,5 @@
-//! The `rrtformer` command line: `serve` (the HTTP service), `plan` (one
-//! request), `bench` (benchmarks), `datagen` (training data for the learned
-//! sampler), `sim` (sessions driven over their stream), `openapi` (the
-//! service's OpenAPI document), `asyncapi` (the AsyncAPI document of its
-//! session stream).
+//! The `rrtformer` command line: `serve`, `plan`, `bench`, `datagen`,
+//! `sim`, `openapi` and `asyncapi` (what each does: [`cli`]).
 //!
 //! It parses arguments ([`cli`]), calls the library (`plan`'s file and
 //! stdin handling is in [`plan`]), prints, and picks the exit status: 0
