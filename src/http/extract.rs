@@ -180,9 +180,10 @@ where
         let parse = move || -> Result<T, ApiError> {
             let plain = if gzip {
                 let out = gunzip(&body, limit)?;
-                if out.len() > reserved {
-                    hold(out.len() - reserved)?;
-                }
+                // The compressed body is dropped before parsing; the
+                // decompressed one is reserved on top of it.
+                drop(body);
+                hold(out.len())?;
                 Bytes::from(out)
             } else {
                 body
