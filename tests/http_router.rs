@@ -18,8 +18,8 @@ use serde_json::{json, Value};
 use tower::ServiceExt;
 
 use common::{
-    assert_valid_solution, gzip, panicky_executor, plan_body, walled_map, Gate, PANIC_MARKER,
-    PANIC_SEED,
+    assert_valid_solution, gzip, panicky_executor, plan_body, wait_until, walled_map, Gate,
+    PANIC_MARKER, PANIC_SEED,
 };
 
 const KEY: &str = "test-key-0123456789abcdef";
@@ -611,18 +611,10 @@ async fn overloaded_when_the_only_worker_is_busy_and_there_is_no_queue() {
         let app = app.clone();
         async move { send(&app, plan_req(&plan_body(1))).await }
     });
-    // Wait (bounded) until the worker is inside the executor.
-    for _ in 0..2000 {
-        if gate.entered() == 1 {
-            break;
-        }
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
-    assert_eq!(
-        gate.entered(),
-        1,
-        "the first request never reached a worker"
-    );
+    wait_until("the first request to reach a worker", || {
+        gate.entered() == 1
+    })
+    .await;
 
     let resp = send(&app, plan_req(&plan_body(2))).await;
     assert_eq!(
@@ -673,17 +665,10 @@ async fn overloaded_when_the_bodies_in_flight_would_exceed_their_budget() {
         let (app, body) = (app.clone(), body.clone());
         async move { send(&app, post_json("/v1/plan", body)).await }
     });
-    for _ in 0..2000 {
-        if gate.entered() == 1 {
-            break;
-        }
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
-    assert_eq!(
-        gate.entered(),
-        1,
-        "the first request never reached a worker"
-    );
+    wait_until("the first request to reach a worker", || {
+        gate.entered() == 1
+    })
+    .await;
     let resp = send(&app, post_json("/v1/plan", body.clone())).await;
     assert_eq!(header_str(&resp, "retry-after"), Some("3"));
     let problem = expect_problem(resp, ErrorCode::Overloaded).await;

@@ -11,7 +11,8 @@ use rrtformer::http::ServeError;
 use serde_json::Value;
 
 use common::{
-    assert_valid_solution, panicky_executor, plan_body, Gate, TestServer, PANIC_MARKER, PANIC_SEED,
+    assert_valid_solution, panicky_executor, plan_body, wait_until, Gate, TestServer, PANIC_MARKER,
+    PANIC_SEED,
 };
 
 fn client() -> reqwest::Client {
@@ -23,16 +24,6 @@ fn client() -> reqwest::Client {
 
 async fn post_plan(client: &reqwest::Client, url: &str, body: &Value) -> reqwest::Response {
     client.post(url).json(body).send().await.unwrap()
-}
-
-async fn wait_until(what: &str, mut cond: impl FnMut() -> bool) {
-    for _ in 0..4000 {
-        if cond() {
-            return;
-        }
-        tokio::time::sleep(Duration::from_millis(5)).await;
-    }
-    panic!("timed out waiting for {what}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]

@@ -172,7 +172,7 @@ pub fn value_at(fields: &MapFields, limits: &MapLimits, index: usize) -> Option<
 ///
 /// # Errors
 /// [`MapError::Invalid`] otherwise.
-pub fn check_robot_radius(radius: f64) -> Result<(), MapError> {
+fn check_robot_radius(radius: f64) -> Result<(), MapError> {
     if radius.is_finite() && radius >= 0.0 {
         Ok(())
     } else {

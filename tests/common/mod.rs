@@ -165,6 +165,19 @@ impl Gate {
     }
 }
 
+/// Polls `cond` every 5 ms until it holds (at most 20 s, then panics
+/// naming `what`).
+#[allow(dead_code)] // not every test binary waits
+pub async fn wait_until(what: &str, mut cond: impl FnMut() -> bool) {
+    for _ in 0..4000 {
+        if cond() {
+            return;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    panic!("timed out waiting for {what}");
+}
+
 /// The marker a panicking executor panics with; it must never reach a client.
 pub const PANIC_MARKER: &str = "secret-panic-detail-4f2a";
 

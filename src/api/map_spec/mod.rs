@@ -400,7 +400,6 @@ impl MapSpec {
         limits: &MapLimits,
         budget: &WorkBudget,
     ) -> Result<AnyGrid, MapError> {
-        decode::check_robot_radius(opts.robot_radius)?;
         decode::decode(&self.fields()?, opts, limits, budget)
     }
 }

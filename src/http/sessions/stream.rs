@@ -185,12 +185,13 @@ async fn handle_message(
 ) -> StreamMessage {
     // A message counts against the bytes in flight like a request body,
     // until it is answered.
-    let held = match state.body_budget.reserve(text.len()) {
+    let _held = match state.body_budget.reserve(text.len()) {
         Ok(permit) => permit,
         Err(e) => return reply(None, Err(e)),
     };
+    let large = text.len() >= PARSE_OFF_RUNTIME_BYTES;
     let parse = move || serde_json::from_str::<StreamRequest>(text.as_str());
-    let parsed = if held.num_permits() * 1024 >= PARSE_OFF_RUNTIME_BYTES {
+    let parsed = if large {
         match tokio::task::spawn_blocking(parse).await {
             Ok(parsed) => parsed,
             Err(_) => {
