@@ -417,8 +417,12 @@ components:
         encoder_time_ms:
           description: |-
             `rrt_star_former`: time in the encoder (0 when the map's features
-            were cached). Included in `planning_time_ms` and
-            `time_to_first_solution_ms`.
+            were cached). With concurrent inference (`inference_lag` > 0) the
+            encoder runs on the inference thread while the planner samples
+            uniformly, like `inference_time_ms`, and is counted once its first
+            prediction is used (0 when the plan ended before); with
+            `inference_lag: 0` it runs on the planner's thread, inside
+            `planning_time_ms` and `time_to_first_solution_ms`.
           type:
           - number
           - 'null'

@@ -154,7 +154,7 @@ fn non_square_request(planner: Option<&str>, params: Value) -> PlanRequest {
 fn non_square_map_plans_and_names_the_model() {
     let req = non_square_request(
         Some("rrt_star_former"),
-        json!({"seed": 4, "max_time_ms": 200, "engage_after": 0}),
+        json!({"seed": 4, "max_time_ms": 200, "engage_after": 0, "inference_lag": 100}),
     );
     let r = execute(&req, &limits()).unwrap().response;
     assert_eq!(r.status, PlanStatus::Solved);
@@ -257,6 +257,41 @@ fn features_are_cached_by_map_content() {
     let again = execute(&req, &limits).unwrap().response;
     assert_eq!(again.stats.encoder_cache_hit, Some(true));
     assert_eq!(again.stats.encoder_time_ms, Some(0.0));
+}
+
+#[test]
+fn a_map_encoded_on_the_inference_thread_gives_the_same_plan_every_run() {
+    // Registries of their own, so each first plan is sure to miss the
+    // cache: its encoder runs on the inference thread while the planner
+    // samples uniformly. Iteration counts, not the thread's timing, decide
+    // when a prediction is used, so two such runs are the same plan.
+    common::ensure_onnxruntime();
+    let fresh = || PlanContext {
+        models: Some(Arc::new(ModelRegistry::load(&manifest(), 1, 8).unwrap())),
+        cache_features: true,
+        ..PlanContext::default()
+    };
+    let (a, b) = (fresh(), fresh());
+    let req = non_square_request(
+        Some("rrt_star_former"),
+        json!({"seed": 5, "max_time_ms": 20000, "max_iterations": 1500,
+               "engage_after": 0, "inference_lag": 100}),
+    );
+    let first = execute(&req, &a).unwrap().response;
+    let other = execute(&req, &b).unwrap().response;
+    assert_eq!(first.status, PlanStatus::Solved);
+    assert_eq!(first.stats.encoder_cache_hit, Some(false));
+    assert!(first.stats.learned_samples.unwrap() > 0);
+    let encoder = first.stats.encoder_time_ms.unwrap();
+    assert!(encoder > 0.0, "{:?}", first.stats);
+    assert_eq!(first.path, other.path);
+    assert_eq!(first.stats.nodes, other.stats.nodes);
+    assert_eq!(first.stats.inference_calls, other.stats.inference_calls);
+    // The features went into the cache from the thread.
+    let cached = execute(&req, &a).unwrap().response;
+    assert_eq!(cached.status, PlanStatus::Solved);
+    assert_eq!(cached.stats.encoder_cache_hit, Some(true));
+    assert_eq!(cached.stats.encoder_time_ms, Some(0.0));
 }
 
 #[test]

@@ -94,8 +94,10 @@ pub struct PlanParams {
     /// the planner, and each prediction is used this many iterations after
     /// it was requested (uniform samples meanwhile; the planner waits only
     /// if the thread is slower). Iteration counts, not timing, decide, so a
-    /// seed still gives the same plan. 0 runs the model on the planner's
-    /// thread and waits for every call. Default 320.
+    /// seed still gives the same plan. A map whose encoder features are not
+    /// cached is encoded on that thread first, and its first prediction is
+    /// used after twice the lag. 0 runs the encoder and the model on the
+    /// planner's thread and waits for every call. Default 320.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0, example = 320)]
     pub inference_lag: Option<u64>,

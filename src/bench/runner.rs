@@ -99,7 +99,7 @@ impl PlannerSpec {
         };
         let (rest, engage) = match rest.split_once('#') {
             Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
-            None => (label, None),
+            None => (rest, None),
         };
         let (name, alpha) = match rest.split_once('@') {
             Some((n, a)) => (n, Some(a.parse::<f64>().map_err(|_| bad())?)),
@@ -629,4 +629,36 @@ fn peer_row<const D: usize>(scene: &Scene<D>, peer: PeerLine) -> ResultRow {
         row.defect = Some("path has points of the wrong dimension".into());
     }
     row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn planner_specs_parse_each_suffix_alone_and_together() {
+        let lag = PlannerSpec::parse("rrt_star_former~480").unwrap();
+        assert_eq!(lag.kind, PlannerKind::RrtStarFormer);
+        assert_eq!(lag.inference_lag, 480);
+        assert_eq!(lag.engage_after, DEFAULT_ENGAGE_AFTER);
+        let engage = PlannerSpec::parse("rrt_star_former#0").unwrap();
+        assert_eq!(
+            (engage.engage_after, engage.inference_lag),
+            (0, DEFAULT_INFERENCE_LAG)
+        );
+        let all = PlannerSpec::parse("rrt_star_former@0.3#1000~0").unwrap();
+        assert_eq!(all.uniform_ratio, 0.3);
+        assert_eq!((all.engage_after, all.inference_lag), (1000, 0));
+        assert_eq!(all.label, "rrt_star_former@0.3#1000~0");
+        for bad in [
+            "rrt_star~5",
+            "rrt_star#5",
+            "rrt_star@0.5",
+            "rrt_star_former@2",
+            "rrt_star_former~x",
+            "nope",
+        ] {
+            assert!(PlannerSpec::parse(bad).is_err(), "{bad}");
+        }
+    }
 }

@@ -11,7 +11,9 @@ use super::context::PlanContext;
 use super::error::EngineError;
 use super::job::PlanJob;
 use crate::api::response::ModelRef;
-use crate::learned::{Features, LearnedSampler, LearnedSamplerConfig, LearnedStats, MapFeatures};
+use crate::learned::{
+    Features, LearnedError, LearnedSampler, LearnedSamplerConfig, LearnedStats, Prepared,
+};
 use crate::map::Grid;
 use crate::planning::{
     self, Bounds, Engaging, GoalBiased, GridChecker, InformedSampler, Outcome, PlannerRng, Point,
@@ -159,40 +161,52 @@ fn solve_learned<const D: usize>(
     })?;
     let build = || -> Result<Engaged<D>, EngineError> {
         let t0 = Instant::now();
-        // α = 1 never draws a learned sample: skip the encoder too, so it
-        // makes no inference calls at all.
-        let features = if params.uniform_ratio >= 1.0 {
-            MapFeatures {
-                features: Arc::new(Features {
-                    shape: Vec::new(),
-                    data: Vec::new(),
-                }),
-                encoder_time: Duration::ZERO,
-                cache_hit: false,
-            }
-        } else {
-            registry
-                .features(model, grid, ctx.cache_features)
-                .map_err(|e| EngineError::ModelUnavailable(format!("encoder failed: {e}")))?
+        let config = LearnedSamplerConfig {
+            uniform_ratio: params.uniform_ratio,
+            inference_lag: params.inference_lag,
+            ..LearnedSamplerConfig::default()
         };
-        let learned = LearnedSampler::with_features(
-            model.clone(),
-            features.features.clone(),
-            grid,
-            LearnedSamplerConfig {
-                uniform_ratio: params.uniform_ratio,
-                inference_lag: params.inference_lag,
-                ..LearnedSamplerConfig::default()
-            },
-        )
-        .map_err(|e| EngineError::ModelUnavailable(e.to_string()))?;
+        let unavailable = |e: LearnedError| EngineError::ModelUnavailable(e.to_string());
+        let (learned, encoder_time, cache_hit) = if params.uniform_ratio >= 1.0 {
+            // α = 1 never draws a learned sample: skip the encoder too, so
+            // it makes no inference calls at all.
+            let none = Arc::new(Features {
+                shape: Vec::new(),
+                data: Vec::new(),
+            });
+            let s = LearnedSampler::with_features(model.clone(), none, grid, config);
+            (s.map_err(unavailable)?, Duration::ZERO, false)
+        } else if params.inference_lag == 0 {
+            let f = registry
+                .features(model, grid, ctx.cache_features)
+                .map_err(|e| EngineError::ModelUnavailable(format!("encoder failed: {e}")))?;
+            let s = LearnedSampler::with_features(model.clone(), f.features, grid, config);
+            (s.map_err(unavailable)?, f.encoder_time, f.cache_hit)
+        } else {
+            // Concurrent inference: a map not in the cache is encoded on
+            // the inference thread, and the planner samples uniformly
+            // meanwhile instead of waiting for the encoder.
+            match registry.prepare(model, grid, ctx.cache_features) {
+                Prepared::Cached(f) => {
+                    let s = LearnedSampler::with_features(model.clone(), f, grid, config);
+                    (s.map_err(unavailable)?, Duration::ZERO, true)
+                }
+                Prepared::Encode(job) => {
+                    let (registry, m) = (registry.clone(), model.clone());
+                    let encode = move || registry.encode(&m, job);
+                    let s =
+                        LearnedSampler::with_deferred_features(model.clone(), encode, grid, config);
+                    (s.map_err(unavailable)?, Duration::ZERO, false)
+                }
+            }
+        };
         Ok(Engaged {
             sampler: GoalBiased {
                 inner: learned,
                 bias: params.goal_bias,
             },
-            encoder_time: features.encoder_time,
-            cache_hit: features.cache_hit,
+            encoder_time,
+            cache_hit,
             setup_time: t0.elapsed(),
         })
     };
@@ -217,6 +231,9 @@ fn solve_learned<const D: usize>(
     // Before the hand-over every sample was plain RRT*'s (goal samples
     // included, as the learned sampler's goal bias is not counted either).
     stats.uniform_samples += sampler.cheap_samples();
+    // On the planner's thread at the hand-over, or on the inference thread
+    // (then in the sampler's counters).
+    let encoder_time = engaged.map_or(Duration::ZERO, |e| e.encoder_time) + stats.encoder_time;
     let info = model.info();
     Ok(Solution {
         outcome,
@@ -228,7 +245,7 @@ fn solve_learned<const D: usize>(
             },
             stats,
             engaged_at: sampler.engaged_at(),
-            encoder_time: engaged.map_or(Duration::ZERO, |e| e.encoder_time),
+            encoder_time,
             cache_hit: engaged.is_some_and(|e| e.cache_hit),
             setup_time: engaged.map_or(Duration::ZERO, |e| e.setup_time),
         }),

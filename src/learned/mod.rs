@@ -30,7 +30,7 @@ mod worker;
 use std::path::PathBuf;
 
 pub use model::{Features, LearnedModel, Mixture, ModelInfo};
-pub use registry::{MapFeatures, ModelRegistry, DEFAULT_FEATURE_CACHE};
+pub use registry::{EncodeJob, MapFeatures, ModelRegistry, Prepared, DEFAULT_FEATURE_CACHE};
 pub use resample::resample_occupancy;
 pub use runtime::{init_runtime, ORT_LIBRARY_FILE};
 pub use sampler::{LearnedSampler, LearnedSamplerConfig, LearnedStats};

@@ -56,6 +56,22 @@ pub struct MapFeatures {
     pub cache_hit: bool,
 }
 
+/// What [`ModelRegistry::prepare`] found for a map.
+#[derive(Debug)]
+pub enum Prepared {
+    /// The map's features were cached.
+    Cached(Arc<Features>),
+    /// They were not: the encoder has to run ([`ModelRegistry::encode`]).
+    Encode(EncodeJob),
+}
+
+/// A map resampled to a model's size, waiting for the encoder.
+#[derive(Debug)]
+pub struct EncodeJob {
+    occupancy: Vec<f32>,
+    key: Option<[u8; 32]>,
+}
+
 impl ModelRegistry {
     /// Loads every model listed in `manifest` (a `manifest.json`; graph
     /// paths are relative to its folder), with `pool_size` ONNX Runtime
@@ -128,26 +144,56 @@ impl ModelRegistry {
         grid: &Grid<D>,
         use_cache: bool,
     ) -> Result<MapFeatures, LearnedError> {
-        let occupancy = resample_occupancy(grid, &model.info().model_size);
-        let key = use_cache.then(|| content_key(&model.info().sampler_sha256, &occupancy));
-        if let Some(features) = key.as_ref().and_then(|k| self.cache.get(k)) {
-            return Ok(MapFeatures {
+        match self.prepare(model, grid, use_cache) {
+            Prepared::Cached(features) => Ok(MapFeatures {
                 features,
                 encoder_time: Duration::ZERO,
                 cache_hit: true,
-            });
+            }),
+            Prepared::Encode(job) => {
+                let t = Instant::now();
+                let features = self.encode(model, job)?;
+                Ok(MapFeatures {
+                    features,
+                    encoder_time: t.elapsed(),
+                    cache_hit: false,
+                })
+            }
         }
-        let t = Instant::now();
-        let features = Arc::new(model.encode(&occupancy)?);
-        let encoder_time = t.elapsed();
-        if let Some(k) = key {
+    }
+
+    /// The cheap half of [`ModelRegistry::features`], for a caller that
+    /// runs the encoder elsewhere (the learned sampler's inference thread):
+    /// resamples `grid` to the model's size and looks it up in the cache.
+    pub fn prepare<const D: usize>(
+        &self,
+        model: &LearnedModel,
+        grid: &Grid<D>,
+        use_cache: bool,
+    ) -> Prepared {
+        let occupancy = resample_occupancy(grid, &model.info().model_size);
+        let key = use_cache.then(|| content_key(&model.info().sampler_sha256, &occupancy));
+        match key.as_ref().and_then(|k| self.cache.get(k)) {
+            Some(features) => Prepared::Cached(features),
+            None => Prepared::Encode(EncodeJob { occupancy, key }),
+        }
+    }
+
+    /// The expensive half: runs the encoder on a [`Prepared::Encode`] job
+    /// and caches the result (when the job was prepared with the cache on).
+    ///
+    /// # Errors
+    /// Encoder errors ([`LearnedError::Shape`], [`LearnedError::Inference`]).
+    pub fn encode(
+        &self,
+        model: &LearnedModel,
+        job: EncodeJob,
+    ) -> Result<Arc<Features>, LearnedError> {
+        let features = Arc::new(model.encode(&job.occupancy)?);
+        if let Some(k) = job.key {
             self.cache.put(k, features.clone());
         }
-        Ok(MapFeatures {
-            features,
-            encoder_time,
-            cache_hit: false,
-        })
+        Ok(features)
     }
 
     /// Cached feature maps right now.

@@ -42,8 +42,11 @@
 //! `max_unproductive_calls` calls per stall), while it keeps guiding
 //! where it does.
 //!
-//! The map's encoder features are computed once, when the sampler is built
-//! (or passed in, for a caller that caches them per map version).
+//! The map's encoder features are computed once: when the sampler is built,
+//! or passed in (for a caller that caches them per map version), or — in
+//! concurrent mode — on the inference thread before its first call
+//! ([`LearnedSampler::with_deferred_features`]), so the planner keeps
+//! sampling uniformly while the encoder runs instead of waiting for it.
 //!
 //! # Maps of another size than the model's
 //!
@@ -68,7 +71,7 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 
 use super::model::{Features, LearnedModel, Mixture};
-use super::worker::InferenceWorker;
+use super::worker::{FeatureSource, InferenceWorker};
 use pipeline::{Pending, Take};
 
 mod backoff;
@@ -113,8 +116,10 @@ pub struct LearnedSamplerConfig {
     /// and a request's prediction is used this many iterations after it
     /// was submitted (uniform draws meanwhile; the planner waits only if
     /// the thread is slower than that). While a trajectory is followed,
-    /// its continuation is requested. 0 runs the model on the planner's
-    /// thread and waits for every call.
+    /// its continuation is requested. The first request of a sampler whose
+    /// encoder runs on the thread ([`LearnedSampler::with_deferred_features`])
+    /// waits twice as long. 0 runs the model on the planner's thread and
+    /// waits for every call.
     pub inference_lag: u64,
 }
 
@@ -208,7 +213,8 @@ struct Prediction {
 /// Transformer-guided sampler (see the module docs).
 pub struct LearnedSampler<const D: usize> {
     model: Arc<LearnedModel>,
-    features: Arc<Features>,
+    /// The map's features until the inference thread takes them.
+    features: Option<FeatureSource>,
     config: LearnedSamplerConfig,
     origin: [f64; D],
     extent: [f64; D],
@@ -293,6 +299,50 @@ impl<const D: usize> LearnedSampler<D> {
         grid: &Grid<D>,
         config: LearnedSamplerConfig,
     ) -> Result<Self, LearnedError> {
+        Self::build(model, FeatureSource::Ready(features), grid, config)
+    }
+
+    /// Builds a sampler whose features `encode` computes (resampling is
+    /// the caller's: [`ModelRegistry::prepare`](super::ModelRegistry::prepare)).
+    /// In concurrent mode (`inference_lag > 0`) it runs on the inference
+    /// thread before the first prediction, so the planner never waits for
+    /// the encoder; its time is counted in [`LearnedStats::encoder_time`]
+    /// when the first prediction arrives. Synchronous mode runs it here.
+    ///
+    /// # Errors
+    /// [`LearnedError::Shape`] when the model's dimension is not `D`;
+    /// `encode`'s errors in synchronous mode (in concurrent mode they fail
+    /// the first prediction, see [`LearnedStats::last_error`]).
+    pub fn with_deferred_features(
+        model: Arc<LearnedModel>,
+        encode: impl FnOnce() -> Result<Arc<Features>, LearnedError> + Send + 'static,
+        grid: &Grid<D>,
+        config: LearnedSamplerConfig,
+    ) -> Result<Self, LearnedError> {
+        if config.inference_lag > 0 {
+            return Self::build(
+                model,
+                FeatureSource::Deferred(Box::new(encode)),
+                grid,
+                config,
+            );
+        }
+        check_dim::<D>(&model)?;
+        let t = Instant::now();
+        let features = encode()?;
+        let encoder_time = t.elapsed();
+        let mut s = Self::build(model, FeatureSource::Ready(features), grid, config)?;
+        s.stats.encoder_calls = 1;
+        s.stats.encoder_time = encoder_time;
+        Ok(s)
+    }
+
+    fn build(
+        model: Arc<LearnedModel>,
+        features: FeatureSource,
+        grid: &Grid<D>,
+        config: LearnedSamplerConfig,
+    ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
         let size = grid.size();
         let mut extent = [0.0; D];
@@ -302,7 +352,7 @@ impl<const D: usize> LearnedSampler<D> {
         let next_pause = config_pause(&config);
         Ok(Self {
             model,
-            features,
+            features: Some(features),
             config,
             origin: grid.origin(),
             extent,
@@ -330,11 +380,6 @@ impl<const D: usize> LearnedSampler<D> {
     /// The work counters so far.
     pub fn stats(&self) -> &LearnedStats {
         &self.stats
-    }
-
-    /// The cached encoder features of this sampler's map.
-    pub fn features(&self) -> &Arc<Features> {
-        &self.features
     }
 
     fn to_norm(&self, p: &Point<D>) -> [f64; D] {
@@ -502,10 +547,15 @@ impl<const D: usize> LearnedSampler<D> {
     ) -> Result<(), LearnedError> {
         let (tokens, mask, anchor) = self.inputs(node, &[], ctx);
         let (start, goal) = self.start_goal(ctx);
+        let Some(FeatureSource::Ready(features)) = &self.features else {
+            return Err(LearnedError::Inference(
+                "the map's features are not computed".into(),
+            ));
+        };
         let t = Instant::now();
         let result = self
             .model
-            .sample_params(&self.features, &tokens, &mask, &start, &goal);
+            .sample_params(features, &tokens, &mask, &start, &goal);
         self.stats.inference_calls += 1;
         self.stats.inference_time += t.elapsed();
         self.install(node, anchor, result?, rng)

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use super::LearnedSampler;
-use crate::learned::worker::{InferenceWorker, Request};
+use crate::learned::worker::{FeatureSource, InferenceWorker, Request};
 use crate::planning::{PlannerRng, SampleContext};
 
 /// What [`LearnedSampler::take_pending`] found.
@@ -26,6 +26,11 @@ pub(super) struct Pending {
     pub(super) node: u32,
     pub(super) anchor: Vec<f64>,
     pub(super) requested_at: u64,
+    /// Iterations until its prediction is used: `inference_lag`, twice
+    /// that for the first request of a map whose encoder runs on the
+    /// thread first (a 2D encoder pass costs about one call; waiting for
+    /// it would stall the planner, uniform samples meanwhile do not).
+    pub(super) lag: u64,
 }
 
 impl<const D: usize> LearnedSampler<D> {
@@ -53,8 +58,16 @@ impl<const D: usize> LearnedSampler<D> {
         };
         let (tokens, mask, anchor) = self.inputs(from, &tail, ctx);
         let (start, goal) = self.start_goal(ctx);
+        let mut lag = self.config.inference_lag;
         if self.worker.is_none() {
-            match InferenceWorker::spawn(self.model.clone(), self.features.clone()) {
+            if matches!(self.features, Some(FeatureSource::Deferred(_))) {
+                lag *= 2;
+            }
+            let Some(features) = self.features.take() else {
+                self.stats.last_error = Some("the inference thread stopped".into());
+                return;
+            };
+            match InferenceWorker::spawn(self.model.clone(), features) {
                 Ok(w) => self.worker = Some(w),
                 Err(e) => {
                     self.stats.last_error = Some(e.to_string());
@@ -83,6 +96,7 @@ impl<const D: usize> LearnedSampler<D> {
             node,
             anchor,
             requested_at: ctx.iteration,
+            lag,
         });
     }
 
@@ -98,7 +112,7 @@ impl<const D: usize> LearnedSampler<D> {
         let Some(p) = &self.in_flight else {
             return Take::Nothing;
         };
-        if ctx.iteration < p.requested_at + self.config.inference_lag {
+        if ctx.iteration < p.requested_at + p.lag {
             return Take::Waiting;
         }
         let Some(p) = self.in_flight.take() else {
@@ -112,6 +126,10 @@ impl<const D: usize> LearnedSampler<D> {
             return Take::Nothing;
         };
         self.stats.inference_time += reply.elapsed;
+        if let Some(encoder) = reply.encoder {
+            self.stats.encoder_calls += 1;
+            self.stats.encoder_time += encoder;
+        }
         match reply
             .result
             .and_then(|m| self.install(p.node, p.anchor, m, rng))
