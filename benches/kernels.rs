@@ -1,5 +1,6 @@
 //! Criterion benches of the planner's kernels, so that every change to them
-//! is measured: nearest neighbour, segment check, one RRT* iteration (as a
+//! is measured: nearest neighbour, segment check, the no-valid-path
+//! connectivity check, one RRT* iteration (as a
 //! 1000-iteration run), the map resampling for the model, the encoder and
 //! one sampler call (2D and 3D).
 //!
@@ -15,6 +16,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use rand::{Rng, SeedableRng};
 use rrtformer::engine::free_volume;
 use rrtformer::learned::{resample_occupancy, LearnedModel};
+use rrtformer::map::{connectivity, WorkBudget};
 use rrtformer::planning::nn::GridIndex;
 use rrtformer::planning::{
     plan, Bounds, GoalBiased, GridChecker, MotionValidator, PlannerRng, Point, Problem,
@@ -55,6 +57,22 @@ fn segment_check(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
+}
+
+/// The no-valid-path check that runs before every plan (`engine::plan`).
+fn connectivity_check(c: &mut Criterion) {
+    let budget = WorkBudget::unlimited();
+    for (name, scene) in [
+        ("paper2d seed 3", paper2d(3)),
+        ("large2d seed 0", large2d(0)),
+    ] {
+        let grid = &scene.grid;
+        let cell = |p: [f64; 2]| grid.world_to_cell(p).map(|v| v.floor() as usize);
+        let (a, z) = (cell(scene.start), cell(scene.goal));
+        c.bench_function(&format!("connectivity check ({name})"), |b| {
+            b.iter(|| connectivity::connected(grid, a, z, &budget))
+        });
+    }
 }
 
 fn rrt_star_iterations(c: &mut Criterion) {
@@ -123,6 +141,7 @@ criterion_group!(
     kernels,
     nearest_neighbour,
     segment_check,
+    connectivity_check,
     rrt_star_iterations,
     learned_kernels
 );

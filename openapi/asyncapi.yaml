@@ -235,6 +235,7 @@ components:
       - GOAL_OUTSIDE_MAP
       - START_OCCUPIED
       - GOAL_OCCUPIED
+      - FRAME_MISMATCH
       - INVALID_PARAMETER
       - UNKNOWN_PLANNER
       - UNSUPPORTED_MEDIA_TYPE
@@ -248,6 +249,18 @@ components:
       - TOO_MANY_SESSIONS
       - RATE_LIMITED
       - INTERNAL
+    Header:
+      description: '`std_msgs/Header`.'
+      type: object
+      additionalProperties: false
+      properties:
+        frame_id:
+          description: 'The pose''s frame: the map''s frame, or empty for "the map''s".'
+          type: string
+          example: map
+        stamp:
+          description: Accepted and ignored (`builtin_interfaces/Time`).
+          type: object
     ModelRef:
       description: 'Which learned model ran: compare the digests with `models/manifest.json`.'
       type: object
@@ -313,6 +326,22 @@ components:
             format: double
       required:
       - id
+    NavPath:
+      description: '`nav_msgs/Path`.'
+      type: object
+      additionalProperties: false
+      properties:
+        header:
+          description: The map's frame and the time the plan was made.
+          $ref: '#/components/schemas/Header'
+        poses:
+          description: Start first, goal last, about one map cell apart.
+          type: array
+          items:
+            $ref: '#/components/schemas/PoseStamped'
+      required:
+      - header
+      - poses
     PlanEvent:
       description: 'A `plan` message: the plan for `map_version`, and why it changed.'
       type: object
@@ -349,6 +378,14 @@ components:
           - type: 'null'
           - description: The learned model that guided sampling (`rrt_star_former` only).
             $ref: '#/components/schemas/ModelRef'
+        nav2_error_code:
+          description: |-
+            `status` as a `nav2_msgs/action/ComputePathToPose` result code: 0
+            `NONE`, 207 `TIMEOUT`, 208 `NO_VALID_PATH`.
+          type: integer
+          example: 0
+          format: int32
+          minimum: 0
         path:
           description: Waypoints in world coordinates, start first, goal last.
           type: array
@@ -360,6 +397,13 @@ components:
         planner:
           description: The planner that ran.
           type: string
+        ros_path:
+          oneOf:
+          - type: 'null'
+          - description: |-
+              `path` as a ROS `nav_msgs/Path`, when the request asked for
+              `"output": "nav_msgs/Path"`.
+            $ref: '#/components/schemas/NavPath'
         seed:
           description: The seed used (echoed when it was chosen at random).
           type: integer
@@ -369,21 +413,104 @@ components:
           description: Run statistics.
           $ref: '#/components/schemas/ResponseStats'
         status:
-          description: Solved or not.
+          description: Solved or not, and why not.
           $ref: '#/components/schemas/PlanStatus'
       required:
       - status
+      - nav2_error_code
       - path
       - cost
       - planner
       - seed
       - stats
     PlanStatus:
-      description: Whether a path was found.
+      description: |-
+        Whether a path was found, and if not, why (the distinctions Nav2's
+        `ComputePathToPose` makes; see `nav2_error_code`).
       type: string
       enum:
       - solved
+      - no_valid_path
+      - timeout
       - no_path
+    Point3:
+      description: '`geometry_msgs/Point`.'
+      type: object
+      additionalProperties: false
+      properties:
+        x:
+          description: x, world units.
+          type: number
+          format: double
+        y:
+          description: y, world units.
+          type: number
+          format: double
+        z:
+          description: z, world units (ignored on 2D maps). Default 0.
+          type: number
+          format: double
+      required:
+      - x
+      - y
+    Pose:
+      description: '`geometry_msgs/Pose`.'
+      type: object
+      additionalProperties: false
+      properties:
+        orientation:
+          oneOf:
+          - type: 'null'
+          - description: |-
+              `geometry_msgs/Quaternion`; the goal's heading in a `nav_msgs/Path`
+              answer. Default: the identity.
+            $ref: '#/components/schemas/Quaternion'
+        position:
+          description: '`geometry_msgs/Point`.'
+          $ref: '#/components/schemas/Point3'
+      required:
+      - position
+    PoseStamped:
+      description: '`geometry_msgs/PoseStamped`.'
+      type: object
+      additionalProperties: false
+      properties:
+        header:
+          oneOf:
+          - type: 'null'
+          - description: '`std_msgs/Header`: only `frame_id` is read.'
+            $ref: '#/components/schemas/Header'
+        pose:
+          description: The pose.
+          $ref: '#/components/schemas/Pose'
+      required:
+      - pose
+    Quaternion:
+      description: '`geometry_msgs/Quaternion`.'
+      type: object
+      additionalProperties: false
+      properties:
+        w:
+          description: w.
+          type: number
+          format: double
+        x:
+          description: x.
+          type: number
+          format: double
+        y:
+          description: y.
+          type: number
+          format: double
+        z:
+          description: z.
+          type: number
+          format: double
+      required:
+      - x
+      - y
+      - z
+      - w
     ReplanReason:
       description: Why a plan changed.
       type: string

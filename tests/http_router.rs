@@ -367,6 +367,43 @@ async fn map_errors() {
     );
 }
 
+/// A `PoseStamped` end in another frame than the map's is refused with the
+/// frames named; one in the map's frame plans, and an unreachable goal is
+/// a 200 `no_valid_path` with Nav2's code.
+#[tokio::test]
+async fn ros_poses_in_the_wrong_frame_are_refused_and_walled_goals_are_no_valid_path() {
+    let app = router();
+    let pose = |frame: &str, x: f64, y: f64| json!({"header": {"frame_id": frame}, "pose": {"position": {"x": x, "y": y}}});
+    let map = json!({"format": "grid", "size": [20, 15], "resolution": 1.0,
+                     "cells": vec![0i8; 20 * 15]});
+    let odom = json!({"map": map, "start": pose("odom", 2.5, 2.5), "goal": [17.5, 2.5]});
+    let body = plan_problem(&app, odom, ErrorCode::FrameMismatch).await;
+    assert!(
+        body["detail"].as_str().unwrap().contains("\"odom\""),
+        "{body}"
+    );
+    let ok = json!({"map": map, "start": pose("map", 2.5, 2.5), "goal": pose("", 17.5, 2.5),
+                    "planner_id": "GridBased"});
+    let resp = send(&app, plan_req(&ok)).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    let body = body_json(resp).await;
+    assert_eq!(body["status"], "solved", "{body}");
+    assert_eq!(body["path"][0], json!([2.5, 2.5]));
+    assert_eq!(body["nav2_error_code"], 0);
+    // A wall across the map at x = 10.
+    let cells: Vec<i8> = (0..20 * 15)
+        .map(|i| if i % 20 == 10 { 100 } else { 0 })
+        .collect();
+    let walled = json!({"map": {"format": "grid", "size": [20, 15], "resolution": 1.0, "cells": cells},
+                        "start": [2.5, 2.5], "goal": [17.5, 2.5]});
+    let resp = send(&app, plan_req(&walled)).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    let body = body_json(resp).await;
+    assert_eq!(body["status"], "no_valid_path", "{body}");
+    assert_eq!(body["nav2_error_code"], 208);
+    assert_eq!(body["stats"]["stop_reason"], "no_valid_path");
+}
+
 /// A start on a cell sent as unknown (−1) is refused as occupied, and the
 /// message says unknown (and how to plan through it).
 #[tokio::test]
@@ -827,6 +864,7 @@ async fn every_error_code_has_a_test_here() {
         ErrorCode::GoalOutsideMap,
         ErrorCode::StartOccupied,
         ErrorCode::GoalOccupied,
+        ErrorCode::FrameMismatch,
         ErrorCode::InvalidParameter,
         ErrorCode::UnknownPlanner,
         ErrorCode::UnsupportedMediaType,

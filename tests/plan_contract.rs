@@ -51,8 +51,8 @@ fn every_example_solves_with_a_consistent_response() {
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let r = &run.response;
         assert_eq!(r.status, PlanStatus::Solved, "{}", path.display());
-        assert_eq!(r.path.first().unwrap(), &req.start);
-        assert_eq!(r.path.last().unwrap(), &req.goal);
+        assert_eq!(r.path.first().unwrap(), &req.start.coords(2));
+        assert_eq!(r.path.last().unwrap(), &req.goal.coords(2));
         let length: f64 = r
             .path
             .windows(2)
@@ -143,7 +143,7 @@ fn informed_planner_and_time_cap() {
 }
 
 #[test]
-fn walled_off_goal_is_no_path_with_stats() {
+fn walled_off_goal_is_no_valid_path_before_any_planning() {
     let cells: Vec<i64> = (0..400)
         .map(|i| if i % 20 == 10 { 100 } else { 0 })
         .collect();
@@ -151,10 +151,46 @@ fn walled_off_goal_is_no_path_with_stats() {
     let r = execute(&request(v), &PlanContext::default())
         .unwrap()
         .response;
-    assert_eq!(r.status, PlanStatus::NoPath);
+    assert_eq!(r.status, PlanStatus::NoValidPath);
+    assert_eq!(r.nav2_error_code, 208);
     assert!(r.path.is_empty() && r.cost.is_none());
-    assert_eq!(r.stats.iterations, 2000);
-    assert!(r.stats.nodes > 1);
+    assert_eq!(r.stats.stop_reason, "no_valid_path");
+    assert_eq!((r.stats.iterations, r.stats.nodes), (0, 0));
+}
+
+#[test]
+fn a_budget_too_short_for_a_connected_hard_map_is_a_timeout() {
+    // A 400 x 400 serpentine: walls from alternate sides with one gap
+    // each, so the goal is reachable but far from any straight line.
+    let n = 400usize;
+    let cells: Vec<i64> = (0..n * n)
+        .map(|i| {
+            let (x, y) = (i % n, i / n);
+            let wall = x % 20 == 10;
+            let gap = if (x / 20) % 2 == 0 { y >= n - 3 } else { y < 3 };
+            if wall && !gap {
+                100
+            } else {
+                0
+            }
+        })
+        .collect();
+    let v = json!({"map": {"format": "grid", "size": [n, n], "cells": cells},
+                   "start": [2.5, 2.5], "goal": [397.5, 2.5], "params": {"max_time_ms": 20}});
+    let r = execute(&request(v.clone()), &PlanContext::default())
+        .unwrap()
+        .response;
+    assert_eq!(r.status, PlanStatus::Timeout);
+    assert_eq!(r.nav2_error_code, 207);
+    assert_eq!(r.stats.stop_reason, "time_budget");
+    // The same map under an iteration cap is `no_path`, not a timeout.
+    let mut capped = v;
+    capped["params"] = json!({"max_iterations": 50, "max_time_ms": 60000});
+    let r = execute(&request(capped), &PlanContext::default())
+        .unwrap()
+        .response;
+    assert_eq!(r.status, PlanStatus::NoPath);
+    assert_eq!(r.stats.stop_reason, "max_iterations");
 }
 
 #[test]
@@ -308,4 +344,105 @@ fn cli_prints_response_problem_and_svg() {
         .unwrap()
         .contains("/nonexistent/manifest.json"));
     let _ = std::fs::remove_file(&bad);
+}
+
+/// A `geometry_msgs/PoseStamped` as `ros2 topic echo --json` writes it.
+fn pose_stamped(frame: &str, x: f64, y: f64, yaw: f64) -> Value {
+    json!({
+        "header": {"stamp": {"sec": 1_700_000_000, "nanosec": 5}, "frame_id": frame},
+        "pose": {"position": {"x": x, "y": y, "z": 0.0},
+                 "orientation": {"x": 0.0, "y": 0.0, "z": (yaw / 2.0).sin(), "w": (yaw / 2.0).cos()}}
+    })
+}
+
+#[test]
+fn a_compute_path_to_pose_shaped_request_plans_like_the_array_form() {
+    // Nav2's field names: PoseStamped ends, `planner_id: GridBased`.
+    let ros = json!({"map": walled_map(), "planner_id": "GridBased",
+                     "start": pose_stamped("map", -1.0, 2.0, 0.0),
+                     "goal": pose_stamped("", 7.0, 2.0, 1.0),
+                     "params": {"seed": 4, "max_iterations": 3000}});
+    let plain = plan_value(
+        json!([-1.0, 2.0]),
+        json!([7.0, 2.0]),
+        json!({"seed": 4, "max_iterations": 3000}),
+    );
+    let a = execute(&request(ros), &PlanContext::default())
+        .unwrap()
+        .response;
+    let b = execute(&request(plain), &PlanContext::default())
+        .unwrap()
+        .response;
+    assert_eq!(a.status, PlanStatus::Solved);
+    assert_eq!(a.planner, b.planner);
+    assert_eq!(a.path, b.path);
+    assert_eq!(a.nav2_error_code, 0);
+    // Another frame than the map's is refused, naming both.
+    let odom = json!({"map": walled_map(), "start": pose_stamped("odom", -1.0, 2.0, 0.0), "goal": [7.0, 2.0]});
+    match execute(&request(odom), &PlanContext::default()) {
+        Err(e) => {
+            assert_eq!(e.code, ErrorCode::FrameMismatch);
+            assert!(
+                e.detail.contains("\"odom\"") && e.detail.contains("\"map\""),
+                "{}",
+                e.detail
+            );
+        }
+        Ok(r) => panic!("expected FRAME_MISMATCH, got {:?}", r.response.status),
+    }
+    // An occupancy_grid names its own frame.
+    let mut og = json!({"format": "occupancy_grid", "header": {"frame_id": "world"},
+        "info": {"resolution": 1.0, "width": 10, "height": 10,
+                 "origin": {"position": {"x": 0.0, "y": 0.0, "z": 0.0},
+                            "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}},
+        "data": vec![0; 100]});
+    let world = json!({"map": og.clone(), "start": pose_stamped("world", 1.5, 1.5, 0.0), "goal": [8.5, 8.5]});
+    assert!(execute(&request(world), &PlanContext::default()).is_ok());
+    og["header"]["frame_id"] = json!("map");
+    let wrong =
+        json!({"map": og, "start": pose_stamped("world", 1.5, 1.5, 0.0), "goal": [8.5, 8.5]});
+    assert_eq!(code_of(wrong), ErrorCode::FrameMismatch);
+}
+
+#[test]
+fn nav_msgs_path_output_has_a_pose_per_cell_facing_along_the_path() {
+    let v = json!({"map": walled_map(), "start": [-1.0, 2.0], "goal": pose_stamped("map", 7.0, 2.0, 0.7),
+                   "output": "nav_msgs/Path", "params": {"seed": 2, "max_iterations": 3000}});
+    let r = execute(&request(v), &PlanContext::default())
+        .unwrap()
+        .response;
+    let ros = r.ros_path.expect("asked for nav_msgs/Path");
+    assert_eq!(ros.header.frame_id, "map");
+    let poses = &ros.poses;
+    let first = &poses[0].pose.position;
+    let last = &poses.last().unwrap().pose;
+    assert_eq!((first.x, first.y), (-1.0, 2.0));
+    assert_eq!((last.position.x, last.position.y), (7.0, 2.0));
+    assert!((last.orientation.unwrap().yaw().unwrap() - 0.7).abs() < 1e-9);
+    // At most one cell (0.5 m) apart, and at least as many poses as cells
+    // of travel.
+    let cost = r.cost.unwrap();
+    assert!(poses.len() as f64 >= cost / 0.5);
+    for (i, w) in poses.windows(2).enumerate() {
+        let (a, b) = (&w[0].pose.position, &w[1].pose.position);
+        let d = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt();
+        assert!(d <= 0.5 + 1e-9 && d > 0.0, "pose {i}: {d}");
+        // Every pose but the goal faces its next one.
+        if i + 2 < poses.len() {
+            let yaw = w[0].pose.orientation.unwrap().yaw().unwrap();
+            assert!(
+                ((b.y - a.y).atan2(b.x - a.x) - yaw).abs() < 1e-9,
+                "pose {i}"
+            );
+        }
+    }
+    // The default stays the point array alone.
+    let plain = plan_value(json!([-1.0, 2.0]), json!([7.0, 2.0]), json!({"seed": 2}));
+    let body = serde_json::to_value(
+        execute(&request(plain), &PlanContext::default())
+            .unwrap()
+            .response,
+    )
+    .unwrap();
+    assert!(body.get("ros_path").is_none());
 }

@@ -5,6 +5,8 @@
 //! Layout:
 //! - [`map_spec`]: the map formats (grid, occupancy_grid, image, obstacles).
 //! - [`request`] / [`response`]: the plan request and response.
+//! - [`pose`] / [`nav_path`]: ROS shapes: `PoseStamped` ends, a
+//!   `nav_msgs/Path` answer.
 //! - [`planners`]: the planners a request can name.
 //! - [`problem`]: RFC 9457 problems and `ErrorCode`.
 //! - [`session`]: the planning-session bodies and stream messages.
@@ -13,7 +15,9 @@
 
 mod de;
 pub mod map_spec;
+pub mod nav_path;
 pub mod planners;
+pub mod pose;
 pub mod problem;
 pub mod request;
 pub mod response;

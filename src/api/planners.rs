@@ -16,6 +16,11 @@ pub enum PlannerKind {
     RrtStarFormer,
 }
 
+/// Nav2's stock `planner_id` (the `GridBased` plugin of its default
+/// configuration): a request that names it gets the default planner
+/// (`PlanRequest::planner_name`).
+pub const NAV2_DEFAULT_PLANNER_ID: &str = "GridBased";
+
 impl PlannerKind {
     /// Every planner, in listing order.
     pub const ALL: [PlannerKind; 3] = [

@@ -29,6 +29,8 @@ pub enum ErrorCode {
     StartOccupied,
     /// The goal touches an (inflated) obstacle.
     GoalOccupied,
+    /// A `PoseStamped` start or goal names another frame than the map's.
+    FrameMismatch,
     /// A parameter is out of range or not finite.
     InvalidParameter,
     /// The planner name is not known.
@@ -61,7 +63,7 @@ pub enum ErrorCode {
 
 impl ErrorCode {
     /// Every code, for documentation and tests.
-    pub const ALL: [ErrorCode; 21] = [
+    pub const ALL: [ErrorCode; 22] = [
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
@@ -70,6 +72,7 @@ impl ErrorCode {
         ErrorCode::GoalOutsideMap,
         ErrorCode::StartOccupied,
         ErrorCode::GoalOccupied,
+        ErrorCode::FrameMismatch,
         ErrorCode::InvalidParameter,
         ErrorCode::UnknownPlanner,
         ErrorCode::UnsupportedMediaType,
@@ -96,6 +99,7 @@ impl ErrorCode {
             ErrorCode::GoalOutsideMap => "GOAL_OUTSIDE_MAP",
             ErrorCode::StartOccupied => "START_OCCUPIED",
             ErrorCode::GoalOccupied => "GOAL_OCCUPIED",
+            ErrorCode::FrameMismatch => "FRAME_MISMATCH",
             ErrorCode::InvalidParameter => "INVALID_PARAMETER",
             ErrorCode::UnknownPlanner => "UNKNOWN_PLANNER",
             ErrorCode::UnsupportedMediaType => "UNSUPPORTED_MEDIA_TYPE",
@@ -128,11 +132,28 @@ impl ErrorCode {
             | ErrorCode::GoalOutsideMap
             | ErrorCode::StartOccupied
             | ErrorCode::GoalOccupied
+            | ErrorCode::FrameMismatch
             | ErrorCode::InvalidParameter
             | ErrorCode::UnknownPlanner
             | ErrorCode::InvalidUpdate
             | ErrorCode::BudgetExceeded => 422,
             ErrorCode::Internal => 500,
+        }
+    }
+
+    /// The `nav2_msgs/action/ComputePathToPose` result code a Nav2 planner
+    /// server would give for this problem (200 `UNKNOWN` where Nav2 has
+    /// none closer): a bridge can forward it as the action's `error_code`.
+    pub fn nav2_error_code(self) -> u16 {
+        match self {
+            ErrorCode::UnknownPlanner => 201,
+            ErrorCode::FrameMismatch => 202,
+            ErrorCode::StartOutsideMap => 203,
+            ErrorCode::GoalOutsideMap => 204,
+            ErrorCode::StartOccupied => 205,
+            ErrorCode::GoalOccupied => 206,
+            ErrorCode::BudgetExceeded => 207,
+            _ => 200,
         }
     }
 
@@ -147,6 +168,7 @@ impl ErrorCode {
             ErrorCode::GoalOutsideMap => "The goal is outside the map",
             ErrorCode::StartOccupied => "The start is in collision",
             ErrorCode::GoalOccupied => "The goal is in collision",
+            ErrorCode::FrameMismatch => "The pose is not in the map's frame",
             ErrorCode::InvalidParameter => "A parameter is invalid",
             ErrorCode::UnknownPlanner => "Unknown planner",
             ErrorCode::UnsupportedMediaType => "Unsupported media type",

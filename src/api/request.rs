@@ -5,6 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::map_spec::MapSpec;
+use super::nav_path::OutputFormat;
+use super::planners::NAV2_DEFAULT_PLANNER_ID;
+use super::pose::Position;
 use super::problem::{ApiError, ErrorCode};
 
 /// `POST /v1/plan` body and `rrtformer plan` input.
@@ -13,19 +16,64 @@ use super::problem::{ApiError, ErrorCode};
 pub struct PlanRequest {
     /// The map, in one of the supported formats.
     pub map: MapSpec,
-    /// Start, world coordinates (2 or 3 numbers, matching the map).
-    #[schema(min_items = 2, max_items = 3, example = json!([2.5, 2.5]))]
-    pub start: Vec<f64>,
-    /// Goal, world coordinates.
-    #[schema(min_items = 2, max_items = 3, example = json!([17.5, 2.5]))]
-    pub goal: Vec<f64>,
-    /// Planner name; see [`super::planners::PlannerKind`]. Default `rrt_star`.
-    #[serde(default)]
+    /// Start: world coordinates (2 or 3 numbers, matching the map), or a
+    /// `geometry_msgs/PoseStamped` in the map's frame.
+    #[schema(example = json!([2.5, 2.5]))]
+    pub start: Position,
+    /// Goal, like `start`.
+    #[schema(example = json!([17.5, 2.5]))]
+    pub goal: Position,
+    /// Planner name; see `GET /v1/planners`. Also accepted as `planner_id`
+    /// (Nav2's `ComputePathToPose` field); `GridBased` (Nav2's default
+    /// planner id) or an empty name means the default planner.
+    #[serde(default, alias = "planner_id")]
     #[schema(example = "rrt_star")]
     pub planner: Option<String>,
     /// Optional parameters; every one has a documented default.
     #[serde(default)]
     pub params: PlanParams,
+    /// `nav_msgs/Path` also returns the path as a ROS `nav_msgs/Path` in
+    /// `ros_path` (the map's frame, one pose per cell, headings along the
+    /// path). Default `path`: the point array only. `POST /v1/plan` only
+    /// (sessions ignore it).
+    #[serde(default, skip_serializing_if = "is_default_output")]
+    pub output: OutputFormat,
+}
+
+fn is_default_output(o: &OutputFormat) -> bool {
+    *o == OutputFormat::Path
+}
+
+impl PlanRequest {
+    /// The planner the request names: `None` for the default, which also
+    /// covers Nav2's stock `planner_id` `GridBased` and an empty name
+    /// (Nav2's "the only planner").
+    pub fn planner_name(&self) -> Option<&str> {
+        self.planner
+            .as_deref()
+            .filter(|n| !n.is_empty() && *n != NAV2_DEFAULT_PLANNER_ID)
+    }
+
+    /// The start and goal coordinates for a `dim`-dimensional map, once
+    /// both are known to be in the map's frame.
+    ///
+    /// # Errors
+    /// `FRAME_MISMATCH` naming the end and both frames.
+    pub fn ends(&self, dim: usize) -> Result<(Vec<f64>, Vec<f64>), ApiError> {
+        let map_frame = self.map.frame_id();
+        for (name, end) in [("start", &self.start), ("goal", &self.goal)] {
+            end.check_frame(map_frame).map_err(|frame| {
+                ApiError::new(
+                    ErrorCode::FrameMismatch,
+                    format!(
+                        "{name} is in frame {frame:?} but the map is in {map_frame:?}; \
+                         transform it into the map's frame (or leave header.frame_id empty)"
+                    ),
+                )
+            })?;
+        }
+        Ok((self.start.coords(dim), self.goal.coords(dim)))
+    }
 }
 
 /// Planner parameters as sent; an absent key means "use the default".

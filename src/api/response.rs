@@ -2,21 +2,49 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Whether a path was found.
+use super::nav_path::NavPath;
+
+/// Whether a path was found, and if not, why (the distinctions Nav2's
+/// `ComputePathToPose` makes; see `nav2_error_code`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PlanStatus {
     /// A validated path from start to goal is in `path`.
     Solved,
-    /// No path within the budget; `path` is empty, stats are kept.
+    /// No path exists: the start and goal are not joined by free cells of
+    /// the (inflated) map. Found before planning, in milliseconds; no
+    /// budget, planner or seed would find one.
+    NoValidPath,
+    /// The time budget (`max_time_ms`) ran out before a path was found
+    /// (one may exist: retry with a longer budget).
+    Timeout,
+    /// Another limit stopped the search first (`max_iterations`, the tree's
+    /// node cap, or cancellation; see `stats.stop_reason`).
     NoPath,
+}
+
+impl PlanStatus {
+    /// The matching `nav2_msgs/action/ComputePathToPose` result code: `NONE`
+    /// (0), `TIMEOUT` (207) or `NO_VALID_PATH` (208; also for a search
+    /// stopped by its iteration or node cap, as Nav2's planners report it).
+    pub fn nav2_error_code(self) -> u16 {
+        match self {
+            PlanStatus::Solved => 0,
+            PlanStatus::Timeout => 207,
+            PlanStatus::NoValidPath | PlanStatus::NoPath => 208,
+        }
+    }
 }
 
 /// `POST /v1/plan` response and `rrtformer plan` output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct PlanResponse {
-    /// Solved or not.
+    /// Solved or not, and why not.
     pub status: PlanStatus,
+    /// `status` as a `nav2_msgs/action/ComputePathToPose` result code: 0
+    /// `NONE`, 207 `TIMEOUT`, 208 `NO_VALID_PATH`.
+    #[schema(example = 0)]
+    pub nav2_error_code: u16,
     /// Waypoints in world coordinates, start first, goal last.
     pub path: Vec<Vec<f64>>,
     /// Length of `path` (world units); `null` when there is no path.
@@ -31,6 +59,10 @@ pub struct PlanResponse {
     pub model: Option<ModelRef>,
     /// Run statistics.
     pub stats: ResponseStats,
+    /// `path` as a ROS `nav_msgs/Path`, when the request asked for
+    /// `"output": "nav_msgs/Path"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ros_path: Option<NavPath>,
 }
 
 /// Which learned model ran: compare the digests with `models/manifest.json`.

@@ -39,6 +39,7 @@ pub use plan::{plan, Plan};
 pub use respond::{plan_response, tree_edges, TreeEdges};
 pub use solve::{free_volume, solve, LearnedReport, Solution, MAX_TREE_NODES};
 
+use crate::api::nav_path::{NavPath, OutputFormat, Stamp};
 use crate::api::planners::PlannerKind;
 use crate::api::problem::ApiError;
 use std::time::{Duration, Instant};
@@ -65,7 +66,7 @@ pub struct PlanRun {
 /// that fails independent validation becomes `INTERNAL` (never returned).
 pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError> {
     // Reject an unknown name before the (possibly large) map is parsed.
-    if let Some(name) = req.planner.as_deref() {
+    if let Some(name) = req.planner_name() {
         PlannerKind::from_name(name)?;
     }
     let options = req.params.map_options()?;
@@ -73,7 +74,7 @@ pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError
     let grid = req
         .map
         .to_grid_within(&options, &ctx.map, &ctx.work_budget())?;
-    let kind = planner_for(req.planner.as_deref(), &req.params, grid.dimension(), ctx)?;
+    let kind = planner_for(req.planner_name(), &req.params, grid.dimension(), ctx)?;
     match grid {
         AnyGrid::D2(g) => execute_on(req, kind, g, ctx, AnyGrid::D2),
         AnyGrid::D3(g) => execute_on(req, kind, g, ctx, AnyGrid::D3),
@@ -134,7 +135,8 @@ fn execute_on<const D: usize>(
     ctx: &PlanContext,
     wrap: fn(Grid<D>) -> AnyGrid,
 ) -> Result<PlanRun, ApiError> {
-    let job = PlanJob::from_request_parts(&grid, &req.start, &req.goal, kind, &req.params, ctx)
+    let (start, goal) = req.ends(D)?;
+    let job = PlanJob::from_request_parts(&grid, &start, &goal, kind, &req.params, ctx)
         .map_err(|e| name_unknown_blocker(e, req, &grid, ctx))?;
     let plan = plan(&job, ctx, None)?;
     let tree_edges = if ctx.keep_tree {
@@ -142,7 +144,16 @@ fn execute_on<const D: usize>(
     } else {
         Vec::new()
     };
-    let response = plan_response(&plan);
+    let mut response = plan_response(&plan);
+    if req.output == OutputFormat::NavMsgsPath {
+        response.ros_path = Some(NavPath::from_points(
+            &response.path,
+            grid.resolution(),
+            req.map.frame_id(),
+            req.goal.yaw(),
+            Stamp::now(),
+        ));
+    }
     Ok(PlanRun {
         response,
         grid: wrap(grid),

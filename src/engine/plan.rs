@@ -1,6 +1,8 @@
 //! [`plan`]: one job from planner to a checked path — solve, smooth, and
 //! the independent validation, in this one place.
 
+use std::time::Instant;
+
 use rand::SeedableRng;
 
 use super::context::PlanContext;
@@ -8,6 +10,7 @@ use super::error::EngineError;
 use super::job::PlanJob;
 use super::solve::{solve, LearnedReport, Solution};
 use crate::api::planners::PlannerKind;
+use crate::map::connectivity;
 use crate::planning::{self, smoothing, GridChecker, PlanStats, PlannerRng, StopReason, Tree};
 use crate::validate::validate_path;
 
@@ -54,6 +57,13 @@ impl<const D: usize> Plan<D> {
 /// given, smooths when asked, and checks the path with the independent
 /// validator before it is returned.
 ///
+/// First, a flood over the grid's free cells checks that the start and
+/// goal are joined at all ([`connectivity::connected`]); when they are not,
+/// no planner runs and the plan stops with [`StopReason::NoValidPath`]
+/// (`warm` is kept for the next run). On an open map the flood ends as soon
+/// as it reaches the goal; a flood that outlasts the request's budget
+/// leaves the question to the planner.
+///
 /// # Errors
 /// [`EngineError::ModelUnavailable`] from [`solve`];
 /// [`EngineError::InvalidPath`] when the validator rejects the path (a
@@ -63,6 +73,25 @@ pub fn plan<const D: usize>(
     ctx: &PlanContext,
     warm: Option<Tree<D>>,
 ) -> Result<Plan<D>, EngineError> {
+    let checked = Instant::now();
+    if !reachable(job, ctx) {
+        return Ok(Plan {
+            kind: job.kind(),
+            seed: job.params().seed,
+            path: Vec::new(),
+            cost: None,
+            raw_cost: None,
+            smoothed_cost: None,
+            stop_reason: StopReason::NoValidPath,
+            stats: PlanStats {
+                planning_time_ms: checked.elapsed().as_secs_f64() * 1e3,
+                ..PlanStats::default()
+            },
+            learned: None,
+            reused_nodes: None,
+            tree: warm.unwrap_or_else(|| Tree::new(job.start().into())),
+        });
+    }
     let reused_nodes = warm.as_ref().map(|t| t.len() - 1);
     let Solution { outcome, learned } = solve(job, ctx, warm)?;
     let params = job.params();
@@ -95,4 +124,17 @@ pub fn plan<const D: usize>(
         reused_nodes,
         tree: outcome.tree,
     })
+}
+
+/// Whether the job's start and goal cells are joined by free cells; `true`
+/// (let the planner try) when the flood ran out of budget.
+fn reachable<const D: usize>(job: &PlanJob<'_, D>, ctx: &PlanContext) -> bool {
+    let grid = job.grid();
+    let size = grid.size();
+    let cell = |p: [f64; D]| -> [usize; D] {
+        let c = grid.world_to_cell(p);
+        std::array::from_fn(|a| (c[a].floor().max(0.0) as usize).min(size[a] - 1))
+    };
+    let (start, goal) = (cell(job.start()), cell(job.goal()));
+    connectivity::connected(grid, start, goal, &ctx.work_budget()).unwrap_or(true)
 }

@@ -5,7 +5,7 @@
 use super::plan::Plan;
 use super::solve::ms;
 use crate::api::response::{PlanResponse, PlanStatus, ResponseStats};
-use crate::planning::Tree;
+use crate::planning::{StopReason, Tree};
 
 /// Tree edges, world coordinates, for drawing.
 pub type TreeEdges = Vec<(Vec<f64>, Vec<f64>)>;
@@ -14,12 +14,15 @@ pub type TreeEdges = Vec<(Vec<f64>, Vec<f64>)>;
 pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
     let stats = &plan.stats;
     let learned = plan.learned.as_ref();
+    let status = match plan.stop_reason {
+        _ if plan.solved() => PlanStatus::Solved,
+        StopReason::NoValidPath => PlanStatus::NoValidPath,
+        StopReason::TimeBudget => PlanStatus::Timeout,
+        _ => PlanStatus::NoPath,
+    };
     PlanResponse {
-        status: if plan.solved() {
-            PlanStatus::Solved
-        } else {
-            PlanStatus::NoPath
-        },
+        status,
+        nav2_error_code: status.nav2_error_code(),
         path: plan.path.iter().map(|p| p.to_vec()).collect(),
         cost: plan.cost,
         planner: plan.kind.name().to_string(),
@@ -49,6 +52,7 @@ pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
             engaged_at_iteration: learned.and_then(|l| l.engaged_at),
             reused_nodes: plan.reused_nodes,
         },
+        ros_path: None,
     }
 }
 

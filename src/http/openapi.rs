@@ -351,8 +351,8 @@ mod tests {
             serde_json::from_str(PLAN_RESPONSE_EXAMPLE).unwrap();
         let grid: PlanRequest = serde_json::from_str(PLAN_EXAMPLES[0].2).unwrap();
         assert_eq!(response.seed, grid.params.seed.unwrap());
-        assert_eq!(response.path.first(), Some(&grid.start));
-        assert_eq!(response.path.last(), Some(&grid.goal));
+        assert_eq!(response.path.first(), Some(&grid.start.coords(2)));
+        assert_eq!(response.path.last(), Some(&grid.goal.coords(2)));
         assert_eq!(
             json["paths"]["/v1/plan"]["post"]["responses"]["200"]["content"]["application/json"]
                 ["example"],

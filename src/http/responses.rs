@@ -27,6 +27,9 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::GoalOutsideMap => "goal (17.5, -1) is outside the map",
         ErrorCode::StartOccupied => "start (10.5, 2.5) is in collision",
         ErrorCode::GoalOccupied => "goal (17.5, 2.5) is in collision",
+        ErrorCode::FrameMismatch => {
+            "start is in frame \"odom\" but the map is in \"map\"; transform it into the map's frame (or leave header.frame_id empty)"
+        }
         ErrorCode::InvalidParameter => "goal_bias must be in [0, 1], got 1.5",
         ErrorCode::UnknownPlanner => {
             "unknown planner \"rrt\"; known planners: rrt_star_former, rrt_star, informed_rrt_star"

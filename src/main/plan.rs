@@ -39,8 +39,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     };
     // Loading the models takes a while: skip it for a planner that needs none.
     let needs_models = req
-        .planner
-        .as_deref()
+        .planner_name()
         .is_none_or(|name| PlannerKind::from_name(name).is_ok_and(|k| k.learned()));
     // A model that cannot load is reported only when the plan gets to it:
     // a malformed map, start or goal is still a 422 with its own reason.
@@ -72,12 +71,13 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     .map_err(|e| anyhow!("cannot serialise the response: {e}"))?;
     println!("{out}");
     if let Some(path) = args.svg {
+        let dim = run.grid.dimension();
         let doc = render::svg(&render::Drawing {
             grid: &run.grid,
             tree_edges: &run.tree_edges,
             path: &run.response.path,
-            start: &req.start,
-            goal: &req.goal,
+            start: &req.start.coords(dim),
+            goal: &req.goal.coords(dim),
         });
         std::fs::write(&path, doc).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
     }

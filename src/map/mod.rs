@@ -11,8 +11,11 @@
 //!   `map_server`.
 //! - [`decode`]: each request map format's fields → an inflated grid.
 //! - [`budget`]: the deadline and cancellation that bound map building.
+//! - [`connectivity`]: whether two cells are joined by free cells (the
+//!   exact "no path exists" test).
 
 pub mod budget;
+pub mod connectivity;
 pub mod decode;
 pub mod grid;
 pub mod image;

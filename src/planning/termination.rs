@@ -24,6 +24,9 @@ pub enum StopReason {
     CostThreshold,
     /// The cancellation flag was raised.
     Cancelled,
+    /// The start and goal are not joined by free cells, so no path exists:
+    /// found before planning (`map::connectivity`), the planner did not run.
+    NoValidPath,
 }
 
 impl StopReason {
@@ -36,6 +39,7 @@ impl StopReason {
             StopReason::FirstSolution => "first_solution",
             StopReason::CostThreshold => "cost_threshold",
             StopReason::Cancelled => "cancelled",
+            StopReason::NoValidPath => "no_valid_path",
         }
     }
 }

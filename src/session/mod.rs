@@ -205,7 +205,7 @@ impl AnySession {
         if !(replan_time_ms.is_finite() && replan_time_ms > 0.0) {
             return Err(SessionError::InvalidReplanTime(replan_time_ms));
         }
-        if let Some(name) = req.planner.as_deref() {
+        if let Some(name) = req.planner_name() {
             PlannerKind::from_name(name).map_err(rejected)?;
         }
         let options = req.params.map_options().map_err(rejected)?;
@@ -221,7 +221,7 @@ impl AnySession {
             .map_err(rejected)?;
         let settings = |resolution: f64| Settings {
             options,
-            planner: req.planner.clone(),
+            planner: req.planner_name().map(str::to_string),
             params: req.params.clone(),
             replan_time_ms,
             // A bad step is refused by the first plan.
@@ -286,8 +286,8 @@ impl<const D: usize> Session<D> {
             .map_err(rejected)?;
         let kind =
             planner_for(settings.planner.as_deref(), &req.params, D, ctx).map_err(rejected)?;
-        let job =
-            PlanJob::from_request_parts(&grid, &req.start, &req.goal, kind, &req.params, ctx)?;
+        let (start, goal) = req.ends(D).map_err(rejected)?;
+        let job = PlanJob::from_request_parts(&grid, &start, &goal, kind, &req.params, ctx)?;
         let (robot, goal) = (job.start(), job.goal());
         let first = plan_kept(&job, ctx, None)?;
         Ok(Self {

@@ -348,7 +348,7 @@ fn open_refuses_what_a_plan_request_refuses_with_typed_errors() {
     let e = AnySession::open(&request(), Some(0.0), &ctx).unwrap_err();
     assert_eq!(e, SessionError::InvalidReplanTime(0.0));
     let mut req = request();
-    req.start = vec![25.0, 5.0];
+    req.start = vec![25.0, 5.0].into();
     let e = AnySession::open(&req, None, &ctx).unwrap_err();
     assert!(
         matches!(
@@ -360,7 +360,7 @@ fn open_refuses_what_a_plan_request_refuses_with_typed_errors() {
         ),
         "{e:?}"
     );
-    req.start = vec![1.5];
+    req.start = vec![1.5].into();
     let e = AnySession::open(&req, None, &ctx).unwrap_err();
     assert!(
         matches!(&e, SessionError::Engine(EngineError::Rejected(api)) if api.detail.contains("coordinates")),

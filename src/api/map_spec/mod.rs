@@ -43,6 +43,7 @@ mod de;
 
 use serde::{Deserialize, Serialize};
 
+use crate::api::pose::DEFAULT_MAP_FRAME;
 use crate::map::decode::{self, Cells, GridFields, MapFields, ObstacleFields, OccupancyFields};
 use crate::map::image::{MapMode, MapServerMeta, NegateFlag};
 use crate::map::{AnyGrid, MapError, MapLimits, MapOptions, WorkBudget};
@@ -95,7 +96,8 @@ pub struct GridSpec {
 /// rosbridge serialises it; `header` and other extra fields are ignored.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct OccupancyGridSpec {
-    /// `std_msgs/Header`; ignored.
+    /// `std_msgs/Header`: its `frame_id` is the map's frame (default
+    /// `map`), which `PoseStamped` ends must name; the rest is ignored.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub header: Option<serde_json::Value>,
     /// `nav_msgs/MapMetaData`.
@@ -312,6 +314,22 @@ impl ImageSpec {
 }
 
 impl MapSpec {
+    /// The map's frame: an `occupancy_grid`'s `header.frame_id` when it
+    /// names one, otherwise `map` (ROS's global frame). `PoseStamped` ends
+    /// must be in it.
+    pub fn frame_id(&self) -> &str {
+        match self {
+            MapSpec::OccupancyGrid(o) => o
+                .header
+                .as_ref()
+                .and_then(|h| h.get("frame_id"))
+                .and_then(|f| f.as_str())
+                .filter(|f| !f.is_empty())
+                .unwrap_or(DEFAULT_MAP_FRAME),
+            _ => DEFAULT_MAP_FRAME,
+        }
+    }
+
     /// The cells the map says it has, before decoding it (`None` for an
     /// `image`, whose size is in the file): the product of `size`, of
     /// `info.width · info.height`, or of the `obstacles` bounds over the

@@ -22,8 +22,11 @@ pub fn plan_dto<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
 /// blocked): no path, zero counters, and the planner and seed it would
 /// have run with.
 fn no_run<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
+    // A blocked end: no path can exist until the map or the ends change.
+    let status = PlanStatus::NoValidPath;
     PlanResponse {
-        status: PlanStatus::NoPath,
+        status,
+        nav2_error_code: status.nav2_error_code(),
         path: Vec::new(),
         cost: None,
         planner: plan.planner().name().to_string(),
@@ -53,6 +56,7 @@ fn no_run<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
             engaged_at_iteration: None,
             reused_nodes: None,
         },
+        ros_path: None,
     }
 }
 
@@ -155,7 +159,8 @@ mod tests {
         assert_eq!(
             blocked,
             json!({
-                "status": "no_path", "path": [], "cost": null, "planner": "rrt_star", "seed": 3,
+                "status": "no_valid_path", "nav2_error_code": 208, "path": [], "cost": null,
+                "planner": "rrt_star", "seed": 3,
                 "stats": {
                     "time_to_first_solution_ms": null, "iterations_to_first_solution": null,
                     "nodes_at_first_solution": null, "initial_cost": null, "final_cost": null,
