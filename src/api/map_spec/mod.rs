@@ -869,9 +869,17 @@ mod tests {
             let grid = spec
                 .to_grid(&MapOptions::default(), &MapLimits::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let dim = match &grid {
+                AnyGrid::D2(_) => 2,
+                AnyGrid::D3(_) => 3,
+            };
             let points: Vec<Vec<f64>> = ["start", "goal"]
                 .iter()
-                .map(|k| serde_json::from_value(req[*k].clone()).unwrap())
+                .map(|k| {
+                    let p: crate::api::pose::Position =
+                        serde_json::from_value(req[*k].clone()).unwrap();
+                    p.coords(dim)
+                })
                 .collect();
             for p in &points {
                 let ok = match &grid {
@@ -894,7 +902,12 @@ mod tests {
                 };
                 assert!(ok, "{}: {p:?} is not clear", path.display());
             }
-            assert_eq!(req["planner"], "rrt_star");
+            // Pinned to the default planner (by name, or by Nav2's id).
+            assert!(
+                req["planner"] == "rrt_star" || req["planner_id"] == "GridBased",
+                "{}",
+                path.display()
+            );
             seen += 1;
         }
         assert!(seen >= 8, "only {seen} examples");
