@@ -30,7 +30,7 @@ pub struct PlanRequest {
     #[schema(example = "rrt_star")]
     pub planner: Option<String>,
     /// Optional parameters; every one has a documented default.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "params_object")]
     pub params: PlanParams,
     /// `nav_msgs/Path` also returns the path as a ROS `nav_msgs/Path` in
     /// `ros_path` (the map's frame, one pose per cell, headings along the
@@ -42,6 +42,27 @@ pub struct PlanRequest {
 
 fn is_default_output(o: &OutputFormat) -> bool {
     *o == OutputFormat::Path
+}
+
+/// `params` as a JSON object only: serde's derive would also take a
+/// struct written as an array (`"params": [null, null]`), which the schema
+/// does not allow.
+fn params_object<'de, D: serde::Deserializer<'de>>(d: D) -> Result<PlanParams, D::Error> {
+    struct ParamsVisitor;
+
+    impl<'de> serde::de::Visitor<'de> for ParamsVisitor {
+        type Value = PlanParams;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("params as an object")
+        }
+
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<PlanParams, A::Error> {
+            PlanParams::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+
+    d.deserialize_map(ParamsVisitor)
 }
 
 impl PlanRequest {
@@ -314,6 +335,31 @@ impl PlanParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn params_must_be_an_object() {
+        let req = |params: serde_json::Value| {
+            serde_json::from_value::<PlanRequest>(serde_json::json!({
+                "map": {"format": "grid", "size": [1, 1], "cells": [0]},
+                "start": [0.5, 0.5], "goal": [0.5, 0.5], "params": params
+            }))
+        };
+        assert_eq!(
+            req(serde_json::json!({"seed": 3})).unwrap().params.seed,
+            Some(3)
+        );
+        let e = req(serde_json::json!([null, null]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("params as an object"), "{e}");
+        // Absent is the defaults.
+        let none: PlanRequest = serde_json::from_value(serde_json::json!({
+            "map": {"format": "grid", "size": [1, 1], "cells": [0]},
+            "start": [0.5, 0.5], "goal": [0.5, 0.5]
+        }))
+        .unwrap();
+        assert_eq!(none.params, PlanParams::default());
+    }
 
     #[test]
     fn defaults_scale_with_resolution() {

@@ -94,7 +94,9 @@ mod tests {
         assert_eq!(content_type, "application/json");
         assert_eq!(body, openapi::document_json().as_bytes());
         let served: serde_json::Value = serde_json::from_slice(&body).unwrap();
-        assert_eq!(served, serde_json::to_value(openapi::document()).unwrap());
+        let mut generated = serde_json::to_value(openapi::document()).unwrap();
+        crate::http::openapi_exact::tighten(&mut generated);
+        assert_eq!(served, generated);
     }
 
     #[tokio::test]

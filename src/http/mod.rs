@@ -13,7 +13,9 @@
 //!   the handlers, the stream and the background improvements.
 //! - [`openapi`]: the OpenAPI 3.1 document (`/openapi.json`), built from
 //!   the handlers; [`responses`] and [`examples`]: the reusable error
-//!   responses and the examples the handlers' annotations name.
+//!   responses and the examples the handlers' annotations name;
+//!   [`openapi_exact`]: what the derives cannot say (exactly one of two
+//!   fields, item bounds, closed update variants, links).
 //! - [`asyncapi`]: the AsyncAPI 3.0 document of the session stream.
 //! - [`docs`]: the offline Swagger UI page (`/docs`).
 //!
@@ -28,6 +30,7 @@ pub mod extract;
 pub mod metrics;
 pub mod middleware;
 pub mod openapi;
+pub mod openapi_exact;
 pub mod pool;
 pub mod responses;
 pub mod routes;

@@ -209,15 +209,16 @@ pub fn document() -> utoipa::openapi::OpenApi {
 }
 
 static DOCUMENT_JSON: LazyLock<String> = LazyLock::new(|| {
-    let mut text = document()
-        .to_pretty_json()
-        .expect("the OpenAPI document serialises");
+    let mut doc = serde_json::to_value(document()).expect("the OpenAPI document serialises");
+    super::openapi_exact::tighten(&mut doc);
+    let mut text = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
     text.push('\n');
     text
 });
 
 /// The document as pretty JSON ending in a newline (what `rrtformer
-/// openapi` prints and `GET /openapi.json` serves). Built once; the router
+/// openapi` prints and `GET /openapi.json` serves), with the rules of
+/// [`super::openapi_exact`] applied. Built once; the router
 /// builds it at start-up, so no request ever does.
 pub fn document_json() -> &'static str {
     &DOCUMENT_JSON
@@ -466,8 +467,13 @@ mod tests {
             ["text/plain"]
         );
         // Deterministic: building twice gives the same text.
-        let mut again = document().to_pretty_json().unwrap();
+        let mut doc = serde_json::to_value(document()).unwrap();
+        super::super::openapi_exact::tighten(&mut doc);
+        let mut again = serde_json::to_string_pretty(&doc).unwrap();
         again.push('\n');
-        assert_eq!(again, document_json());
+        assert!(
+            again == document_json(),
+            "the document differs between builds"
+        );
     }
 }

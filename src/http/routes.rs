@@ -33,9 +33,11 @@ use crate::api::response::PlanResponse;
     description = "Validates the map, start, goal and parameters, builds the map and plans on \
                    a worker thread within `params.max_time_ms` (capped by the service's \
                    `max_time_ms`; building the map counts against it), checks the path \
-                   independently and returns it. `status` is `no_path` (still 200) when the \
-                   budget ran out without a solution; 422 `BUDGET_EXCEEDED` when it ran out \
-                   before planning could start. The body may be gzip-compressed \
+                   independently and returns it. Without a path it is still a 200: `status` \
+                   is `no_valid_path` when the start and goal are not connected (found before \
+                   planning), `timeout` when the budget ran out first, `no_path` when \
+                   another limit did; 422 `BUDGET_EXCEEDED` when the budget ran out before \
+                   planning could start. The body may be gzip-compressed \
                    (`Content-Encoding: gzip`).",
     params(
         ("Content-Encoding" = Option<String>, Header,
@@ -58,8 +60,8 @@ use crate::api::response::PlanResponse;
         ),
     ),
     responses(
-        (status = 200, description = "Planned: `solved` with a validated path, or `no_path` \
-                                      within the budget.",
+        (status = 200, description = "Planned: `solved` with a validated path, or \
+                                      `no_valid_path`, `timeout` or `no_path` without one.",
          body = PlanResponse, example = json!(plan_response_example())),
         (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),

@@ -60,13 +60,53 @@ pub enum MapMode {
 
 /// map_server's `negate`, written either as 0/1 or as false/true. Its
 /// OpenAPI schema is `api::map_spec::NegateFlagSchema`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(untagged)]
 pub enum NegateFlag {
     /// `true` / `false`.
     Bool(bool),
     /// `0` / `1`.
     Int(i64),
+}
+
+// A bool or an integer (`1.0` counts as `1`, as JSON Schema's `integer`
+// does); anything else is an error that says what `negate` takes.
+impl<'de> Deserialize<'de> for NegateFlag {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct FlagVisitor;
+
+        impl serde::de::Visitor<'_> for FlagVisitor {
+            type Value = NegateFlag;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("negate as 0, 1, false or true")
+            }
+
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<NegateFlag, E> {
+                Ok(NegateFlag::Bool(v))
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<NegateFlag, E> {
+                Ok(NegateFlag::Int(v))
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<NegateFlag, E> {
+                i64::try_from(v)
+                    .map(NegateFlag::Int)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+            }
+
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<NegateFlag, E> {
+                if v.fract() == 0.0 && v.abs() < 1e15 {
+                    Ok(NegateFlag::Int(v as i64))
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Float(v), &self))
+                }
+            }
+        }
+
+        d.deserialize_any(FlagVisitor)
+    }
 }
 
 impl NegateFlag {
@@ -595,6 +635,26 @@ pub fn load_map_server_yaml(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    #[test]
+    fn negate_takes_bools_and_integers_and_says_so_otherwise() {
+        let parse = |v: serde_json::Value| serde_json::from_value::<NegateFlag>(v);
+        assert_eq!(
+            parse(serde_json::json!(true)).unwrap(),
+            NegateFlag::Bool(true)
+        );
+        assert_eq!(parse(serde_json::json!(1)).unwrap(), NegateFlag::Int(1));
+        assert_eq!(parse(serde_json::json!(0.0)).unwrap(), NegateFlag::Int(0));
+        for bad in [
+            serde_json::json!(0.5),
+            serde_json::json!("1"),
+            serde_json::json!(null),
+        ] {
+            let e = parse(bad.clone()).unwrap_err().to_string();
+            assert!(e.contains("0, 1, false or true"), "{bad}: {e}");
+        }
+        assert!(NegateFlag::Int(7).as_bool().is_err());
+    }
 
     /// The repository's copy of the Nav2 maps (`assets/maps/nav2`).
     const NAV2: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/maps/nav2");

@@ -220,6 +220,17 @@ fn too_many(detail: String) -> ApiError {
     ApiError::new(ErrorCode::TooManySessions, detail)
 }
 
+/// A session bigger than the whole memory budget: 413, not a 503 to retry.
+fn never_fits(bytes: u64, max_bytes: u64) -> ApiError {
+    ApiError::new(
+        ErrorCode::MapTooLarge,
+        format!(
+            "a session on this map needs about {bytes} bytes, more than the sessions' whole \
+             memory budget (max_session_bytes = {max_bytes}); send a smaller or coarser map"
+        ),
+    )
+}
+
 impl SessionStore {
     /// A store admitting sessions under `limits`.
     pub fn new(limits: SessionLimits) -> Self {
@@ -254,6 +265,9 @@ impl SessionStore {
                 l.max_per_key
             )));
         }
+        if bytes > l.max_bytes {
+            return Err(never_fits(bytes, l.max_bytes));
+        }
         let total = inner.bytes().saturating_add(bytes);
         if total > l.max_bytes {
             return Err(too_many(format!(
@@ -272,7 +286,8 @@ impl SessionStore {
     ///
     /// # Errors
     /// `TOO_MANY_SESSIONS` at the session limit, the key's quota or the
-    /// memory budget (after removing expired sessions).
+    /// memory budget (after removing expired sessions); `MAP_TOO_LARGE`
+    /// when `bytes` exceed the whole budget (no retry would help).
     pub fn admit(&self, owner: Owner, bytes: u64) -> Result<Admission<'_>, ApiError> {
         let mut inner = self.lock();
         self.sweep(&mut inner);
@@ -302,6 +317,9 @@ impl SessionStore {
         self.sweep(&mut inner);
         let l = &self.limits;
         let others = inner.bytes();
+        if bytes > l.max_bytes {
+            return Err(never_fits(bytes, l.max_bytes));
+        }
         if others.saturating_add(bytes) > l.max_bytes {
             return Err(too_many(format!(
                 "this session needs {bytes} bytes and the sessions' memory budget \
@@ -460,6 +478,10 @@ mod tests {
             .unwrap();
         assert!(e.detail.contains("max_session_bytes"), "{}", e.detail);
         assert_eq!(store.len(), 2);
+        // A map bigger than the whole budget can never fit: 413, not 503.
+        let e = store.admit(None, u64::MAX).err().unwrap();
+        assert_eq!(e.code, ErrorCode::MapTooLarge);
+        assert!(e.detail.contains("whole memory budget"), "{}", e.detail);
     }
 
     fn patch(x: usize, v: i8) -> Update {

@@ -1,0 +1,277 @@
+//! [`tighten`]: the parts of the OpenAPI document that utoipa's derives
+//! cannot say, so that the document accepts exactly what the server
+//! accepts (schemathesis checks both directions: a schema-valid request
+//! the server rejects, and a schema-violating one it accepts).
+//!
+//! Each rule names the server code that it mirrors. They run on the JSON
+//! form of the document, after every utoipa modifier.
+
+use serde_json::{json, Map, Value};
+
+/// Applies every rule to `doc` (an OpenAPI 3.1 document as JSON).
+pub fn tighten(doc: &mut Value) {
+    if let Some(schemas) = doc
+        .pointer_mut("/components/schemas")
+        .and_then(Value::as_object_mut)
+    {
+        grid_cells_exactly_one(schemas);
+        grid_sizes_positive(schemas);
+        coordinates_per_dimension(schemas);
+        update_variants_closed(schemas);
+        negate_is_zero_or_one(schemas);
+        cell_values_in_ros_range(schemas);
+    }
+    content_encoding_values(doc);
+    session_links(doc);
+}
+
+fn property<'a>(
+    schemas: &'a mut Map<String, Value>,
+    schema: &str,
+    prop: &str,
+) -> Option<&'a mut Value> {
+    schemas
+        .get_mut(schema)?
+        .get_mut("properties")?
+        .get_mut(prop)
+}
+
+/// `decode::grid_fields`: exactly one of `cells` and `cells_base64`.
+fn grid_cells_exactly_one(schemas: &mut Map<String, Value>) {
+    if let Some(grid) = schemas.get_mut("GridSpec").and_then(Value::as_object_mut) {
+        grid.insert(
+            "oneOf".into(),
+            json!([
+                {"required": ["cells"], "properties": {"cells": {"type": "array"}},
+                 "not": {"required": ["cells_base64"], "properties": {"cells_base64": {"type": "string"}}}},
+                {"required": ["cells_base64"], "properties": {"cells_base64": {"type": "string"}},
+                 "not": {"required": ["cells"], "properties": {"cells": {"type": "array"}}}}
+            ]),
+        );
+    }
+}
+
+/// `Grid::from_blocked`: every axis has at least one cell (and the
+/// occupancy grid's `width` and `height` too).
+fn grid_sizes_positive(schemas: &mut Map<String, Value>) {
+    if let Some(items) = property(schemas, "GridSpec", "size").and_then(|s| s.get_mut("items")) {
+        items["minimum"] = json!(1);
+    }
+    for axis in ["width", "height"] {
+        if let Some(p) = property(schemas, "MapMetaData", axis) {
+            p["minimum"] = json!(1);
+        }
+    }
+}
+
+/// Points have 2 or 3 coordinates (`engine::job::point_of`, the maps'
+/// `origin`, session position updates).
+fn coordinates_per_dimension(schemas: &mut Map<String, Value>) {
+    let bound = |v: &mut Value| {
+        if v.get("type")
+            .is_some_and(|t| t == "array" || t == &json!(["array", "null"]))
+        {
+            v["minItems"] = json!(2);
+            v["maxItems"] = json!(3);
+        }
+    };
+    for (schema, prop) in [("GridSpec", "origin"), ("ObstaclesSpec", "origin")] {
+        if let Some(p) = property(schemas, schema, prop) {
+            bound(p);
+        }
+    }
+    if let Some(coords) = schemas
+        .get_mut("Position")
+        .and_then(|p| p.get_mut("oneOf"))
+        .and_then(|o| o.get_mut(0))
+    {
+        bound(coords);
+    }
+    if let Some(variants) = schemas
+        .get_mut("Update")
+        .and_then(|u| u.get_mut("oneOf"))
+        .and_then(Value::as_array_mut)
+    {
+        for v in variants {
+            if let Some(p) = v.get_mut("properties").and_then(|p| p.get_mut("position")) {
+                bound(p);
+            }
+        }
+    }
+}
+
+/// `api::session::de`: an update with a key its `type` does not take is
+/// refused (the one-pass reader names the key).
+fn update_variants_closed(schemas: &mut Map<String, Value>) {
+    let Some(variants) = schemas
+        .get_mut("Update")
+        .and_then(|u| u.get_mut("oneOf"))
+        .and_then(Value::as_array_mut)
+    else {
+        return;
+    };
+    for v in variants {
+        if v.get("type").is_some_and(|t| t == "object") {
+            v["additionalProperties"] = json!(false);
+        }
+    }
+}
+
+/// `map::image::NegateFlag`: `negate` is 0, 1, `false` or `true`.
+fn negate_is_zero_or_one(schemas: &mut Map<String, Value>) {
+    let Some(variants) = schemas
+        .get_mut("NegateFlag")
+        .and_then(|n| n.get_mut("oneOf"))
+        .and_then(Value::as_array_mut)
+    else {
+        return;
+    };
+    for v in variants {
+        if v.get("type").is_some_and(|t| t == "integer") {
+            v["enum"] = json!([0, 1]);
+        }
+    }
+}
+
+/// `map::values`: a cell value is a ROS occupancy value, −1 or 0–100 (the
+/// grid's `cells`, an `OccupancyGrid`'s `data`, a patch's `data`).
+fn cell_values_in_ros_range(schemas: &mut Map<String, Value>) {
+    let bound = |items: Option<&mut Value>| {
+        if let Some(items) = items {
+            items["minimum"] = json!(-1);
+            items["maximum"] = json!(100);
+        }
+    };
+    bound(property(schemas, "GridSpec", "cells").and_then(|c| c.get_mut("items")));
+    bound(
+        schemas
+            .get_mut("OccupancyData")
+            .and_then(|o| o.pointer_mut("/oneOf/0/items")),
+    );
+    if let Some(variants) = schemas
+        .get_mut("Update")
+        .and_then(|u| u.get_mut("oneOf"))
+        .and_then(Value::as_array_mut)
+    {
+        for v in variants {
+            bound(v.pointer_mut("/properties/data/items"));
+        }
+    }
+}
+
+/// `http::extract`: `Content-Encoding` is `gzip` or `identity`.
+fn content_encoding_values(doc: &mut Value) {
+    let Some(params) = doc
+        .pointer_mut("/paths/~1v1~1plan/post/parameters")
+        .and_then(Value::as_array_mut)
+    else {
+        return;
+    };
+    for p in params {
+        if p["name"] == "Content-Encoding" {
+            p["schema"] = json!({"type": "string", "enum": ["gzip", "identity"]});
+        }
+    }
+}
+
+/// Links from a created session to the operations on it, so that clients
+/// (and stateful testers) know where its `id` goes.
+fn session_links(doc: &mut Value) {
+    let Some(created) = doc.pointer_mut("/paths/~1v1~1sessions/post/responses/201") else {
+        return;
+    };
+    let link = |op: &str, what: &str| {
+        json!({"operationId": op, "parameters": {"id": "$response.body#/id"},
+               "description": format!("{what} the session just created.")})
+    };
+    created["links"] = json!({
+        "GetSession": link("get_session", "The state of"),
+        "UpdateSession": link("update_session", "Updates to"),
+        "StreamSession": link("stream_session", "The update and plan stream of"),
+        "DeleteSession": link("delete_session", "Closes"),
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tightened() -> Value {
+        let mut doc = serde_json::to_value(super::super::openapi::document()).unwrap();
+        tighten(&mut doc);
+        doc
+    }
+
+    #[test]
+    fn every_rule_finds_its_target() {
+        let doc = tightened();
+        let s = &doc["components"]["schemas"];
+        assert_eq!(s["GridSpec"]["oneOf"].as_array().unwrap().len(), 2);
+        assert_eq!(s["GridSpec"]["properties"]["size"]["items"]["minimum"], 1);
+        assert_eq!(s["GridSpec"]["properties"]["origin"]["minItems"], 2);
+        assert_eq!(s["MapMetaData"]["properties"]["width"]["minimum"], 1);
+        assert_eq!(
+            s["GridSpec"]["properties"]["cells"]["items"]["maximum"],
+            100
+        );
+        assert_eq!(s["OccupancyData"]["oneOf"][0]["items"]["minimum"], -1);
+        assert_eq!(
+            s["Update"]["oneOf"][0]["properties"]["data"]["items"]["maximum"],
+            100
+        );
+        assert_eq!(s["Position"]["oneOf"][0]["maxItems"], 3);
+        for v in s["Update"]["oneOf"].as_array().unwrap() {
+            assert_eq!(v["additionalProperties"], false, "{v}");
+        }
+        assert!(s["NegateFlag"]["oneOf"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|v| v["enum"] == json!([0, 1])));
+        let enc = &doc["paths"]["/v1/plan"]["post"]["parameters"][0];
+        assert_eq!(enc["schema"]["enum"], json!(["gzip", "identity"]));
+        let links = &doc["paths"]["/v1/sessions"]["post"]["responses"]["201"]["links"];
+        assert_eq!(links.as_object().unwrap().len(), 4);
+        // Every linked operation exists.
+        let ops: Vec<&Value> = doc["paths"]
+            .as_object()
+            .unwrap()
+            .values()
+            .flat_map(|item| item.as_object().unwrap().values())
+            .filter_map(|op| op.get("operationId"))
+            .collect();
+        for l in links.as_object().unwrap().values() {
+            assert!(ops.contains(&&l["operationId"]), "{l}");
+        }
+    }
+
+    #[test]
+    fn the_grid_rule_matches_what_the_server_accepts() {
+        // Exactly one of cells / cells_base64, as `decode` requires.
+        let one_of = tightened()["components"]["schemas"]["GridSpec"]["oneOf"].clone();
+        let matches = |grid: Value| {
+            one_of
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|branch| {
+                    let has = |k: &str, t: &str| {
+                        grid.get(k).is_some_and(|v| match t {
+                            "array" => v.is_array(),
+                            _ => v.is_string(),
+                        })
+                    };
+                    let req = branch["required"][0].as_str().unwrap();
+                    let not = branch["not"]["required"][0].as_str().unwrap();
+                    let t = |k: &str| if k == "cells" { "array" } else { "string" };
+                    has(req, t(req)) && !has(not, t(not))
+                })
+                .count()
+        };
+        assert_eq!(matches(json!({"cells": [0]})), 1);
+        assert_eq!(matches(json!({"cells_base64": "AA=="})), 1);
+        assert_eq!(matches(json!({"cells": [0], "cells_base64": null})), 1);
+        assert_eq!(matches(json!({"cells": [0], "cells_base64": "AA=="})), 0);
+        assert_eq!(matches(json!({})), 0);
+    }
+}
