@@ -25,6 +25,18 @@ pub fn tighten(doc: &mut Value) {
     session_links(doc);
 }
 
+/// The `oneOf` alternatives of schema `name` (none when it has no `oneOf`).
+fn variants<'a>(schemas: &'a mut Map<String, Value>, name: &str) -> &'a mut [Value] {
+    match schemas
+        .get_mut(name)
+        .and_then(|s| s.get_mut("oneOf"))
+        .and_then(Value::as_array_mut)
+    {
+        Some(v) => v,
+        None => &mut [],
+    }
+}
+
 fn property<'a>(
     schemas: &'a mut Map<String, Value>,
     schema: &str,
@@ -80,22 +92,12 @@ fn coordinates_per_dimension(schemas: &mut Map<String, Value>) {
             bound(p);
         }
     }
-    if let Some(coords) = schemas
-        .get_mut("Position")
-        .and_then(|p| p.get_mut("oneOf"))
-        .and_then(|o| o.get_mut(0))
-    {
+    if let Some(coords) = variants(schemas, "Position").first_mut() {
         bound(coords);
     }
-    if let Some(variants) = schemas
-        .get_mut("Update")
-        .and_then(|u| u.get_mut("oneOf"))
-        .and_then(Value::as_array_mut)
-    {
-        for v in variants {
-            if let Some(p) = v.get_mut("properties").and_then(|p| p.get_mut("position")) {
-                bound(p);
-            }
+    for v in variants(schemas, "Update") {
+        if let Some(p) = v.get_mut("properties").and_then(|p| p.get_mut("position")) {
+            bound(p);
         }
     }
 }
@@ -103,14 +105,7 @@ fn coordinates_per_dimension(schemas: &mut Map<String, Value>) {
 /// `api::session::de`: an update with a key its `type` does not take is
 /// refused (the one-pass reader names the key).
 fn update_variants_closed(schemas: &mut Map<String, Value>) {
-    let Some(variants) = schemas
-        .get_mut("Update")
-        .and_then(|u| u.get_mut("oneOf"))
-        .and_then(Value::as_array_mut)
-    else {
-        return;
-    };
-    for v in variants {
+    for v in variants(schemas, "Update") {
         if v.get("type").is_some_and(|t| t == "object") {
             v["additionalProperties"] = json!(false);
         }
@@ -119,14 +114,7 @@ fn update_variants_closed(schemas: &mut Map<String, Value>) {
 
 /// `map::image::NegateFlag`: `negate` is 0, 1, `false` or `true`.
 fn negate_is_zero_or_one(schemas: &mut Map<String, Value>) {
-    let Some(variants) = schemas
-        .get_mut("NegateFlag")
-        .and_then(|n| n.get_mut("oneOf"))
-        .and_then(Value::as_array_mut)
-    else {
-        return;
-    };
-    for v in variants {
+    for v in variants(schemas, "NegateFlag") {
         if v.get("type").is_some_and(|t| t == "integer") {
             v["enum"] = json!([0, 1]);
         }
@@ -148,14 +136,8 @@ fn cell_values_in_ros_range(schemas: &mut Map<String, Value>) {
             .get_mut("OccupancyData")
             .and_then(|o| o.pointer_mut("/oneOf/0/items")),
     );
-    if let Some(variants) = schemas
-        .get_mut("Update")
-        .and_then(|u| u.get_mut("oneOf"))
-        .and_then(Value::as_array_mut)
-    {
-        for v in variants {
-            bound(v.pointer_mut("/properties/data/items"));
-        }
+    for v in variants(schemas, "Update") {
+        bound(v.pointer_mut("/properties/data/items"));
     }
 }
 
