@@ -14,6 +14,7 @@
 //!   enums (`MapSpec`, `Update`).
 
 mod de;
+mod integral;
 pub mod map_spec;
 pub mod nav_path;
 pub mod planners;

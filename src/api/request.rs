@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::integral;
 use super::map_spec::MapSpec;
 use super::nav_path::OutputFormat;
 use super::planners::NAV2_DEFAULT_PLANNER_ID;
@@ -122,7 +123,11 @@ pub struct PlanParams {
     #[schema(exclusive_minimum = 0.0, maximum = 3_600_000.0, example = 200)]
     pub max_time_ms: Option<f64>,
     /// Iteration cap (sampler calls). Default: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option"
+    )]
     #[schema(minimum = 1)]
     pub max_iterations: Option<u64>,
     /// Stop at the first solution. Default false (anytime improvement).
@@ -134,7 +139,11 @@ pub struct PlanParams {
     pub robot_radius: Option<f64>,
     /// Cell value (0–100) from which a cell is an obstacle. Default 65;
     /// use 1 for binary 0/1 maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option"
+    )]
     #[schema(minimum = 0, maximum = 100)]
     pub occupied_threshold: Option<i64>,
     /// Treat unknown (−1) cells as free. Default false.
@@ -144,7 +153,11 @@ pub struct PlanParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub smooth: Option<bool>,
     /// RNG seed. Default: a random seed, echoed in the response.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option"
+    )]
     #[schema(example = 7)]
     pub seed: Option<u64>,
     /// `rrt_star_former` only: probability α of a uniform sample instead of
@@ -156,7 +169,11 @@ pub struct PlanParams {
     /// model engages; until then the planner is plain goal-biased RRT* (no
     /// encoder, no inference). 0 engages from the first sample (the paper's
     /// behaviour). Default 500.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option"
+    )]
     #[schema(minimum = 0, example = 500)]
     pub engage_after: Option<u64>,
     /// `rrt_star_former` only: the model runs on an inference thread beside
@@ -167,7 +184,11 @@ pub struct PlanParams {
     /// cached is encoded on that thread first, and its first prediction is
     /// used after twice the lag. 0 runs the encoder and the model on the
     /// planner's thread and waits for every call. Default 320.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option"
+    )]
     #[schema(minimum = 0, example = 320)]
     pub inference_lag: Option<u64>,
     /// Planning sessions only (`POST /v1/sessions`): the time budget of
