@@ -67,7 +67,7 @@ fn connectivity_check(c: &mut Criterion) {
         ("large2d seed 0", large2d(0)),
     ] {
         let grid = &scene.grid;
-        let cell = |p: [f64; 2]| grid.world_to_cell(p).map(|v| v.floor() as usize);
+        let cell = |p: [f64; 2]| grid.containing_cell(grid.world_to_cell(p)).unwrap();
         let (a, z) = (cell(scene.start), cell(scene.goal));
         c.bench_function(&format!("connectivity check ({name})"), |b| {
             b.iter(|| connectivity::connected(grid, a, z, &budget))

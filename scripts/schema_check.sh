@@ -22,16 +22,8 @@ LOG=$(mktemp)
 PID=
 trap 'kill "$PID" 2>/dev/null || true' EXIT
 
-"$BIN" serve --addr 127.0.0.1:0 --max-time-ms 50 >"$LOG" 2>"$LOG.err" &
-PID=$!
-ADDR=
-for _ in $(seq 1 100); do
-  ADDR=$(sed -n 's|^rrtformer listening on http://||p' "$LOG")
-  [ -n "$ADDR" ] && break
-  kill -0 "$PID" 2>/dev/null || { echo "service exited:"; cat "$LOG.err"; exit 1; }
-  sleep 0.1
-done
-[ -n "$ADDR" ] || { echo "service did not start"; cat "$LOG.err"; exit 1; }
+. "$(dirname "$0")/service.sh"
+start_service --max-time-ms 50
 URL="http://$ADDR/openapi.json"
 
 echo "-- gated checks (seed $SEED, $EXAMPLES examples per operation)"

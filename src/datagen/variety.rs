@@ -35,7 +35,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::map::Grid;
 use crate::scenes::clearance;
 use crate::scenes::generate::PAIR_TRIES;
-use crate::scenes::reference::{astar, containing_cell};
+use crate::scenes::reference::astar;
 
 /// RNG salt of `variety2d` (`b"dgvar2d\0"`).
 pub const SALT_VARIETY2D: u64 = u64::from_be_bytes(*b"dgvar2d\0");
@@ -267,8 +267,8 @@ pub fn variety<const D: usize>(params: &VarietyParams<D>, seed: u64) -> Option<V
             {
                 continue;
             }
-            let cs = containing_cell(&grid, grid.world_to_cell(start));
-            let cg = containing_cell(&grid, grid.world_to_cell(goal));
+            let cs = grid.containing_cell(grid.world_to_cell(start));
+            let cg = grid.containing_cell(grid.world_to_cell(goal));
             if let (Some(cs), Some(cg)) = (cs, cg) {
                 if astar(&grid, cs, cg).is_some() {
                     return Some(VarietyScene {

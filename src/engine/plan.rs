@@ -127,14 +127,13 @@ pub fn plan<const D: usize>(
 }
 
 /// Whether the job's start and goal cells are joined by free cells; `true`
-/// (let the planner try) when the flood ran out of budget.
+/// (let the planner try) when the flood ran out of budget. A job's ends are
+/// strictly inside the map, so both cells exist.
 fn reachable<const D: usize>(job: &PlanJob<'_, D>, ctx: &PlanContext) -> bool {
     let grid = job.grid();
-    let size = grid.size();
-    let cell = |p: [f64; D]| -> [usize; D] {
-        let c = grid.world_to_cell(p);
-        std::array::from_fn(|a| (c[a].floor().max(0.0) as usize).min(size[a] - 1))
+    let cell = |p: [f64; D]| grid.containing_cell(grid.world_to_cell(p));
+    let (Some(start), Some(goal)) = (cell(job.start()), cell(job.goal())) else {
+        return true;
     };
-    let (start, goal) = (cell(job.start()), cell(job.goal()));
     connectivity::connected(grid, start, goal, &ctx.work_budget()).unwrap_or(true)
 }

@@ -94,9 +94,7 @@ mod tests {
         assert_eq!(content_type, "application/json");
         assert_eq!(body, openapi::document_json().as_bytes());
         let served: serde_json::Value = serde_json::from_slice(&body).unwrap();
-        let mut generated = serde_json::to_value(openapi::document()).unwrap();
-        crate::http::openapi_exact::tighten(&mut generated);
-        assert_eq!(served, generated);
+        assert_eq!(served, openapi::document_value());
     }
 
     #[tokio::test]

@@ -208,10 +208,16 @@ pub fn document() -> utoipa::openapi::OpenApi {
     ApiDoc::openapi()
 }
 
-static DOCUMENT_JSON: LazyLock<String> = LazyLock::new(|| {
+/// The document as JSON, with the rules of [`super::openapi_exact`]
+/// applied: what is printed and served.
+pub fn document_value() -> serde_json::Value {
     let mut doc = serde_json::to_value(document()).expect("the OpenAPI document serialises");
     super::openapi_exact::tighten(&mut doc);
-    let mut text = serde_json::to_string_pretty(&doc).expect("JSON values serialise");
+    doc
+}
+
+static DOCUMENT_JSON: LazyLock<String> = LazyLock::new(|| {
+    let mut text = serde_json::to_string_pretty(&document_value()).expect("JSON values serialise");
     text.push('\n');
     text
 });
@@ -467,9 +473,7 @@ mod tests {
             ["text/plain"]
         );
         // Deterministic: building twice gives the same text.
-        let mut doc = serde_json::to_value(document()).unwrap();
-        super::super::openapi_exact::tighten(&mut doc);
-        let mut again = serde_json::to_string_pretty(&doc).unwrap();
+        let mut again = serde_json::to_string_pretty(&document_value()).unwrap();
         again.push('\n');
         assert!(
             again == document_json(),

@@ -179,9 +179,7 @@ mod tests {
     use super::*;
 
     fn tightened() -> Value {
-        let mut doc = serde_json::to_value(super::super::openapi::document()).unwrap();
-        tighten(&mut doc);
-        doc
+        super::super::openapi::document_value()
     }
 
     #[test]

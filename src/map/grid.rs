@@ -131,6 +131,21 @@ impl<const D: usize> Grid<D> {
         Some(idx)
     }
 
+    /// The cell containing a point given in cell coordinates (`floor` on
+    /// each axis, as [`Grid::world_to_cell`] gives them), if that lies in
+    /// the map.
+    pub fn containing_cell(&self, c: [f64; D]) -> Option<[usize; D]> {
+        let mut out = [0usize; D];
+        for axis in 0..D {
+            let f = c[axis].floor();
+            if !(f >= 0.0 && f < self.size[axis] as f64) {
+                return None;
+            }
+            out[axis] = f as usize;
+        }
+        Some(out)
+    }
+
     /// Cell coordinates of a flat index.
     pub fn cell_of_index(&self, mut idx: usize) -> [usize; D] {
         let mut cell = [0usize; D];

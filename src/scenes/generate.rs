@@ -27,7 +27,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::reference::{astar, containing_cell, free_components, los_cells, BLOCKED};
+use super::reference::{astar, free_components, los_cells, BLOCKED};
 use super::{clearance, Family, Scene};
 use crate::map::Grid;
 
@@ -149,8 +149,8 @@ fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
 /// Whether [`astar`] connects the cells containing two world points.
 fn solvable<const D: usize>(grid: &Grid<D>, a: [f64; D], b: [f64; D]) -> bool {
     match (
-        containing_cell(grid, grid.world_to_cell(a)),
-        containing_cell(grid, grid.world_to_cell(b)),
+        grid.containing_cell(grid.world_to_cell(a)),
+        grid.containing_cell(grid.world_to_cell(b)),
     ) {
         (Some(ca), Some(cb)) => astar(grid, ca, cb).is_some(),
         _ => false,
@@ -383,7 +383,7 @@ pub fn nav2_real(maps: &[Grid<2>], seed: u64) -> Option<Scene<2>> {
         grid.cell_to_world(c)
     };
     let label_of = |p: [f64; 2]| {
-        containing_cell(grid, grid.world_to_cell(p))
+        grid.containing_cell(grid.world_to_cell(p))
             .and_then(|c| grid.index([c[0] as i64, c[1] as i64]))
             .map_or(BLOCKED, |i| labels[i])
     };
@@ -416,7 +416,7 @@ mod tests {
     use crate::scenes::reference::theta_star;
 
     fn cell_of<const D: usize>(g: &Grid<D>, p: [f64; D]) -> [usize; D] {
-        containing_cell(g, g.world_to_cell(p)).unwrap()
+        g.containing_cell(g.world_to_cell(p)).unwrap()
     }
 
     #[test]

@@ -36,7 +36,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::reference::{astar, containing_cell, line_of_sight};
+use super::reference::{astar, line_of_sight};
 use super::{clearance, Family, Scene};
 use crate::map::Grid;
 
@@ -170,8 +170,8 @@ pub(super) fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
 /// Whether [`astar`] connects the cells containing two world points.
 pub(super) fn solvable<const D: usize>(grid: &Grid<D>, a: [f64; D], b: [f64; D]) -> bool {
     match (
-        containing_cell(grid, grid.world_to_cell(a)),
-        containing_cell(grid, grid.world_to_cell(b)),
+        grid.containing_cell(grid.world_to_cell(a)),
+        grid.containing_cell(grid.world_to_cell(b)),
     ) {
         (Some(ca), Some(cb)) => astar(grid, ca, cb).is_some(),
         _ => false,
@@ -560,7 +560,7 @@ mod tests {
     use crate::scenes::{generate, indoor, ParseFamilyError};
 
     fn cell_of<const D: usize>(g: &Grid<D>, p: [f64; D]) -> [usize; D] {
-        containing_cell(g, g.world_to_cell(p)).unwrap()
+        g.containing_cell(g.world_to_cell(p)).unwrap()
     }
 
     fn assert_valid<const D: usize>(s: &Scene<D>, min_clearance: f64) {

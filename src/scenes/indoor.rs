@@ -635,11 +635,11 @@ pub fn large2d(seed: u64) -> Scene<2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenes::reference::{astar, containing_cell, free_components, BLOCKED};
+    use crate::scenes::reference::{astar, free_components, BLOCKED};
     use crate::scenes::{clearance, line_of_sight};
 
     fn cell_of(g: &Grid<2>, p: [f64; 2]) -> [usize; 2] {
-        containing_cell(g, g.world_to_cell(p)).unwrap()
+        g.containing_cell(g.world_to_cell(p)).unwrap()
     }
 
     fn assert_valid(s: &Scene<2>, min_clearance: f64, min_fraction: f64) {

@@ -340,21 +340,6 @@ pub fn free_components<const D: usize>(grid: &Grid<D>) -> Vec<usize> {
     label
 }
 
-/// The cell containing a point given in cell coordinates (`floor`), if that
-/// lies in the map.
-pub(crate) fn containing_cell<const D: usize>(grid: &Grid<D>, c: [f64; D]) -> Option<[usize; D]> {
-    let size = grid.size();
-    let mut out = [0usize; D];
-    for axis in 0..D {
-        let f = c[axis].floor();
-        if !(f >= 0.0 && f < size[axis] as f64) {
-            return None;
-        }
-        out[axis] = f as usize;
-    }
-    Some(out)
-}
-
 fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
     let mut s = 0.0;
     for axis in 0..D {
@@ -403,8 +388,8 @@ pub fn theta_star<const D: usize>(
     if los_cells(grid, sc, gc) {
         return Some((vec![start, goal], dist(sc, gc) * res));
     }
-    let s0 = containing_cell(grid, sc)?;
-    let t0 = containing_cell(grid, gc)?;
+    let s0 = grid.containing_cell(sc)?;
+    let t0 = grid.containing_cell(gc)?;
     if !los_cells(grid, sc, centre(s0)) || !los_cells(grid, centre(t0), gc) {
         return None;
     }
@@ -832,8 +817,8 @@ mod tests {
                 let a = [rng.random_range(0.0..40.0), rng.random_range(0.0..40.0)];
                 let b = [rng.random_range(0.0..40.0), rng.random_range(0.0..40.0)];
                 let (Some(ca), Some(cb)) = (
-                    containing_cell(&g, g.world_to_cell(a)),
-                    containing_cell(&g, g.world_to_cell(b)),
+                    g.containing_cell(g.world_to_cell(a)),
+                    g.containing_cell(g.world_to_cell(b)),
                 ) else {
                     continue;
                 };
