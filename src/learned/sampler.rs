@@ -198,13 +198,8 @@ impl<const D: usize> LearnedSampler<D> {
     ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
         let occ = resample_occupancy(grid, &model.info().model_size);
-        let t = Instant::now();
-        let features = model.encode(&occ)?;
-        let encoder_time = t.elapsed();
-        let mut s = Self::with_features(model, Arc::new(features), grid, config)?;
-        s.stats.encoder_calls = 1;
-        s.stats.encoder_time = encoder_time;
-        Ok(s)
+        let m = model.clone();
+        Self::encoded_here(model, move || m.encode(&occ).map(Arc::new), grid, config)
     }
 
     /// Builds a sampler from features already computed for `grid` (by
@@ -247,6 +242,17 @@ impl<const D: usize> LearnedSampler<D> {
                 config,
             );
         }
+        Self::encoded_here(model, encode, grid, config)
+    }
+
+    /// Runs `encode` on this thread, counting it as the sampler's encoder
+    /// call.
+    fn encoded_here(
+        model: Arc<LearnedModel>,
+        encode: impl FnOnce() -> Result<Arc<Features>, LearnedError>,
+        grid: &Grid<D>,
+        config: LearnedSamplerConfig,
+    ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
         let t = Instant::now();
         let features = encode()?;
