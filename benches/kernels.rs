@@ -19,7 +19,7 @@ use rrtformer::learned::{resample_occupancy, LearnedModel};
 use rrtformer::map::{connectivity, WorkBudget};
 use rrtformer::planning::nn::GridIndex;
 use rrtformer::planning::{
-    plan, Bounds, GoalBiased, GridChecker, MotionValidator, PlannerRng, Point, Problem,
+    plan, Bounds, GoalBiased, GridChecker, MotionValidator, PathLength, PlannerRng, Point, Problem,
     RrtStarConfig, Termination, UniformSampler,
 };
 use rrtformer::scenes::{gaps2d, large2d, paper2d};
@@ -84,6 +84,7 @@ fn rrt_star_iterations(c: &mut Criterion) {
         goal: Point::<2>::from(scene.goal),
         bounds: Bounds::new(lo, hi),
         free_volume: free_volume(&scene.grid),
+        objective: PathLength,
     };
     let config = RrtStarConfig::new(4.0);
     let term = Termination::default().with_max_iterations(Some(1000));

@@ -20,6 +20,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 max_iterations: None,
                 stop_on_first_solution: true,
                 smooth: false,
+                cost_weight: 0.0,
                 seed: s.seed,
                 uniform_ratio: 1.0,
                 engage_after: 0,

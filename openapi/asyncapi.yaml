@@ -368,7 +368,36 @@ components:
       type: object
       properties:
         cost:
-          description: Length of `path` (world units); `null` when there is no path.
+          description: |-
+            The path's cost under the request's objective: its length (world
+            units), plus `cost_weight` × ∫ c ds on maps with cell costs;
+            recomputed by the independent validator. `null` when there is no
+            path.
+          type:
+          - number
+          - 'null'
+          format: double
+        length:
+          description: |-
+            Geometric length of `path`, world units (`cost` without the cell
+            costs). Absent when there is no path.
+          type:
+          - number
+          - 'null'
+          format: double
+        max_cell_cost:
+          description: |-
+            Highest cell cost the path runs through, as a fraction of the worst
+            free cell (0 free … 1 = Nav2 cost 252 / ROS value 98–99). Absent
+            when there is no path.
+          type:
+          - number
+          - 'null'
+          format: double
+        mean_cell_cost:
+          description: |-
+            Length-weighted mean cell cost along the path, same scale. Absent
+            when there is no path.
           type:
           - number
           - 'null'
@@ -519,6 +548,7 @@ components:
       - robot_moved
       - goal_changed
       - improved
+      - cost_increased
     ResponseStats:
       description: Statistics of a run (times in milliseconds, costs in world units).
       type: object

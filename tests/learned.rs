@@ -17,8 +17,8 @@ use rrtformer::learned::{
 };
 use rrtformer::map::Grid;
 use rrtformer::planning::{
-    self, Bounds, GridChecker, PlannerRng, Point, Problem, RrtStarConfig, SampleContext, Sampler,
-    Termination, Tree,
+    self, Bounds, GridChecker, PathLength, PlannerRng, Point, Problem, RrtStarConfig,
+    SampleContext, Sampler, Termination, Tree,
 };
 use rrtformer::validate::validate_path;
 use serde_json::Value;
@@ -491,6 +491,7 @@ fn learned_sampler_plans_a_valid_path_on_a_small_map() {
         goal: Point::<2>::from(goal),
         bounds: Bounds::new(lo, hi),
         free_volume: free_volume(&grid),
+        objective: PathLength,
     };
     // Synchronous inference: the map is easy enough to be solved before a
     // concurrent request would come due.

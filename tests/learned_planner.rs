@@ -56,6 +56,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
         max_iterations: Some(iterations),
         stop_on_first_solution: false,
         smooth: false,
+        cost_weight: 0.0,
         seed,
         uniform_ratio,
         engage_after: 0,

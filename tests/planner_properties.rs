@@ -9,8 +9,8 @@ use rand::SeedableRng;
 use rrtformer::engine::free_volume;
 use rrtformer::map::Grid;
 use rrtformer::planning::{
-    self, Bounds, GoalBiased, GridChecker, InformedSampler, MotionValidator, PlannerRng, Point,
-    Problem, RrtStarConfig, Termination, UniformSampler,
+    self, Bounds, GoalBiased, GridChecker, InformedSampler, MotionValidator, PathLength,
+    PlannerRng, Point, Problem, RrtStarConfig, Termination, UniformSampler,
 };
 use rrtformer::validate::{segment_is_free, validate_path};
 
@@ -65,6 +65,7 @@ fn run<const D: usize>(
         goal: Point::<D>::from(goal),
         bounds: Bounds::new(lo, hi),
         free_volume: free_volume(grid),
+        objective: PathLength,
     };
     let mut config = RrtStarConfig::new(4.0);
     config.prune = informed;

@@ -10,8 +10,8 @@ use rand::SeedableRng;
 use rrtformer::engine::free_volume;
 use rrtformer::map::Grid;
 use rrtformer::planning::{
-    self, repair, Bounds, Changed, GoalBiased, GridChecker, MotionValidator, PlannerRng, Point,
-    Problem, RrtStarConfig, Termination, Tree, UniformSampler,
+    self, repair, Bounds, Changed, GoalBiased, GridChecker, MotionValidator, PathLength,
+    PlannerRng, Point, Problem, RrtStarConfig, Termination, Tree, UniformSampler,
 };
 use rrtformer::validate::{segment_is_free, validate_path};
 
@@ -23,6 +23,7 @@ fn problem(grid: &Grid<2>, start: [f64; 2], goal: [f64; 2]) -> Problem<2> {
         goal: Point::<2>::from(goal),
         bounds: Bounds::new([0.0, 0.0], [SIZE as f64, SIZE as f64]),
         free_volume: free_volume(grid),
+        objective: PathLength,
     }
 }
 

@@ -160,7 +160,9 @@ pub fn parameters_of(kind: PlannerKind) -> Vec<ParameterSpec> {
             default: "320",
             minimum: Some(0.0),
             maximum: None,
-            description: "iterations between a prediction's request to the inference thread                           and its use (uniform samples meanwhile; rrt_star_former only;                           0 = on the planner's thread, waiting for every call)",
+            description: "iterations between a prediction's request to the inference thread \
+                          and its use (uniform samples meanwhile; rrt_star_former only; \
+                          0 = on the planner's thread, waiting for every call)",
         });
     }
     all
@@ -247,7 +249,41 @@ pub fn parameters() -> Vec<ParameterSpec> {
             "false",
             None,
             None,
-            "treat unknown (-1) cells as free",
+            "treat unknown cells (-1, or 255 in a costmap) as free at cost 0",
+        ),
+        p(
+            "cost_weight",
+            "number",
+            "2",
+            Some(0.0),
+            Some(super::request::MAX_COST_WEIGHT),
+            "path cost = length + cost_weight × ∫ cell cost ds (cell cost 0–1 of the \
+             worst free cell); 0 = length only",
+        ),
+        p(
+            "lethal_threshold",
+            "integer",
+            "253",
+            Some(1.0),
+            Some(255.0),
+            "costmap maps: values at or above this are obstacles",
+        ),
+        p(
+            "inflation_radius",
+            "number",
+            "0",
+            Some(0.0),
+            None,
+            "Nav2 inflation layer: cells this close to an obstacle get decaying costs, \
+             world units (0 = none)",
+        ),
+        p(
+            "cost_scaling_factor",
+            "number",
+            "10",
+            Some(0.0),
+            None,
+            "Nav2 inflation layer: cost = 252·exp(−factor·(d − robot_radius))",
         ),
         p(
             "smooth",

@@ -146,9 +146,41 @@ pub struct PlanParams {
     )]
     #[schema(minimum = 0, maximum = 100)]
     pub occupied_threshold: Option<i64>,
-    /// Treat unknown (−1) cells as free. Default false.
+    /// Treat unknown cells (−1; 255 in a `costmap`) as free at cost 0.
+    /// Default false.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub allow_unknown: Option<bool>,
+    /// Weight of the cell costs in the objective: a path costs its length
+    /// plus `cost_weight` × ∫ c ds, with c the cost of the cell under it
+    /// as a fraction of the worst free cell (ROS value 98–99, Nav2 cost
+    /// 252). 0 plans for length alone. Default 2 (Nav2 Smac's
+    /// `cost_travel_multiplier`). Maps without intermediate values have no
+    /// costs and plan for length whatever the weight.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 1000.0, example = 2.0)]
+    pub cost_weight: Option<f64>,
+    /// `costmap` maps only: a cell with value ≥ this (1–255) is an
+    /// obstacle. Default 253 (Nav2's inscribed cost); 254 lets the robot's
+    /// centre enter inscribed cells.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option"
+    )]
+    #[schema(minimum = 1, maximum = 255)]
+    pub lethal_threshold: Option<i64>,
+    /// Nav2 inflation layer: free cells within this distance (world units,
+    /// cell centre to obstacle cell centre) of an obstacle get the cost
+    /// 252 · exp(−`cost_scaling_factor` · (d − `robot_radius`)), when that
+    /// is higher than their own. Default 0 (no inflation costs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, example = 0.55)]
+    pub inflation_radius: Option<f64>,
+    /// Nav2 inflation layer: how fast the cost decays with distance, per
+    /// world unit. Default 10 (Nav2's default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, example = 10.0)]
+    pub cost_scaling_factor: Option<f64>,
     /// Shortcut the path after planning. Default false.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub smooth: Option<bool>,
@@ -200,6 +232,13 @@ pub struct PlanParams {
 
 /// Default time budget.
 pub const DEFAULT_MAX_TIME_MS: f64 = 200.0;
+/// Default [`PlanParams::cost_weight`] (Nav2 Smac 2D's
+/// `cost_travel_multiplier`).
+pub const DEFAULT_COST_WEIGHT: f64 = 2.0;
+/// Largest accepted [`PlanParams::cost_weight`].
+pub const MAX_COST_WEIGHT: f64 = 1000.0;
+/// Default [`PlanParams::cost_scaling_factor`] (Nav2's inflation layer).
+pub const DEFAULT_COST_SCALING_FACTOR: f64 = 10.0;
 /// Default goal bias.
 pub const DEFAULT_GOAL_BIAS: f64 = 0.05;
 /// Default α of `rrt_star_former` (the paper's best setting).
@@ -237,6 +276,8 @@ pub struct ResolvedParams {
     pub stop_on_first_solution: bool,
     /// Smooth afterwards.
     pub smooth: bool,
+    /// Weight of the cell costs in the objective, in `[0, MAX_COST_WEIGHT]`.
+    pub cost_weight: f64,
     /// The seed actually used.
     pub seed: u64,
     /// α of the learned sampler, in [0, 1].
@@ -261,12 +302,23 @@ fn positive(name: &str, v: f64) -> Result<f64, ApiError> {
     }
 }
 
+fn non_negative(name: &str, v: f64) -> Result<f64, ApiError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(format!(
+            "{name} must be a finite number ≥ 0, got {v}"
+        )))
+    }
+}
+
 impl PlanParams {
-    /// Map-related options (threshold, unknown, robot radius).
+    /// Map-related options (thresholds, unknown, robot radius, inflation
+    /// layer).
     ///
     /// # Errors
-    /// `INVALID_PARAMETER` for a threshold outside 0–100 or a negative or
-    /// non-finite robot radius.
+    /// `INVALID_PARAMETER` for a threshold out of its range or a negative
+    /// or non-finite radius or scaling factor.
     pub fn map_options(&self) -> Result<crate::map::MapOptions, ApiError> {
         let defaults = crate::map::MapOptions::default();
         let occupied_threshold = match self.occupied_threshold {
@@ -278,16 +330,32 @@ impl PlanParams {
                 )))
             }
         };
-        let robot_radius = self.robot_radius.unwrap_or(0.0);
-        if !(robot_radius.is_finite() && robot_radius >= 0.0) {
-            return Err(invalid(format!(
-                "robot_radius must be a finite number ≥ 0, got {robot_radius}"
-            )));
-        }
+        let robot_radius = non_negative("robot_radius", self.robot_radius.unwrap_or(0.0))?;
+        let lethal_cost = match self.lethal_threshold {
+            None => defaults.lethal_cost,
+            Some(t) if (1..=255).contains(&t) => t as u8,
+            Some(t) => {
+                return Err(invalid(format!(
+                    "lethal_threshold must be in 1..=255, got {t}"
+                )))
+            }
+        };
+        let inflation_radius =
+            non_negative("inflation_radius", self.inflation_radius.unwrap_or(0.0))?;
+        let cost_scaling_factor = non_negative(
+            "cost_scaling_factor",
+            self.cost_scaling_factor
+                .unwrap_or(DEFAULT_COST_SCALING_FACTOR),
+        )?;
         Ok(crate::map::MapOptions {
             occupied_threshold,
+            lethal_cost,
             allow_unknown: self.allow_unknown.unwrap_or(false),
             robot_radius,
+            inflation: (inflation_radius > 0.0).then_some(crate::map::InflationLayer {
+                radius: inflation_radius,
+                cost_scaling_factor,
+            }),
         })
     }
 
@@ -333,6 +401,15 @@ impl PlanParams {
                 "uniform_ratio must be in [0, 1], got {uniform_ratio}"
             )));
         }
+        let cost_weight = non_negative(
+            "cost_weight",
+            self.cost_weight.unwrap_or(DEFAULT_COST_WEIGHT),
+        )?;
+        if cost_weight > MAX_COST_WEIGHT {
+            return Err(invalid(format!(
+                "cost_weight must be at most {MAX_COST_WEIGHT}, got {cost_weight}"
+            )));
+        }
         let seed = match self.seed {
             Some(s) => s,
             None => rand::random::<u64>() % MAX_RANDOM_SEED,
@@ -345,6 +422,7 @@ impl PlanParams {
             max_iterations: self.max_iterations,
             stop_on_first_solution: self.stop_on_first_solution.unwrap_or(false),
             smooth: self.smooth.unwrap_or(false),
+            cost_weight,
             seed,
             uniform_ratio,
             engage_after: self.engage_after.unwrap_or(DEFAULT_ENGAGE_AFTER),

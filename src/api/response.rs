@@ -47,9 +47,25 @@ pub struct PlanResponse {
     pub nav2_error_code: u16,
     /// Waypoints in world coordinates, start first, goal last.
     pub path: Vec<Vec<f64>>,
-    /// Length of `path` (world units); `null` when there is no path.
+    /// The path's cost under the request's objective: its length (world
+    /// units), plus `cost_weight` × ∫ c ds on maps with cell costs;
+    /// recomputed by the independent validator. `null` when there is no
+    /// path.
     #[schema(required = true)]
     pub cost: Option<f64>,
+    /// Geometric length of `path`, world units (`cost` without the cell
+    /// costs). Absent when there is no path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// Highest cell cost the path runs through, as a fraction of the worst
+    /// free cell (0 free … 1 = Nav2 cost 252 / ROS value 98–99). Absent
+    /// when there is no path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_cell_cost: Option<f64>,
+    /// Length-weighted mean cell cost along the path, same scale. Absent
+    /// when there is no path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_cell_cost: Option<f64>,
     /// The planner that ran.
     pub planner: String,
     /// The seed used (echoed when it was chosen at random).

@@ -19,12 +19,15 @@ use crate::engine::{solve, PlanContext, PlanJob};
 use crate::learned::ModelRegistry;
 use crate::map::{Grid, MapLimits, MapOptions};
 use crate::scenes::{generate, reference, Family, Scene};
-use crate::validate::validate_path;
+use crate::validate::validate_plan;
 
 /// BENCHMARK.md settings shared by every planner.
 pub const STEP_CELLS: f64 = 4.0;
 /// Goal bias of every planner.
 pub const GOAL_BIAS: f64 = 0.05;
+/// Weight of the cell costs in every benchmark run (the service's default;
+/// only families whose maps have cell costs feel it).
+pub const BENCH_COST_WEIGHT: f64 = crate::api::request::DEFAULT_COST_WEIGHT;
 /// The nav2 maps, in the order `nav2-real` indexes them (seed mod 3).
 pub const NAV2_MAPS: [&str; 3] = ["depot", "tb3_sandbox", "warehouse"];
 
@@ -360,6 +363,7 @@ fn scene_rows<const D: usize>(
             max_iterations: None,
             stop_on_first_solution: config.stop_on_first_solution,
             smooth: false,
+            cost_weight: BENCH_COST_WEIGHT,
             seed: scene.seed,
             uniform_ratio: spec.uniform_ratio,
             engage_after: spec.engage_after,
@@ -438,8 +442,8 @@ fn finish_row<const D: usize>(
     let Some(cost) = cost else {
         return;
     };
-    match validate_path(grid, scene.start, scene.goal, path, cost) {
-        Ok(()) => {
+    match validate_plan(grid, scene.start, scene.goal, path, BENCH_COST_WEIGHT, cost) {
+        Ok(_) => {
             row.success = true;
             row.valid = true;
             row.final_cost = Some(cost);

@@ -11,8 +11,10 @@ use super::job::PlanJob;
 use super::solve::{solve, LearnedReport, Solution};
 use crate::api::planners::PlannerKind;
 use crate::map::connectivity;
-use crate::planning::{self, smoothing, GridChecker, PlanStats, PlannerRng, StopReason, Tree};
-use crate::validate::validate_path;
+use crate::planning::{
+    smoothing, CostWeightedLength, GridChecker, Objective, PlanStats, PlannerRng, StopReason, Tree,
+};
+use crate::validate::{validate_plan, PathMeasures};
 
 /// Shortcut attempts when `smooth` is set.
 const SMOOTHING_ROUNDS: usize = 200;
@@ -28,12 +30,16 @@ pub struct Plan<const D: usize> {
     /// Start to goal, world coordinates (smoothed when asked); empty when
     /// no path was found.
     pub path: Vec<[f64; D]>,
-    /// Length of `path`; `None` when unsolved.
+    /// The objective's cost of `path` (its length, plus `cost_weight` ×
+    /// ∫ c ds on maps with cell costs); `None` when unsolved.
     pub cost: Option<f64>,
-    /// The planner's own path length before smoothing.
+    /// The planner's own path cost before smoothing.
     pub raw_cost: Option<f64>,
-    /// Length after smoothing, when `smooth` was set and a path was found.
+    /// Cost after smoothing, when `smooth` was set and a path was found.
     pub smoothed_cost: Option<f64>,
+    /// Length and cell costs of `path`, as the independent validator
+    /// measured them; `None` when unsolved.
+    pub measures: Option<PathMeasures>,
     /// Why the planner stopped.
     pub stop_reason: StopReason,
     /// The planner's statistics (times include every learned set-up).
@@ -82,6 +88,7 @@ pub fn plan<const D: usize>(
             cost: None,
             raw_cost: None,
             smoothed_cost: None,
+            measures: None,
             stop_reason: StopReason::NoValidPath,
             stats: PlanStats {
                 planning_time_ms: checked.elapsed().as_secs_f64() * 1e3,
@@ -96,21 +103,38 @@ pub fn plan<const D: usize>(
     let Solution { outcome, learned } = solve(job, ctx, warm)?;
     let params = job.params();
     let raw_cost = outcome.cost;
+    let objective = CostWeightedLength::new(job.grid(), params.cost_weight);
     let (path, smoothed_cost) = if params.smooth && outcome.solved() {
         let checker = GridChecker::new(job.grid());
         let mut rng = PlannerRng::seed_from_u64(params.seed ^ 0x5300_7700);
-        let p = smoothing::shortcut(&outcome.path, &checker, &mut rng, SMOOTHING_ROUNDS);
-        let c = planning::path_length(&p);
+        let p = smoothing::shortcut(
+            &outcome.path,
+            &checker,
+            &objective,
+            &mut rng,
+            SMOOTHING_ROUNDS,
+        );
+        let c = objective.path_cost(&p);
         (p, Some(c))
     } else {
         (outcome.path, None)
     };
-    let cost = (!path.is_empty()).then(|| planning::path_length(&path));
+    let cost = (!path.is_empty()).then(|| objective.path_cost(&path));
     let path: Vec<[f64; D]> = path.iter().map(|p| (*p).into()).collect();
-    if let Some(c) = cost {
-        validate_path(job.grid(), job.start(), job.goal(), &path, c)
-            .map_err(EngineError::InvalidPath)?;
-    }
+    let measures = match cost {
+        Some(c) => Some(
+            validate_plan(
+                job.grid(),
+                job.start(),
+                job.goal(),
+                &path,
+                params.cost_weight,
+                c,
+            )
+            .map_err(EngineError::InvalidPath)?,
+        ),
+        None => None,
+    };
     Ok(Plan {
         kind: job.kind(),
         seed: params.seed,
@@ -118,6 +142,7 @@ pub fn plan<const D: usize>(
         cost,
         raw_cost,
         smoothed_cost,
+        measures,
         stop_reason: outcome.stop_reason,
         stats: outcome.stats,
         learned,

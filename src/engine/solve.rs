@@ -16,8 +16,9 @@ use crate::learned::{
 };
 use crate::map::Grid;
 use crate::planning::{
-    self, Bounds, Engaging, GoalBiased, GridChecker, InformedSampler, Outcome, PlannerRng, Point,
-    Problem, RrtStarConfig, SampleContext, Sampler, Termination, Tree, UniformSampler,
+    self, Bounds, CostWeightedLength, Engaging, GoalBiased, GridChecker, InformedSampler, Outcome,
+    PlannerRng, Point, Problem, RrtStarConfig, SampleContext, Sampler, Termination, Tree,
+    UniformSampler,
 };
 
 /// Tree size cap of every plan (about 150 MB of tree and index): long
@@ -89,6 +90,7 @@ pub fn solve<const D: usize>(
         goal: Point::<D>::from(job.goal()),
         bounds: Bounds::new(lo, hi),
         free_volume: free_volume(grid),
+        objective: CostWeightedLength::new(grid, params.cost_weight),
     };
     let mut config = RrtStarConfig::new(params.step_size);
     config.goal_tolerance = params.goal_tolerance;

@@ -12,10 +12,12 @@ use base64::engine::DecodePaddingMode;
 use base64::Engine;
 
 use super::image::{decode_map_image, max_image_bytes, MapServerMeta};
-use super::inflate::inflate_within;
+use super::inflate::prepare_within;
 use super::rasterize::{rasterize_2d, rasterize_3d};
 use super::values::grid_from_values;
-use super::{AnyGrid, Grid, MapError, MapLimits, MapOptions, WorkBudget};
+use super::{
+    AnyGrid, Grid, MapError, MapLimits, MapOptions, WorkBudget, COSTMAP_UNKNOWN, MAX_CELL_COST,
+};
 
 /// Cell values as sent: a parsed array or base64 of the int8 bytes.
 #[derive(Debug, Clone, Copy)]
@@ -58,6 +60,32 @@ pub struct OccupancyFields<'a> {
     pub data: Cells<'a>,
 }
 
+/// Costmap values as sent: a parsed array or base64 of the uint8 bytes.
+#[derive(Debug, Clone, Copy)]
+pub enum CostCells<'a> {
+    /// `[0, 50, 254, 255, …]`.
+    Values(&'a [u8]),
+    /// Base64 of the bytes.
+    Base64(&'a str),
+}
+
+/// The fields of a `costmap` map (Nav2 `nav2_msgs/Costmap`).
+#[derive(Debug, Clone, Copy)]
+pub struct CostmapFields<'a> {
+    /// `metadata.size_x`.
+    pub size_x: u64,
+    /// `metadata.size_y`.
+    pub size_y: u64,
+    /// `metadata.resolution`.
+    pub resolution: f64,
+    /// `metadata.origin.position` (`z` ignored).
+    pub position: [f64; 3],
+    /// `metadata.origin.orientation` as `[x, y, z, w]`; must be the identity.
+    pub orientation: [f64; 4],
+    /// `data`.
+    pub data: CostCells<'a>,
+}
+
 /// The fields of an `obstacles` map.
 #[derive(Debug, Clone, Copy)]
 pub struct ObstacleFields<'a> {
@@ -82,6 +110,8 @@ pub enum MapFields<'a> {
     Grid(GridFields<'a>),
     /// `occupancy_grid`.
     OccupancyGrid(OccupancyFields<'a>),
+    /// `costmap`.
+    Costmap(CostmapFields<'a>),
     /// `image`: the base64 file and its map_server metadata.
     Image {
         /// Base64 of the PGM/PNG bytes.
@@ -114,8 +144,8 @@ pub fn decode(
     let raw = decode_uninflated(fields, opts, limits, budget)?;
     budget.check("inflating")?;
     Ok(match raw {
-        AnyGrid::D2(g) => AnyGrid::D2(inflate_within(&g, opts.robot_radius, budget)?),
-        AnyGrid::D3(g) => AnyGrid::D3(inflate_within(&g, opts.robot_radius, budget)?),
+        AnyGrid::D2(g) => AnyGrid::D2(prepare_within(&g, opts, budget)?),
+        AnyGrid::D3(g) => AnyGrid::D3(prepare_within(&g, opts, budget)?),
     })
 }
 
@@ -134,6 +164,7 @@ pub fn decode_uninflated(
     match fields {
         MapFields::Grid(g) => grid(g, opts, limits),
         MapFields::OccupancyGrid(o) => occupancy_grid(o, opts, limits),
+        MapFields::Costmap(c) => costmap(c, opts, limits),
         MapFields::Image { image_base64, meta } => image(image_base64, meta, opts, limits),
         MapFields::Obstacles(o) => obstacles(o, limits, budget),
     }
@@ -159,6 +190,8 @@ pub fn value_at(fields: &MapFields, limits: &MapLimits, index: usize) -> Option<
             _ => None,
         },
         MapFields::OccupancyGrid(o) => from_cells(o.data),
+        // Costmap values do not fit the ROS scale of the messages.
+        MapFields::Costmap(_) => None,
         MapFields::Image { image_base64, meta } => {
             let bytes = B64.decode(image_base64).ok()?;
             let (_, values) = decode_map_image(&bytes, meta, limits).ok()?;
@@ -330,26 +363,75 @@ fn grid(g: &GridFields, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid
     }
 }
 
-fn occupancy_grid(
-    o: &OccupancyFields,
-    opts: &MapOptions,
-    limits: &MapLimits,
-) -> Result<AnyGrid, MapError> {
-    let q = o.orientation;
-    finite("info.origin.orientation", &q)?;
+/// A ROS map origin must be finite and unrotated.
+fn check_origin(field: &str, p: &[f64; 3], q: &[f64; 4]) -> Result<(), MapError> {
+    finite(&format!("{field}.orientation"), q)?;
     if q[0].abs() > 1e-9
         || q[1].abs() > 1e-9
         || q[2].abs() > 1e-9
         || (q[3].abs() - 1.0).abs() > 1e-9
     {
         return Err(MapError::Invalid(format!(
-            "rotated map origins are not supported; info.origin.orientation must be the \
+            "rotated map origins are not supported; {field}.orientation must be the \
              identity quaternion, got (x {}, y {}, z {}, w {})",
             q[0], q[1], q[2], q[3]
         )));
     }
+    finite(&format!("{field}.position"), p)
+}
+
+/// A Nav2 costmap: values at or above `opts.lethal_cost` are obstacles,
+/// 255 (unknown) too unless `opts.allow_unknown` (then free at cost 0),
+/// and every other value is the cell's traversal cost.
+fn costmap(c: &CostmapFields, opts: &MapOptions, limits: &MapLimits) -> Result<AnyGrid, MapError> {
+    check_origin("metadata.origin", &c.position, &c.orientation)?;
+    let cells = checked_cells(&[c.size_x, c.size_y], 2, limits)?;
+    let decoded;
+    let values: &[u8] = match c.data {
+        CostCells::Values(v) => v,
+        CostCells::Base64(text) => {
+            let raw = decode_cells_b64(text, cells, "data")?;
+            decoded = raw.into_iter().map(|b| b as u8).collect::<Vec<u8>>();
+            &decoded
+        }
+    };
+    if values.len() as u64 != cells {
+        return Err(MapError::Invalid(format!(
+            "costmap data has {} values but size_x·size_y is {cells}",
+            values.len()
+        )));
+    }
+    let blocked: Vec<bool> = values
+        .iter()
+        .map(|&v| match v {
+            COSTMAP_UNKNOWN => !opts.allow_unknown,
+            v => v >= opts.lethal_cost,
+        })
+        .collect();
+    let costs: Vec<u8> = values
+        .iter()
+        .zip(&blocked)
+        .map(|(&v, &b)| {
+            if b || v == COSTMAP_UNKNOWN {
+                0
+            } else {
+                v.min(MAX_CELL_COST)
+            }
+        })
+        .collect();
+    let size = [to_usize(c.size_x)?, to_usize(c.size_y)?];
+    let origin = [c.position[0], c.position[1]];
+    let grid = Grid::from_blocked(size, c.resolution, origin, blocked)?.with_costs(costs)?;
+    Ok(AnyGrid::D2(grid))
+}
+
+fn occupancy_grid(
+    o: &OccupancyFields,
+    opts: &MapOptions,
+    limits: &MapLimits,
+) -> Result<AnyGrid, MapError> {
+    check_origin("info.origin", &o.position, &o.orientation)?;
     let p = o.position;
-    finite("info.origin.position", &p)?;
     let cells = checked_cells(&[o.width, o.height], 2, limits)?;
     let mut scratch = Vec::new();
     let values = values_of(o.data, cells, "data", &mut scratch)?;

@@ -1,7 +1,8 @@
 //! The occupancy grid every map format is converted to.
 //!
 //! A [`Grid<D>`] is a `D`-dimensional array of blocked/free cells placed in the
-//! world: cell `c` covers `[origin + c·res, origin + (c+1)·res)` on each axis,
+//! world, with an optional traversal cost per cell (Nav2's 0–252 scale, see
+//! [`MAX_CELL_COST`]): cell `c` covers `[origin + c·res, origin + (c+1)·res)` on each axis,
 //! indexed row-major with x fastest (`x + w·y (+ w·h·z)`), exactly like ROS
 //! `nav_msgs/OccupancyGrid`. Planning semantics (closed cells, outside is never
 //! free) live in the planner's collision checker and in the independent
@@ -17,6 +18,21 @@ pub struct Grid<const D: usize> {
     origin: [f64; D],
     /// `true` = obstacle. One entry per cell, row-major, x fastest.
     blocked: Vec<bool>,
+    /// Traversal cost of each cell, 0–[`MAX_CELL_COST`], same order; `None`
+    /// when every cell costs 0 (pure occupancy), which costs no memory.
+    costs: Option<Vec<u8>>,
+}
+
+/// The highest traversal cost of a free cell: Nav2's costmap scale, where
+/// 253 (inscribed) and 254 (lethal) are obstacles. A cell's cost as a
+/// fraction of the worst free cell is `cost / MAX_CELL_COST`
+/// ([`cost_fraction`]).
+pub const MAX_CELL_COST: u8 = 252;
+
+/// A cell cost as a fraction in `[0, 1]` of [`MAX_CELL_COST`].
+#[inline]
+pub fn cost_fraction(cost: u8) -> f64 {
+    f64::from(cost.min(MAX_CELL_COST)) / f64::from(MAX_CELL_COST)
 }
 
 impl<const D: usize> Grid<D> {
@@ -62,7 +78,64 @@ impl<const D: usize> Grid<D> {
             resolution,
             origin,
             blocked,
+            costs: None,
         })
+    }
+
+    /// The same grid with per-cell traversal costs (row-major, x fastest;
+    /// values above [`MAX_CELL_COST`] are clamped to it). All-zero costs
+    /// are stored as none.
+    ///
+    /// # Errors
+    /// [`MapError::Invalid`] when `costs.len()` differs from the cell count.
+    pub fn with_costs(mut self, mut costs: Vec<u8>) -> Result<Self, MapError> {
+        if costs.len() != self.blocked.len() {
+            return Err(MapError::Invalid(format!(
+                "map has {} cells but {} costs",
+                self.blocked.len(),
+                costs.len()
+            )));
+        }
+        for c in costs.iter_mut() {
+            *c = (*c).min(MAX_CELL_COST);
+        }
+        self.costs = costs.iter().any(|&c| c > 0).then_some(costs);
+        Ok(self)
+    }
+
+    /// The traversal costs, row-major, x fastest; `None` when every cell
+    /// costs 0.
+    pub fn costs(&self) -> Option<&[u8]> {
+        self.costs.as_deref()
+    }
+
+    /// Whether any cell has a non-zero traversal cost.
+    pub fn has_costs(&self) -> bool {
+        self.costs.is_some()
+    }
+
+    /// The traversal cost of the cell at flat index `i` (0 without costs).
+    #[inline]
+    pub fn cost_at(&self, i: usize) -> u8 {
+        self.costs.as_ref().map_or(0, |c| c[i])
+    }
+
+    /// Mutable traversal costs, materialised (all zeros) when the grid had
+    /// none. Values above [`MAX_CELL_COST`] read as it.
+    pub fn costs_mut(&mut self) -> &mut [u8] {
+        let n = self.blocked.len();
+        self.costs.get_or_insert_with(|| vec![0; n])
+    }
+
+    /// Drops an all-zero cost layer (after edits through [`Grid::costs_mut`]).
+    pub fn compact_costs(&mut self) {
+        if self
+            .costs
+            .as_ref()
+            .is_some_and(|c| c.iter().all(|&v| v == 0))
+        {
+            self.costs = None;
+        }
     }
 
     /// An obstacle-free grid.
@@ -293,6 +366,26 @@ mod tests {
         g.set_blocked([1, 1], false);
         g.set_blocked([2, 2], false);
         assert_eq!(g.free_world_bounds(), Some(([1.5, 1.5], [2.5, 2.5])));
+    }
+
+    #[test]
+    fn costs_are_optional_clamped_and_checked() {
+        let g = Grid::<2>::empty([2, 2], 1.0, [0.0; 2]).unwrap();
+        assert!(!g.has_costs());
+        assert_eq!(g.cost_at(3), 0);
+        let zero = g.clone().with_costs(vec![0; 4]).unwrap();
+        assert_eq!(zero, g, "all-zero costs are no costs");
+        let c = g.clone().with_costs(vec![0, 10, 252, 255]).unwrap();
+        assert_eq!(c.costs(), Some(&[0, 10, 252, 252][..]));
+        assert!(g.clone().with_costs(vec![0; 3]).is_err());
+        assert_eq!(cost_fraction(126), 0.5);
+        assert_eq!(cost_fraction(254), 1.0);
+        let mut m = g;
+        m.costs_mut()[1] = 5;
+        assert_eq!(m.cost_at(1), 5);
+        m.costs_mut()[1] = 0;
+        m.compact_costs();
+        assert!(!m.has_costs());
     }
 
     #[test]

@@ -42,7 +42,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{inflate::inflate, values::grid_from_values, Grid, MapError, MapLimits, MapOptions};
+use super::{inflate::prepare, values::grid_from_values, Grid, MapError, MapLimits, MapOptions};
 
 /// How pixel shades become occupancy values (map_server's `mode`). Its
 /// OpenAPI schema is `api::map_spec::MapModeSchema`.
@@ -583,7 +583,7 @@ pub fn grid_from_map_image(
         &values,
         opts,
     )?;
-    Ok(inflate(&grid, opts.robot_radius))
+    Ok(prepare(&grid, opts))
 }
 
 /// Loads a map_server map from its YAML file and the image it names

@@ -15,7 +15,8 @@
 //! 67 MB instead of 134 MB).
 
 use super::budget::CHECK_EVERY_CELLS;
-use super::{Grid, MapError, WorkBudget};
+use super::grid::MAX_CELL_COST;
+use super::{Grid, InflationLayer, MapError, MapOptions, WorkBudget};
 
 /// Relative slack on the squared radius so that e.g. `0.1 / 0.05` cells,
 /// which is not exactly 2 in floating point, still includes distance 2.
@@ -186,6 +187,77 @@ pub fn inflate_within<const D: usize>(
     Ok(out)
 }
 
+/// The planning grid of an un-inflated map under `opts`: obstacles grown by
+/// the robot radius ([`inflate_within`]), then, with `opts.inflation`,
+/// Nav2's inflation-layer costs ([`add_inflation_costs`]). Every map format
+/// and every session edit goes through here.
+///
+/// # Errors
+/// [`MapError::OutOfTime`] / [`MapError::Cancelled`] from `budget`.
+pub fn prepare_within<const D: usize>(
+    base: &Grid<D>,
+    opts: &MapOptions,
+    budget: &WorkBudget,
+) -> Result<Grid<D>, MapError> {
+    let mut grid = inflate_within(base, opts.robot_radius, budget)?;
+    if let Some(layer) = &opts.inflation {
+        add_inflation_costs(base, &mut grid, opts.robot_radius, layer, budget)?;
+    }
+    Ok(grid)
+}
+
+/// [`prepare_within`] with no budget. Never fails.
+pub fn prepare<const D: usize>(base: &Grid<D>, opts: &MapOptions) -> Grid<D> {
+    match prepare_within(base, opts, &WorkBudget::unlimited()) {
+        Ok(g) => g,
+        Err(_) => unreachable!("an unlimited budget never runs out"),
+    }
+}
+
+/// Raises the cost of every free cell of `grid` within `layer.radius` of an
+/// obstacle cell of `base` (centre to centre) to the inflation layer's
+/// cost at that distance when that is higher (see [`InflationLayer`];
+/// `inscribed` is the robot radius). `grid` is `base` after inflation by
+/// `inscribed`, so cells at or inside it are already obstacles.
+///
+/// # Errors
+/// [`MapError::OutOfTime`] / [`MapError::Cancelled`] from `budget`.
+pub fn add_inflation_costs<const D: usize>(
+    base: &Grid<D>,
+    grid: &mut Grid<D>,
+    inscribed: f64,
+    layer: &InflationLayer,
+    budget: &WorkBudget,
+) -> Result<(), MapError> {
+    let res = base.resolution();
+    let r_cells = layer.radius / res;
+    if r_cells.is_nan() || r_cells <= 0.0 || base.blocked_count() == 0 {
+        return Ok(());
+    }
+    let r2 = r_cells * r_cells;
+    let cap = (r2 + RADIUS_SLACK * r2.max(1.0))
+        .min((FAR - 2) as f64)
+        .floor() as u32;
+    let dist = capped_squared_distances(base, cap, budget)?;
+    // One exp per distinct squared distance: there are at most `cap + 1`.
+    let mut by_d2: Vec<Option<u8>> = vec![None; cap as usize + 1];
+    let blocked = grid.blocked_cells().to_vec();
+    let costs = grid.costs_mut();
+    for ((c, &d2), &b) in costs.iter_mut().zip(&dist).zip(&blocked) {
+        if b || d2 == FAR {
+            continue;
+        }
+        let inflated = *by_d2[d2 as usize].get_or_insert_with(|| {
+            let d = f64::from(d2).sqrt() * res;
+            let factor = (-layer.cost_scaling_factor * (d - inscribed)).exp();
+            (f64::from(MAX_CELL_COST) * factor.min(1.0)) as u8
+        });
+        *c = (*c).max(inflated);
+    }
+    grid.compact_costs();
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,6 +292,42 @@ mod tests {
                 })
             })
             .collect()
+    }
+
+    #[test]
+    fn inflation_layer_costs_decay_like_nav2() {
+        let mut base = Grid::<2>::empty([21, 21], 0.1, [0.0; 2]).unwrap();
+        base.set_blocked([10, 10], true);
+        let opts = MapOptions {
+            robot_radius: 0.2,
+            inflation: Some(InflationLayer {
+                radius: 0.5,
+                cost_scaling_factor: 5.0,
+            }),
+            ..MapOptions::default()
+        };
+        let g = prepare_within(&base, &opts, &WorkBudget::unlimited()).unwrap();
+        let cost = |x: i64, y: i64| g.cost_at(g.index([x, y]).unwrap());
+        assert!(g.is_blocked([12, 10]), "inside the inscribed radius");
+        assert!(!g.is_blocked([13, 10]));
+        // 252·exp(−5·(d − 0.2)), truncated.
+        assert_eq!(cost(13, 10), (252.0 * (-5.0f64 * 0.1).exp()) as u8);
+        assert_eq!(cost(15, 10), (252.0 * (-5.0f64 * 0.3).exp()) as u8);
+        assert_eq!(cost(13, 14), (252.0 * (-5.0 * (0.5f64 - 0.2)).exp()) as u8);
+        assert_eq!(cost(16, 10), 0, "beyond the inflation radius");
+        // Costs already in the map stay when higher.
+        let mut costly = base.clone().with_costs(vec![200; 441]).unwrap();
+        costly.set_blocked([10, 10], true);
+        let g = prepare_within(&costly, &opts, &WorkBudget::unlimited()).unwrap();
+        assert_eq!(g.cost_at(g.index([13, 10]).unwrap()), 200);
+        // No layer: only the robot radius.
+        let plain = MapOptions {
+            inflation: None,
+            ..opts
+        };
+        let g = prepare_within(&base, &plain, &WorkBudget::unlimited()).unwrap();
+        assert!(!g.has_costs());
+        assert_eq!(g, inflate(&base, 0.2));
     }
 
     #[test]

@@ -4,8 +4,10 @@
 //!
 //! Layout:
 //! - [`grid`]: the grid type and world ↔ cell coordinates.
-//! - [`values`]: ROS `nav_msgs/OccupancyGrid` values (−1, 0–100) → obstacles.
-//! - [`inflate`]: exact Euclidean inflation by the robot radius.
+//! - [`values`]: ROS `nav_msgs/OccupancyGrid` values (−1, 0–100) → obstacles
+//!   and costs.
+//! - [`inflate`]: exact Euclidean inflation by the robot radius, and Nav2's
+//!   inflation-layer costs.
 //! - [`rasterize`]: circles/rectangles and spheres/boxes → grid.
 //! - [`image`]: PGM/PNG images and map_server YAML, read like nav2's
 //!   `map_server`.
@@ -24,7 +26,7 @@ pub mod rasterize;
 pub mod values;
 
 pub use budget::WorkBudget;
-pub use grid::{AnyGrid, Grid};
+pub use grid::{cost_fraction, AnyGrid, Grid, MAX_CELL_COST};
 
 /// Why a map was rejected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -66,24 +68,56 @@ pub enum MapError {
     Cancelled,
 }
 
-/// How cell values become obstacles, and how far obstacles are inflated.
+/// How cell values become obstacles and costs, and how far obstacles are
+/// inflated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapOptions {
     /// A cell with value ≥ this (0–100) is an obstacle. ROS costmaps use 65;
     /// a binary 0/1 map uses 1.
     pub occupied_threshold: i8,
-    /// Treat unknown cells (−1) as free instead of as obstacles.
+    /// A `costmap` cell (Nav2 `nav2_msgs/Costmap` values) with value ≥ this
+    /// is an obstacle; [`DEFAULT_LETHAL_COST`] by default. 255 (unknown)
+    /// follows `allow_unknown` instead.
+    pub lethal_cost: u8,
+    /// Treat unknown cells (−1, or 255 in a costmap) as free at cost 0
+    /// instead of as obstacles.
     pub allow_unknown: bool,
-    /// Robot radius in world units; obstacles grow by it (Euclidean).
+    /// Robot radius in world units; obstacles grow by it (Euclidean). It is
+    /// also the inflation layer's inscribed radius.
     pub robot_radius: f64,
+    /// Nav2's inflation layer: costs that decay with the distance to the
+    /// nearest obstacle; `None` adds none.
+    pub inflation: Option<InflationLayer>,
 }
+
+/// Nav2 `inflation_layer` parameters: a free cell whose centre lies at
+/// distance `d` (world units, centre to centre) from the nearest obstacle
+/// cell, with `robot_radius < d <= radius`, costs at least
+/// `252 · exp(−cost_scaling_factor · (d − robot_radius))` (truncated, as
+/// Nav2's `InflationLayer::computeCost`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InflationLayer {
+    /// `inflation_radius`, world units.
+    pub radius: f64,
+    /// `cost_scaling_factor`, per world unit.
+    pub cost_scaling_factor: f64,
+}
+
+/// Nav2's inscribed cost (253): costmap cells from it up are obstacles by
+/// default (the robot's centre there means a collision).
+pub const DEFAULT_LETHAL_COST: u8 = 253;
+
+/// The costmap value of an unknown cell (Nav2 `NO_INFORMATION`).
+pub const COSTMAP_UNKNOWN: u8 = 255;
 
 impl Default for MapOptions {
     fn default() -> Self {
         Self {
             occupied_threshold: 65,
+            lethal_cost: DEFAULT_LETHAL_COST,
             allow_unknown: false,
             robot_radius: 0.0,
+            inflation: None,
         }
     }
 }

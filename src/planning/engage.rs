@@ -132,6 +132,7 @@ mod tests {
             goal: Point::<2>::new(17.5, 2.5),
             bounds: Bounds::new([0.0, 0.0], [20.0, 20.0]),
             free_volume: 383.0,
+            objective: crate::planning::PathLength,
         }
     }
 

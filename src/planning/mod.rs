@@ -10,6 +10,7 @@
 //! - [`engage`]: hand-over from a cheap sampler to an expensive one once
 //!   the search shows it is hard.
 //! - [`termination`]: composable stopping rules.
+//! - [`objective`]: what a path costs: its length, or length plus cell costs.
 //! - [`tree`]: the search tree with consistent costs.
 //! - [`rrt_star`]: RRT* / Informed RRT*.
 //! - [`repair`]: tree repair and re-rooting for dynamic re-planning.
@@ -40,6 +41,7 @@
 //!     goal: Point::<2>::new(19.0, 9.0),
 //!     bounds: Bounds::new([0.0, 0.0], [20.0, 10.0]),
 //!     free_volume: 200.0,
+//!     objective: PathLength,
 //! };
 //! let outcome = plan(
 //!     &problem,
@@ -56,6 +58,7 @@
 pub mod checker;
 pub mod engage;
 pub mod nn;
+pub mod objective;
 pub mod repair;
 pub mod rrt_star;
 pub mod sampler;
@@ -67,6 +70,7 @@ use rand::Rng;
 
 pub use checker::{GridChecker, MotionValidator};
 pub use engage::{BuildSampler, Engaging};
+pub use objective::{CostWeightedLength, Objective, PathLength};
 pub use repair::{repair, thin, Changed, RepairStats};
 pub use rrt_star::{path_length, plan, plan_from, Outcome, PlanStats, Problem, RrtStarConfig};
 pub use sampler::{GoalBiased, InformedSampler, SampleContext, Sampler, UniformSampler};

@@ -1,7 +1,8 @@
 //! RRT* and Informed RRT*, generic over the dimension.
 //!
 //! Correct where the paper's code is not: every new edge and every rewired
-//! edge is motion-checked, edge cost is the Euclidean length, a rewire
+//! edge is motion-checked, edge cost is the problem's [`Objective`] (the
+//! Euclidean length unless the map's cell costs count), a rewire
 //! propagates the cost change to all descendants, and a solution needs a
 //! checked final edge into the goal, so every path ends exactly at the goal.
 //!
@@ -17,14 +18,16 @@ use std::time::Instant;
 
 use super::checker::MotionValidator;
 use super::nn::GridIndex;
+use super::objective::{Objective, PathLength};
 use super::sampler::{unit_ball_volume, SampleContext, Sampler};
 use super::termination::{StopReason, Termination};
 use super::tree::Tree;
 use super::{Bounds, PlannerRng, Point};
 
-/// Start, goal and the space to plan in.
+/// Start, goal, the space to plan in and what a path costs (as OMPL's
+/// `ProblemDefinition` with its optimisation objective).
 #[derive(Debug, Clone)]
-pub struct Problem<const D: usize> {
+pub struct Problem<const D: usize, O = PathLength> {
     /// Root of the tree (assumed valid: checked when the problem is built).
     pub start: Point<D>,
     /// Goal point (assumed valid).
@@ -33,6 +36,8 @@ pub struct Problem<const D: usize> {
     pub bounds: Bounds<D>,
     /// Measure of the free space, for the neighbour radius.
     pub free_volume: f64,
+    /// What motions cost ([`PathLength`] for the classic RRT*).
+    pub objective: O,
 }
 
 /// Tuning of the RRT* family.
@@ -96,7 +101,7 @@ pub struct PlanStats {
 pub struct Outcome<const D: usize> {
     /// Start-to-goal path (empty when unsolved).
     pub path: Vec<Point<D>>,
-    /// Summed segment length of `path`.
+    /// The objective's cost of `path` (its length under [`PathLength`]).
     pub cost: Option<f64>,
     /// Why the run stopped.
     pub stop_reason: StopReason,
@@ -120,9 +125,9 @@ pub fn path_length<const D: usize>(path: &[Point<D>]) -> f64 {
 
 /// Whether a node at `p` solves the problem: within the goal tolerance and
 /// with a free final edge into the goal (counted as a check).
-fn connects_to_goal<const D: usize, V: MotionValidator<D>>(
+fn connects_to_goal<const D: usize, V: MotionValidator<D>, O>(
     p: &Point<D>,
-    problem: &Problem<D>,
+    problem: &Problem<D, O>,
     validator: &V,
     config: &RrtStarConfig,
     stats: &mut PlanStats,
@@ -137,8 +142,8 @@ fn connects_to_goal<const D: usize, V: MotionValidator<D>>(
 
 /// Runs RRT* (or Informed RRT* with `config.prune` and an informed sampler)
 /// until `termination` says stop.
-pub fn plan<const D: usize, V, S>(
-    problem: &Problem<D>,
+pub fn plan<const D: usize, V, S, O>(
+    problem: &Problem<D, O>,
     validator: &V,
     sampler: &mut S,
     config: &RrtStarConfig,
@@ -148,6 +153,7 @@ pub fn plan<const D: usize, V, S>(
 where
     V: MotionValidator<D>,
     S: Sampler<D> + ?Sized,
+    O: Objective<D>,
 {
     plan_from(
         problem,
@@ -166,8 +172,10 @@ where
 /// another root is ignored and the run starts from scratch. Nodes already
 /// within the goal tolerance are connected to the goal first (with checked
 /// final edges), so a run with `stop_on_first_solution` may stop at once.
-pub fn plan_from<const D: usize, V, S>(
-    problem: &Problem<D>,
+/// Under an objective other than the length, the reused tree's costs are
+/// recomputed with it first.
+pub fn plan_from<const D: usize, V, S, O>(
+    problem: &Problem<D, O>,
     validator: &V,
     sampler: &mut S,
     config: &RrtStarConfig,
@@ -178,8 +186,10 @@ pub fn plan_from<const D: usize, V, S>(
 where
     V: MotionValidator<D>,
     S: Sampler<D> + ?Sized,
+    O: Objective<D>,
 {
     let started = Instant::now();
+    let objective = &problem.objective;
     let d = D as f64;
     let step = config.step_size;
     let gamma = config.rewire_factor
@@ -193,6 +203,9 @@ where
     } else {
         Tree::new(problem.start)
     };
+    if tree.len() > 1 && !objective.is_length() {
+        tree.recompute_costs(|a, b| objective.motion_cost(a, b));
+    }
     // Buckets of two steps: near queries (radius ≤ 5 steps, usually 1–3)
     // then touch a handful of buckets.
     let mut index = GridIndex::new(
@@ -201,7 +214,8 @@ where
         2.0 * step,
     );
     let mut stats = PlanStats::default();
-    let mut goal_nodes: Vec<u32> = Vec::new();
+    // Goal nodes with the cost of their final edge into the goal.
+    let mut goal_nodes: Vec<(u32, f64)> = Vec::new();
     let mut best: Option<(f64, u32)> = None;
     for id in 0..tree.id_count() as u32 {
         if !tree.node(id).alive {
@@ -210,8 +224,9 @@ where
         let pos = tree.pos(id);
         index.insert(id, &pos);
         if connects_to_goal(&pos, problem, validator, config, &mut stats) {
-            goal_nodes.push(id);
-            let cost = tree.cost(id) + (problem.goal - pos).norm();
+            let to_goal = objective.motion_cost(&pos, &problem.goal);
+            goal_nodes.push((id, to_goal));
+            let cost = tree.cost(id) + to_goal;
             if best.is_none_or(|(b, _)| cost < b) {
                 best = Some((cost, id));
             }
@@ -229,7 +244,7 @@ where
     }
     let mut last_prune_cost = f64::INFINITY;
     let mut near: Vec<u32> = Vec::new();
-    let mut candidates: Vec<(f64, u32, bool)> = Vec::new();
+    let mut candidates: Vec<(f64, u32, bool, f64)> = Vec::new();
     let mut stack: Vec<u32> = Vec::new();
 
     let stop_reason = loop {
@@ -287,18 +302,19 @@ where
         near.clear();
         index.within(&x_new, radius, &mut near);
         candidates.clear();
-        candidates.push((
-            tree.cost(nearest) + (x_new - x_nearest).norm(),
-            nearest,
-            true,
-        ));
+        // (cost through the candidate, candidate, motion known valid,
+        // motion cost); the objective is symmetric, so the motion cost also
+        // serves the rewiring below.
+        let edge = objective.motion_cost(&x_nearest, &x_new);
+        candidates.push((tree.cost(nearest) + edge, nearest, true, edge));
         for &c in &near {
             if c != nearest {
-                candidates.push((tree.cost(c) + (x_new - tree.pos(c)).norm(), c, false));
+                let edge = objective.motion_cost(&tree.pos(c), &x_new);
+                candidates.push((tree.cost(c) + edge, c, false, edge));
             }
         }
         candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let mut parent = nearest;
+        let mut parent = (nearest, edge);
         for cand in candidates.iter_mut() {
             if !cand.2 {
                 stats.collision_checks += 1;
@@ -307,27 +323,27 @@ where
                     continue;
                 }
             }
-            parent = cand.1;
+            parent = (cand.1, cand.3);
             break;
         }
-        let new_id = tree.add(x_new, parent);
+        let new_id = tree.add_with_cost(x_new, parent.0, parent.1);
         index.insert(new_id, &x_new);
         let new_cost = tree.cost(new_id);
 
         // Rewire neighbours through the new node when that is cheaper.
         let mut rewired = false;
-        for &(_, c, known_valid) in &candidates {
-            if c == parent {
+        for &(_, c, known_valid, edge) in &candidates {
+            if c == parent.0 {
                 continue;
             }
-            let via = new_cost + (tree.pos(c) - x_new).norm();
+            let via = new_cost + edge;
             if via + 1e-12 < tree.cost(c) {
                 let valid = known_valid || {
                     stats.collision_checks += 1;
                     validator.is_motion_valid(&x_new, &tree.pos(c))
                 };
                 if valid {
-                    tree.reparent(c, new_id, &mut stack);
+                    tree.reparent_with_cost(c, new_id, edge, &mut stack);
                     rewired = true;
                 }
             }
@@ -336,14 +352,14 @@ where
         // Goal connection: within tolerance and a free final edge.
         let new_goal_node = connects_to_goal(&x_new, problem, validator, config, &mut stats);
         if new_goal_node {
-            goal_nodes.push(new_id);
+            goal_nodes.push((new_id, objective.motion_cost(&x_new, &problem.goal)));
         }
         if !(new_goal_node || (rewired && !goal_nodes.is_empty())) {
             continue;
         }
         let candidate_best = goal_nodes
             .iter()
-            .map(|&g| (tree.cost(g) + (problem.goal - tree.pos(g)).norm(), g))
+            .map(|&(g, to_goal)| (tree.cost(g) + to_goal, g))
             .min_by(|a, b| a.0.total_cmp(&b.0));
         let Some((cost, node)) = candidate_best else {
             continue;
@@ -366,7 +382,7 @@ where
                     index.remove(r, &tree.pos(r));
                 }
                 stats.pruned_nodes += removed.len() as u64;
-                goal_nodes.retain(|&g| tree.node(g).alive);
+                goal_nodes.retain(|&(g, _)| tree.node(g).alive);
             }
         }
     };
@@ -377,7 +393,7 @@ where
             if (tree.pos(node) - problem.goal).norm() >= 1e-12 {
                 path.push(problem.goal);
             }
-            let cost = path_length(&path);
+            let cost = objective.path_cost(&path);
             (path, Some(cost))
         }
         None => (Vec::new(), None),

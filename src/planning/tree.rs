@@ -77,11 +77,18 @@ impl<const D: usize> Tree<D> {
         self.nodes[id as usize].cost
     }
 
-    /// Adds a leaf under `parent` and returns its id.
+    /// Adds a leaf under `parent`, its edge costing the Euclidean length,
+    /// and returns its id.
     pub fn add(&mut self, pos: Point<D>, parent: u32) -> u32 {
+        let edge = (pos - self.nodes[parent as usize].pos).norm();
+        self.add_with_cost(pos, parent, edge)
+    }
+
+    /// Adds a leaf under `parent` whose edge costs `edge` (the objective's
+    /// motion cost) and returns its id.
+    pub fn add_with_cost(&mut self, pos: Point<D>, parent: u32, edge: f64) -> u32 {
         let id = self.nodes.len() as u32;
-        let cost =
-            self.nodes[parent as usize].cost + (pos - self.nodes[parent as usize].pos).norm();
+        let cost = self.nodes[parent as usize].cost + edge;
         self.nodes.push(Node {
             pos,
             parent,
@@ -99,6 +106,18 @@ impl<const D: usize> Tree<D> {
     /// `id` (true in RRT*: rewiring only happens when it lowers the cost, and
     /// costs strictly grow along a branch).
     pub fn reparent(&mut self, id: u32, new_parent: u32, stack: &mut Vec<u32>) {
+        let edge = (self.nodes[id as usize].pos - self.nodes[new_parent as usize].pos).norm();
+        self.reparent_with_cost(id, new_parent, edge, stack);
+    }
+
+    /// [`Tree::reparent`] with the new edge costing `edge`.
+    pub fn reparent_with_cost(
+        &mut self,
+        id: u32,
+        new_parent: u32,
+        edge: f64,
+        stack: &mut Vec<u32>,
+    ) {
         let old_parent = self.nodes[id as usize].parent;
         if old_parent != NO_PARENT {
             let siblings = &mut self.nodes[old_parent as usize].children;
@@ -108,8 +127,7 @@ impl<const D: usize> Tree<D> {
         }
         self.nodes[new_parent as usize].children.push(id);
         self.nodes[id as usize].parent = new_parent;
-        let new_cost = self.nodes[new_parent as usize].cost
-            + (self.nodes[id as usize].pos - self.nodes[new_parent as usize].pos).norm();
+        let new_cost = self.nodes[new_parent as usize].cost + edge;
         let delta = new_cost - self.nodes[id as usize].cost;
         self.nodes[id as usize].cost = new_cost;
         stack.clear();
@@ -147,11 +165,27 @@ impl<const D: usize> Tree<D> {
         let mut queue = std::collections::VecDeque::from([(0u32, 0u32)]);
         while let Some((old, new)) = queue.pop_front() {
             for &c in &self.nodes[old as usize].children {
-                let id = out.add(self.nodes[c as usize].pos, new);
+                let id = out.add_with_cost(self.nodes[c as usize].pos, new, 0.0);
+                out.nodes[id as usize].cost = self.nodes[c as usize].cost;
                 queue.push_back((c, id));
             }
         }
         out
+    }
+
+    /// Recomputes every alive node's cost-to-come from the root with
+    /// `edge(parent, child)` (a tree grown or repaired under another
+    /// objective, reused under this one).
+    pub fn recompute_costs(&mut self, edge: impl Fn(&Point<D>, &Point<D>) -> f64) {
+        let mut stack = vec![0u32];
+        while let Some(n) = stack.pop() {
+            let (pos, cost) = (self.nodes[n as usize].pos, self.nodes[n as usize].cost);
+            for i in 0..self.nodes[n as usize].children.len() {
+                let c = self.nodes[n as usize].children[i] as usize;
+                self.nodes[c].cost = cost + edge(&pos, &self.nodes[c].pos);
+                stack.push(c as u32);
+            }
+        }
     }
 
     /// Removes every node for which `prunable` holds *and* whose whole

@@ -88,7 +88,14 @@ impl<const D: usize> Session<D> {
         let current = self.plan.cost().unwrap_or(f64::INFINITY);
         let w = &self.world;
         let step = self.settings.step_size;
-        let Some((path, cost)) = trim(&w.grid, w.robot, w.goal, &done.plan.path, step) else {
+        let Some((path, cost)) = trim(
+            &w.grid,
+            w.robot,
+            w.goal,
+            &done.plan.path,
+            step,
+            self.settings.cost_weight,
+        ) else {
             return false;
         };
         if cost >= current - 1e-9 * current.max(1.0) {

@@ -53,17 +53,17 @@ pub use obstacles::ObstacleSet;
 pub use plan::{Blocked, PlanStop, SessionPlan};
 pub use update::UpdateLimits;
 
-use plan::{path_free, trim};
+use plan::{path_cost_now, trim};
 use run::{mark_stale, plan_kept, replan, Run};
 use update::{apply_one, Changes, World};
 
 use crate::api::map_spec::MapSpec;
 use crate::api::planners::PlannerKind;
 use crate::api::problem::ApiError;
-use crate::api::request::{PlanParams, PlanRequest};
+use crate::api::request::{PlanParams, PlanRequest, DEFAULT_COST_WEIGHT};
 use crate::api::session::Update;
 use crate::engine::{planner_for, with_request_deadline, EngineError, PlanContext, PlanJob};
-use crate::map::inflate::{inflate, inflate_within};
+use crate::map::inflate::{prepare, prepare_within};
 use crate::map::{AnyGrid, Grid, MapOptions};
 use crate::planning::Changed;
 
@@ -89,6 +89,9 @@ pub enum ReplanReason {
     /// A cheaper path on the same map, found after a re-plan (pushed when
     /// found, and again, trimmed to the robot, with the next robot update).
     Improved,
+    /// The map's cell costs under the current path rose by more than
+    /// [`COST_INCREASE_REPLAN`].
+    CostIncreased,
 }
 
 /// What [`Session::apply`] did.
@@ -116,7 +119,14 @@ struct Settings {
     /// how far off its path a robot may be for a trim, and the radius of
     /// the new root's edges in a repair (3 steps).
     step_size: f64,
+    /// The resolved weight of the cell costs in the objective.
+    cost_weight: f64,
 }
+
+/// A patch that raises the current path's cost by more than this fraction
+/// re-plans it (reason [`ReplanReason::CostIncreased`]); a smaller rise
+/// keeps the path at its new cost.
+pub const COST_INCREASE_REPLAN: f64 = 0.1;
 
 /// A planning session on a `D`-dimensional map (see the module docs).
 #[derive(Debug, Clone)]
@@ -209,8 +219,10 @@ impl AnySession {
             PlannerKind::from_name(name).map_err(rejected)?;
         }
         let options = req.params.map_options().map_err(rejected)?;
+        // The kept base map: un-inflated, without inflation-layer costs.
         let flat = MapOptions {
             robot_radius: 0.0,
+            inflation: None,
             ..options
         };
         // The first plan's `max_time_ms` bounds building the map too.
@@ -219,16 +231,17 @@ impl AnySession {
             .map
             .to_grid_within(&flat, &ctx.map, &ctx.work_budget())
             .map_err(rejected)?;
-        let settings = |resolution: f64| Settings {
-            options,
-            planner: req.planner_name().map(str::to_string),
-            params: req.params.clone(),
-            replan_time_ms,
-            // A bad step is refused by the first plan.
-            step_size: req
-                .params
-                .resolve(resolution, None)
-                .map_or(4.0 * resolution, |r| r.step_size),
+        let settings = |resolution: f64| {
+            // Bad parameters are refused by the first plan.
+            let resolved = req.params.resolve(resolution, None).ok();
+            Settings {
+                options,
+                planner: req.planner_name().map(str::to_string),
+                params: req.params.clone(),
+                replan_time_ms,
+                step_size: resolved.map_or(4.0 * resolution, |r| r.step_size),
+                cost_weight: resolved.map_or(DEFAULT_COST_WEIGHT, |r| r.cost_weight),
+            }
         };
         // The first plan: errors (start occupied, ...) reject the session,
         // as `POST /v1/plan` answers them.
@@ -282,8 +295,8 @@ impl<const D: usize> Session<D> {
             MapSpec::Obstacles(o) => Some(ObstacleSet::from_spec(o).map_err(rejected)?),
             _ => None,
         };
-        let grid = inflate_within(&base, settings.options.robot_radius, &ctx.work_budget())
-            .map_err(rejected)?;
+        let grid =
+            prepare_within(&base, &settings.options, &ctx.work_budget()).map_err(rejected)?;
         let kind =
             planner_for(settings.planner.as_deref(), &req.params, D, ctx).map_err(rejected)?;
         let (start, goal) = req.ends(D).map_err(rejected)?;
@@ -393,7 +406,7 @@ impl<const D: usize> Session<D> {
             }
         }
         if changes.map() {
-            world.grid = inflate(&world.base, settings.options.robot_radius);
+            world.grid = prepare(&world.base, &settings.options);
             let margin = settings.options.robot_radius + world.base.resolution();
             mark_stale(&mut stale, &changes.regions, margin);
         }
@@ -401,16 +414,38 @@ impl<const D: usize> Session<D> {
             let run = replan(&world, self.plan.tree(), &stale, settings, ctx)?;
             Ok(Change::Replanned(reason, run))
         };
+        let weight = settings.cost_weight;
+        // The current path's cost on the new map: `None` when blocked.
+        let now = match (changes.map(), self.plan.cost()) {
+            (true, Some(_)) => Some(path_cost_now(&world.grid, &self.plan, weight)),
+            _ => None,
+        };
         let change = if changes.goal {
             replanned(ReplanReason::GoalChanged)?
-        } else if changes.map() && !path_free(&world.grid, &self.plan) {
+        } else if changes.map() && now.flatten().is_none() {
             replanned(ReplanReason::Blocked)?
+        } else if now
+            .flatten()
+            .zip(self.plan.cost())
+            .is_some_and(|(now, before)| now > before * (1.0 + COST_INCREASE_REPLAN))
+        {
+            replanned(ReplanReason::CostIncreased)?
         } else if changes.robot {
             let step = settings.step_size;
-            match trim(&world.grid, world.robot, world.goal, self.plan.path(), step) {
+            match trim(
+                &world.grid,
+                world.robot,
+                world.goal,
+                self.plan.path(),
+                step,
+                weight,
+            ) {
                 Some((path, cost)) => Change::Trimmed(path, cost),
                 None => replanned(ReplanReason::RobotMoved)?,
             }
+        } else if let Some(cost) = now.flatten().filter(|&c| Some(c) != self.plan.cost()) {
+            // The same path, at its cost on the new map.
+            Change::Trimmed(self.plan.path().to_vec(), cost)
         } else {
             Change::Keep
         };

@@ -5,8 +5,8 @@
 use crate::api::planners::PlannerKind;
 use crate::engine::Plan;
 use crate::map::Grid;
-use crate::planning::{self, Point, StopReason, Tree};
-use crate::validate::validate_path;
+use crate::planning::{CostWeightedLength, Objective, Point, StopReason, Tree};
+use crate::validate::validate_plan;
 
 /// Why a session's plan ended: the planner's own reason, or no run at all.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -115,20 +115,24 @@ impl<const D: usize> SessionPlan<D> {
     }
 }
 
-/// Whether `plan` has a path that is still free on `grid` (checked by the
-/// independent validator).
-pub(super) fn path_free<const D: usize>(grid: &Grid<D>, plan: &SessionPlan<D>) -> bool {
-    let Some(cost) = plan.cost() else {
-        return false;
-    };
+/// The cost on `grid` of `plan`'s path under the objective with
+/// `cost_weight`, if it has one that is still free there (checked, and the
+/// cost recomputed, by the independent validator).
+pub(super) fn path_cost_now<const D: usize>(
+    grid: &Grid<D>,
+    plan: &SessionPlan<D>,
+    cost_weight: f64,
+) -> Option<f64> {
+    plan.cost()?;
     let path = plan.path();
-    let (Some(first), Some(last)) = (path.first(), path.last()) else {
-        return false;
-    };
-    validate_path(grid, *first, *last, path, cost).is_ok()
+    let (first, last) = (path.first()?, path.last()?);
+    let points: Vec<Point<D>> = path.iter().map(|p| Point::<D>::from(*p)).collect();
+    let cost = CostWeightedLength::new(grid, cost_weight).path_cost(&points);
+    validate_plan(grid, *first, *last, path, cost_weight, cost).ok()?;
+    Some(cost)
 }
 
-/// `path` cut to start at `robot`, with its length, if the robot is within
+/// `path` cut to start at `robot`, with its cost, if the robot is within
 /// `step_size` of the path and the cut path from the robot to `goal` passes
 /// the independent validator on `grid`. `None` for an empty path.
 pub(super) fn trim<const D: usize>(
@@ -137,6 +141,7 @@ pub(super) fn trim<const D: usize>(
     goal: [f64; D],
     path: &[[f64; D]],
     step_size: f64,
+    cost_weight: f64,
 ) -> Option<(Vec<[f64; D]>, f64)> {
     let path: Vec<Point<D>> = path.iter().map(|p| Point::<D>::from(*p)).collect();
     let first = path.first()?;
@@ -164,8 +169,8 @@ pub(super) fn trim<const D: usize>(
             out.push(*p);
         }
     }
-    let cost = planning::path_length(&out);
+    let cost = CostWeightedLength::new(grid, cost_weight).path_cost(&out);
     let arrays: Vec<[f64; D]> = out.iter().map(|p| (*p).into()).collect();
-    validate_path(grid, robot, goal, &arrays, cost).ok()?;
+    validate_plan(grid, robot, goal, &arrays, cost_weight, cost).ok()?;
     Some((arrays, cost))
 }

@@ -55,7 +55,7 @@ fn apply<const D: usize>(s: &mut Session<D>, updates: &[Update]) -> Result<Appli
 fn assert_plan_valid<const D: usize>(s: &Session<D>) {
     let plan = s.plan();
     assert!(plan.solved());
-    assert!(path_free(s.grid(), plan));
+    assert!(path_cost_now(s.grid(), plan, DEFAULT_COST_WEIGHT).is_some());
     assert_eq!(plan.path()[0], s.robot());
     assert_eq!(*plan.path().last().unwrap(), s.goal());
 }
@@ -366,4 +366,45 @@ fn open_refuses_what_a_plan_request_refuses_with_typed_errors() {
         matches!(&e, SessionError::Engine(EngineError::Rejected(api)) if api.detail.contains("coordinates")),
         "{e:?}"
     );
+}
+
+#[test]
+fn costs_under_the_path_replan_it_past_the_threshold_and_only_recost_it_below() {
+    let mut s = open(&request(), None);
+    let before = s.plan().cost().unwrap();
+    // A light cost over the whole map (value 1: 1/252 of the worst): the
+    // path stays, at its new cost, which the validator agrees with.
+    let a = apply(&mut s, &[patch(0, 0, 20, 10, 1)]).unwrap();
+    assert_eq!(a.reason, None);
+    assert!(a.plan_changed);
+    let light = s.plan().cost().unwrap();
+    assert!(light > before && light < before * (1.0 + COST_INCREASE_REPLAN));
+    assert_plan_valid(&s);
+    // A heavy band across the whole height (value 60): every path crosses
+    // it, and the rise is past the threshold, so it is re-planned.
+    let a = apply(&mut s, &[patch(8, 0, 4, 10, 60)]).unwrap();
+    assert_eq!(a.reason, Some(ReplanReason::CostIncreased));
+    assert_plan_valid(&s);
+    let heavy = s.plan().cost().unwrap();
+    let length: f64 = s
+        .plan()
+        .path()
+        .windows(2)
+        .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+        .sum();
+    assert!(
+        heavy > length + 1.0,
+        "the band's cost counts: {heavy} vs {length}"
+    );
+}
+
+#[test]
+fn a_session_with_cost_weight_zero_ignores_cost_patches() {
+    let mut req = request();
+    req.params.cost_weight = Some(0.0);
+    let mut s = open(&req, None);
+    let before = s.plan().cost().unwrap();
+    let a = apply(&mut s, &[patch(8, 0, 4, 10, 60)]).unwrap();
+    assert_eq!(a.reason, None);
+    assert_eq!(s.plan().cost().unwrap(), before);
 }

@@ -6,7 +6,7 @@
 use super::error::{invalid_update, SessionError};
 use super::obstacles::ObstacleSet;
 use crate::api::session::Update;
-use crate::map::values::value_is_blocked;
+use crate::map::values::{occupancy_to_cost, value_is_blocked};
 use crate::map::{Grid, MapOptions};
 use crate::planning::Bounds;
 
@@ -222,7 +222,17 @@ pub(super) fn apply_one<const D: usize>(
                     w.base.set_blocked(cell, blocked);
                     changed = true;
                 }
+                // Free cells carry their value as a cost, as when the map
+                // was first read (map::values).
+                let cost = if blocked { 0 } else { occupancy_to_cost(v) };
+                if let Some(idx) = w.base.index(cell) {
+                    if w.base.cost_at(idx) != cost {
+                        w.base.costs_mut()[idx] = cost;
+                        changed = true;
+                    }
+                }
             }
+            w.base.compact_costs();
             // A patch that rewrites cells with their current values changes
             // nothing: no new map version, no region to re-check.
             if changed {

@@ -19,7 +19,8 @@ use crate::api::de::{only, read, required, FlatFields, FlatVisitor};
 use serde::{Deserialize, Deserializer};
 
 use super::{
-    GridSpec, ImageSpec, MapMetaData, MapSpec, ObstaclesSpec, OccupancyData, OccupancyGridSpec,
+    CostmapData, CostmapMetaData, CostmapSpec, GridSpec, ImageSpec, MapMetaData, MapSpec,
+    ObstaclesSpec, OccupancyData, OccupancyGridSpec,
 };
 use crate::map::image::{MapMode, NegateFlag};
 
@@ -28,6 +29,7 @@ use crate::map::image::{MapMode, NegateFlag};
 enum Format {
     Grid,
     OccupancyGrid,
+    Costmap,
     Image,
     Obstacles,
 }
@@ -73,7 +75,10 @@ struct Fields {
     cells_base64: Option<Option<String>>,
     header: Option<Option<serde_json::Value>>,
     info: Option<MapMetaData>,
-    data: Option<OccupancyData>,
+    metadata: Option<CostmapMetaData>,
+    /// `data` of `occupancy_grid` (int8) or `costmap` (uint8): the format
+    /// may come after it, so it is read wide and narrowed in `build`.
+    data: Option<WideData>,
     image_base64: Option<String>,
     yaml: Option<Option<String>>,
     negate: Option<Option<NegateFlag>>,
@@ -119,6 +124,7 @@ impl FlatFields for Fields {
             "cells_base64" => read(map, &mut self.cells_base64, "cells_base64", p),
             "header" => read(map, &mut self.header, "header", p),
             "info" => read(map, &mut self.info, "info", p),
+            "metadata" => read(map, &mut self.metadata, "metadata", p),
             "data" => read(map, &mut self.data, "data", p),
             "image_base64" => read(map, &mut self.image_base64, "image_base64", p),
             "yaml" => read(map, &mut self.yaml, "yaml", p),
@@ -157,7 +163,21 @@ impl FlatFields for Fields {
                 Ok(MapSpec::OccupancyGrid(OccupancyGridSpec {
                     header: self.header.flatten(),
                     info: required(self.info, "info")?,
-                    data: required(self.data, "data")?,
+                    data: match required(self.data, "data")? {
+                        WideData::Values(v) => OccupancyData::Values(narrow(v, "int8")?),
+                        WideData::Base64(b) => OccupancyData::Base64(b),
+                    },
+                }))
+            }
+            Format::Costmap => {
+                // A ROS message may carry more: ignored.
+                Ok(MapSpec::Costmap(CostmapSpec {
+                    header: self.header.flatten(),
+                    metadata: required(self.metadata, "metadata")?,
+                    data: match required(self.data, "data")? {
+                        WideData::Values(v) => CostmapData::Values(narrow(v, "uint8")?),
+                        WideData::Base64(b) => CostmapData::Base64(b),
+                    },
                 }))
             }
             Format::Image => {
@@ -205,35 +225,105 @@ impl<'de> Deserialize<'de> for MapSpec {
     }
 }
 
-struct OccupancyDataVisitor;
+/// `data` before the format is known: values as `i16` (both int8 and
+/// uint8 fit; 2 bytes a value, less than the JSON text of it).
+enum WideData {
+    Values(Vec<i16>),
+    Base64(String),
+}
 
-impl<'de> Visitor<'de> for OccupancyDataVisitor {
-    type Value = OccupancyData;
+/// The values as `T`, or an error naming the first one that does not fit.
+fn narrow<T: TryFrom<i16>, E: de::Error>(values: Vec<i16>, kind: &str) -> Result<Vec<T>, E> {
+    let mut out = Vec::with_capacity(values.len());
+    for (i, v) in values.into_iter().enumerate() {
+        out.push(
+            T::try_from(v).map_err(|_| {
+                de::Error::custom(format!("data[{i}] = {v} does not fit in {kind}"))
+            })?,
+        );
+    }
+    Ok(out)
+}
+
+/// Cells as read: an array of `T` or a base64 string.
+enum ReadCells<T> {
+    Values(Vec<T>),
+    Base64(String),
+}
+
+/// Reads an array of `T` or a base64 string; `what` is the message.
+struct CellsVisitor<T> {
+    what: &'static str,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T> CellsVisitor<T> {
+    fn new(what: &'static str) -> Self {
+        Self {
+            what,
+            _t: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Visitor<'de> for CellsVisitor<T> {
+    type Value = ReadCells<T>;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("an array of ROS values (int8) or a base64 string of the int8 bytes")
+        f.write_str(self.what)
     }
 
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<OccupancyData, A::Error> {
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
         let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
-        while let Some(v) = seq.next_element::<i8>()? {
+        while let Some(v) = seq.next_element::<T>()? {
             values.push(v);
         }
-        Ok(OccupancyData::Values(values))
+        Ok(ReadCells::Values(values))
     }
 
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<OccupancyData, E> {
-        Ok(OccupancyData::Base64(v.to_string()))
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+        Ok(ReadCells::Base64(v.to_string()))
     }
 
-    fn visit_string<E: de::Error>(self, v: String) -> Result<OccupancyData, E> {
-        Ok(OccupancyData::Base64(v))
+    fn visit_string<E: de::Error>(self, v: String) -> Result<Self::Value, E> {
+        Ok(ReadCells::Base64(v))
+    }
+}
+
+impl<'de> Deserialize<'de> for WideData {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let what = "an array of cell values (int8 for occupancy_grid, uint8 for costmap) or a \
+                    base64 string of the bytes";
+        Ok(
+            match deserializer.deserialize_any(CellsVisitor::<i16>::new(what))? {
+                ReadCells::Values(v) => WideData::Values(v),
+                ReadCells::Base64(b) => WideData::Base64(b),
+            },
+        )
+    }
+}
+
+impl<'de> Deserialize<'de> for CostmapData {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let what = "an array of Nav2 costs (uint8) or a base64 string of the bytes";
+        Ok(
+            match deserializer.deserialize_any(CellsVisitor::<u8>::new(what))? {
+                ReadCells::Values(v) => CostmapData::Values(v),
+                ReadCells::Base64(b) => CostmapData::Base64(b),
+            },
+        )
     }
 }
 
 impl<'de> Deserialize<'de> for OccupancyData {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        deserializer.deserialize_any(OccupancyDataVisitor)
+        let what = "an array of ROS values (int8) or a base64 string of the int8 bytes";
+        Ok(
+            match deserializer.deserialize_any(CellsVisitor::<i8>::new(what))? {
+                ReadCells::Values(v) => OccupancyData::Values(v),
+                ReadCells::Base64(b) => OccupancyData::Base64(b),
+            },
+        )
     }
 }
 
@@ -319,10 +409,27 @@ mod tests {
         assert_eq!(b.data, OccupancyData::Base64("AGQ=".into()));
         let e =
             parse(json!({"format": "occupancy_grid", "info": info, "data": {"x": 1}})).unwrap_err();
-        assert!(
-            e.contains("an array of ROS values (int8) or a base64 string"),
-            "{e}"
-        );
+        assert!(e.contains("an array of cell values (int8"), "{e}");
+        let e =
+            parse(json!({"format": "occupancy_grid", "info": info, "data": [0, 200]})).unwrap_err();
+        assert!(e.contains("data[1] = 200 does not fit in int8"), "{e}");
+    }
+
+    #[test]
+    fn costmap_reads_uint8_data_in_any_key_order() {
+        let metadata = json!({"resolution": 0.05, "size_x": 3, "size_y": 1, "layer": "master",
+                              "origin": {"position": {"x": 1.0, "y": 2.0}}});
+        let c = parse(json!({"data": [0, 200, 255], "metadata": metadata,
+                             "format": "costmap", "header": {"frame_id": "map"}}))
+        .unwrap();
+        let MapSpec::Costmap(c) = c else { panic!() };
+        assert_eq!(c.data, CostmapData::Values(vec![0, 200, 255]));
+        assert_eq!((c.metadata.size_x, c.metadata.size_y), (3, 1));
+        let e = parse(json!({"format": "costmap", "metadata": metadata, "data": [0, -1, 0]}))
+            .unwrap_err();
+        assert!(e.contains("data[1] = -1 does not fit in uint8"), "{e}");
+        let e = parse(json!({"format": "costmap", "data": [0]})).unwrap_err();
+        assert!(e.contains("metadata"), "{e}");
     }
 
     /// What it is for: the JSON of a large map is read once, into the typed

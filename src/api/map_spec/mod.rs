@@ -44,7 +44,9 @@ mod de;
 use serde::{Deserialize, Serialize};
 
 use crate::api::pose::DEFAULT_MAP_FRAME;
-use crate::map::decode::{self, Cells, GridFields, MapFields, ObstacleFields, OccupancyFields};
+use crate::map::decode::{
+    self, Cells, CostCells, CostmapFields, GridFields, MapFields, ObstacleFields, OccupancyFields,
+};
 use crate::map::image::{MapMode, MapServerMeta, NegateFlag};
 use crate::map::{AnyGrid, MapError, MapLimits, MapOptions, WorkBudget};
 
@@ -57,6 +59,9 @@ pub enum MapSpec {
     Grid(GridSpec),
     /// A ROS `nav_msgs/OccupancyGrid` (rosbridge JSON).
     OccupancyGrid(OccupancyGridSpec),
+    /// A Nav2 costmap (`nav2_msgs/Costmap`, rosbridge JSON): costs 0–252,
+    /// 253 inscribed, 254 lethal, 255 unknown.
+    Costmap(CostmapSpec),
     /// A map_server image (PGM/PNG) and its metadata.
     Image(ImageSpec),
     /// Geometric obstacles rasterised onto a grid.
@@ -173,6 +178,57 @@ impl Default for Quaternion {
             w: 1.0,
         }
     }
+}
+
+/// `{"format":"costmap", …}`: a Nav2 `nav2_msgs/Costmap` as rosbridge
+/// serialises it; `header` gives the frame, other extra fields are
+/// ignored. Values: 0 free, 1–252 traversal cost, 253 inscribed, 254
+/// lethal, 255 unknown. Cells at or above `params.lethal_threshold`
+/// (default 253) are obstacles; 255 is an obstacle unless
+/// `params.allow_unknown` (then free at cost 0).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct CostmapSpec {
+    /// `std_msgs/Header`: its `frame_id` is the map's frame (default
+    /// `map`); the rest is ignored.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub header: Option<serde_json::Value>,
+    /// `nav2_msgs/CostmapMetaData`.
+    pub metadata: CostmapMetaData,
+    /// Costs, row-major, x fastest, y up.
+    pub data: CostmapData,
+}
+
+/// `nav2_msgs/CostmapMetaData`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct CostmapMetaData {
+    /// Ignored.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_load_time: Option<serde_json::Value>,
+    /// Ignored.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub update_time: Option<serde_json::Value>,
+    /// Ignored (e.g. `master`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer: Option<String>,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// Cells along x.
+    pub size_x: u64,
+    /// Cells along y.
+    pub size_y: u64,
+    /// Pose of cell (0, 0)'s lower-left corner.
+    pub origin: Pose,
+}
+
+// `Deserialize` is in `de`.
+/// `Costmap.data`: a JSON array of 0–255 or a base64 string of the bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
+#[serde(untagged)]
+pub enum CostmapData {
+    /// `[0, 50, 254, 255, …]`.
+    Values(Vec<u8>),
+    /// Base64 of the uint8 bytes.
+    Base64(String),
 }
 
 // `Deserialize` is in `de`.
@@ -319,8 +375,8 @@ impl MapSpec {
     /// must be in it.
     pub fn frame_id(&self) -> &str {
         match self {
-            MapSpec::OccupancyGrid(o) => o
-                .header
+            MapSpec::OccupancyGrid(OccupancyGridSpec { header, .. })
+            | MapSpec::Costmap(CostmapSpec { header, .. }) => header
                 .as_ref()
                 .and_then(|h| h.get("frame_id"))
                 .and_then(|f| f.as_str())
@@ -341,6 +397,7 @@ impl MapSpec {
         match self {
             MapSpec::Grid(g) => Some(product(&mut g.size.iter().copied())),
             MapSpec::OccupancyGrid(o) => Some(o.info.width.saturating_mul(o.info.height)),
+            MapSpec::Costmap(c) => Some(c.metadata.size_x.saturating_mul(c.metadata.size_y)),
             MapSpec::Image(_) => None,
             MapSpec::Obstacles(o) => {
                 let [lo, hi] = o.bounds.as_slice() else {
@@ -382,6 +439,20 @@ impl MapSpec {
                     position: [p.x, p.y, p.z],
                     orientation: [q.x, q.y, q.z, q.w],
                     data: o.data.cells(),
+                })
+            }
+            MapSpec::Costmap(c) => {
+                let (p, q) = (c.metadata.origin.position, c.metadata.origin.orientation);
+                MapFields::Costmap(CostmapFields {
+                    size_x: c.metadata.size_x,
+                    size_y: c.metadata.size_y,
+                    resolution: c.metadata.resolution,
+                    position: [p.x, p.y, p.z],
+                    orientation: [q.x, q.y, q.z, q.w],
+                    data: match &c.data {
+                        CostmapData::Values(v) => CostCells::Values(v),
+                        CostmapData::Base64(b) => CostCells::Base64(b),
+                    },
                 })
             }
             MapSpec::Image(i) => MapFields::Image {
@@ -506,7 +577,7 @@ mod tests {
         let lenient = MapOptions {
             occupied_threshold: 1,
             allow_unknown: true,
-            robot_radius: 0.0,
+            ..MapOptions::default()
         };
         let g = g2(parse(v).to_grid(&lenient, &MapLimits::default()));
         assert_eq!(g.blocked_cells(), &[false, true, false, false]);
@@ -677,6 +748,53 @@ mod tests {
     fn pgm_2x2() -> Vec<u8> {
         // Top row: occupied, free; bottom row: free, unknown.
         p5(&[&[0, 254], &[254, 150]])
+    }
+
+    #[test]
+    fn costmap_values_become_obstacles_and_costs() {
+        let map = |data: serde_json::Value| {
+            json!({"format": "costmap",
+                   "metadata": {"resolution": 0.5, "size_x": 6, "size_y": 1,
+                                "origin": {"position": {"x": -1.0, "y": 2.0}}},
+                   "data": data})
+        };
+        let values = json!([0, 100, 252, 253, 254, 255]);
+        let g = g2(build(map(values.clone())));
+        assert_eq!(g.origin(), [-1.0, 2.0]);
+        assert_eq!(g.blocked_cells(), &[false, false, false, true, true, true]);
+        assert_eq!(g.costs(), Some(&[0, 100, 252, 0, 0, 0][..]));
+        // Unknown allowed (free at cost 0), and a lethal threshold of 254:
+        // the inscribed cell becomes free at the highest cost.
+        let lenient = MapOptions {
+            allow_unknown: true,
+            lethal_cost: 254,
+            ..MapOptions::default()
+        };
+        let g = g2(parse(map(values)).to_grid(&lenient, &MapLimits::default()));
+        assert_eq!(
+            g.blocked_cells(),
+            &[false, false, false, false, true, false]
+        );
+        assert_eq!(g.costs(), Some(&[0, 100, 252, 252, 0, 0][..]));
+        // Base64 of the bytes reads the same.
+        let g = g2(build(map(json!(b64(&[0, 100, 252, 253, 254, 255])))));
+        assert_eq!(g.costs(), Some(&[0, 100, 252, 0, 0, 0][..]));
+        assert!(invalid(build(map(json!([0, 1])))).contains("size_x·size_y is 6"));
+    }
+
+    #[test]
+    fn scale_mode_images_carry_their_grey_levels_as_costs() {
+        // Scale mode: darker is costlier; 254 is free, 0 occupied.
+        let img = p5(&[&[0, 160, 190, 254]]);
+        let v = json!({"format": "image", "image_base64": b64(&img), "resolution": 1.0,
+                       "mode": "scale", "occupied_thresh": 0.65, "free_thresh": 0.196});
+        let g = g2(build(v));
+        assert_eq!(g.blocked_cells(), &[true, false, false, false]);
+        let costs = g.costs().unwrap();
+        assert!(
+            costs[1] > costs[2] && costs[2] > 0 && costs[3] == 0,
+            "{costs:?}"
+        );
     }
 
     #[test]

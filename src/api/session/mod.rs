@@ -98,6 +98,9 @@ pub enum ReplanReason {
     /// A cheaper path on the same map, found after a re-plan (pushed when
     /// found, and again, trimmed to the robot, with the next robot update).
     Improved,
+    /// A patch raised the cell costs under the current path by more than
+    /// 10 % of its cost: re-planned on the new costs.
+    CostIncreased,
 }
 
 /// A `plan` message: the plan for `map_version`, and why it changed.

@@ -29,6 +29,9 @@ fn no_run<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
         nav2_error_code: status.nav2_error_code(),
         path: Vec::new(),
         cost: None,
+        length: None,
+        max_cell_cost: None,
+        mean_cell_cost: None,
         planner: plan.planner().name().to_string(),
         seed: plan.seed(),
         model: None,
@@ -103,6 +106,7 @@ impl From<ReplanReason> for WireReason {
             ReplanReason::RobotMoved => WireReason::RobotMoved,
             ReplanReason::GoalChanged => WireReason::GoalChanged,
             ReplanReason::Improved => WireReason::Improved,
+            ReplanReason::CostIncreased => WireReason::CostIncreased,
         }
     }
 }
