@@ -389,6 +389,38 @@ def nav2_tb3_sandbox():
     write("nav2_tb3_sandbox.json", spec, start, goal)
 
 
+def costmap():
+    """A Nav2 nav2_msgs/Costmap: a band of cost 200 across the straight way,
+    a lethal row above it and unknown cells in a corner; with cost_weight
+    10 the path goes round the band, between it and the lethal row."""
+    w, h = 40, 20
+    data = []
+    for i in range(w * h):
+        x, y = i % w, i // w
+        if 18 <= x <= 21 and y < 12:
+            data.append(200)
+        elif y == 15 and x < 30:
+            data.append(254)
+        elif x > 36 and y > 17:
+            data.append(255)
+        else:
+            data.append(0)
+    spec = {
+        "format": "costmap",
+        "header": {"frame_id": "map"},
+        "metadata": {
+            "layer": "master", "resolution": 0.5, "size_x": w, "size_y": h,
+            "origin": {"position": {"x": 0.0, "y": 0.0, "z": 0.0},
+                       "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+        },
+        "data": data,
+    }
+    req = {"map": spec, "start": [1.0, 2.0], "goal": [19.0, 2.0], "planner": "rrt_star",
+           "params": dict(PARAMS, cost_weight=10.0)}
+    with open(os.path.join(EXAMPLES, "costmap.json"), "w") as f:
+        f.write(dump(req) + "\n")
+
+
 def main():
     os.makedirs(EXAMPLES, exist_ok=True)
     grid_2d()
@@ -399,6 +431,7 @@ def main():
     obstacles_2d()
     obstacles_3d()
     nav2_tb3_sandbox()
+    costmap()
 
 
 if __name__ == "__main__":

@@ -18,16 +18,13 @@ use crate::api::request::{
 use crate::engine::{solve, PlanContext, PlanJob};
 use crate::learned::ModelRegistry;
 use crate::map::{Grid, MapLimits, MapOptions};
-use crate::scenes::{generate, reference, Family, Scene};
+use crate::scenes::{cost_reference, generate, reference, Family, Scene};
 use crate::validate::validate_plan;
 
 /// BENCHMARK.md settings shared by every planner.
 pub const STEP_CELLS: f64 = 4.0;
 /// Goal bias of every planner.
 pub const GOAL_BIAS: f64 = 0.05;
-/// Weight of the cell costs in every benchmark run (the service's default;
-/// only families whose maps have cell costs feel it).
-pub const BENCH_COST_WEIGHT: f64 = crate::api::request::DEFAULT_COST_WEIGHT;
 /// The nav2 maps, in the order `nav2-real` indexes them (seed mod 3).
 pub const NAV2_MAPS: [&str; 3] = ["depot", "tb3_sandbox", "warehouse"];
 
@@ -65,6 +62,9 @@ pub struct BenchConfig {
     /// Stop each run at its first solution (first-solution metrics only;
     /// final costs are then initial costs).
     pub stop_on_first_solution: bool,
+    /// Weight of the cell costs in the objective of every run and of the
+    /// cost-aware references (maps without costs ignore it).
+    pub cost_weight: f64,
 }
 
 /// One of our planners as a benchmark column: `rrt_star`,
@@ -171,6 +171,23 @@ enum AnyScene {
 /// # Errors
 /// [`BenchError::Scene`] when a map cannot be read.
 pub fn load_nav2_maps(dir: &Path) -> Result<Vec<Grid<2>>, BenchError> {
+    load_nav2_maps_with(dir, &MapOptions::default())
+}
+
+/// The options of the `nav2-costs` family's maps (see
+/// [`Family::Nav2Costs`]).
+pub fn nav2_cost_options() -> MapOptions {
+    MapOptions {
+        robot_radius: 0.1,
+        inflation: Some(crate::map::InflationLayer {
+            radius: 0.55,
+            cost_scaling_factor: 3.0,
+        }),
+        ..MapOptions::default()
+    }
+}
+
+fn load_nav2_maps_with(dir: &Path, opts: &MapOptions) -> Result<Vec<Grid<2>>, BenchError> {
     let dir = Bundled::Nav2Maps
         .resolve(dir)
         .map_err(|e| BenchError::Scene(e.to_string()))?;
@@ -178,12 +195,8 @@ pub fn load_nav2_maps(dir: &Path) -> Result<Vec<Grid<2>>, BenchError> {
         .iter()
         .map(|name| {
             let path = dir.join(format!("{name}.yaml"));
-            crate::map::image::load_map_server_yaml(
-                &path,
-                &MapOptions::default(),
-                &MapLimits::default(),
-            )
-            .map_err(|e| BenchError::Scene(format!("{}: {e}", path.display())))
+            crate::map::image::load_map_server_yaml(&path, opts, &MapLimits::default())
+                .map_err(|e| BenchError::Scene(format!("{}: {e}", path.display())))
         })
         .collect()
 }
@@ -209,13 +222,18 @@ fn make_scenes(config: &BenchConfig) -> Result<Vec<AnyScene>, BenchError> {
         Family::Maze2d => d2(maze2d),
         Family::Large2d => d2(large2d),
         Family::Gaps3d => d3(gaps3d),
-        Family::Nav2Real => {
-            let maps = load_nav2_maps(&config.maps_dir)?;
+        Family::Nav2Real | Family::Nav2Costs => {
+            let opts = match config.family {
+                Family::Nav2Costs => nav2_cost_options(),
+                _ => MapOptions::default(),
+            };
+            let maps = load_nav2_maps_with(&config.maps_dir, &opts)?;
             let mut out = Vec::new();
             for s in seeds {
-                let scene = generate::nav2_real(&maps, s).ok_or_else(|| {
-                    BenchError::Scene(format!("nav2-real seed {s}: no start/goal pair"))
+                let mut scene = generate::nav2_real(&maps, s).ok_or_else(|| {
+                    BenchError::Scene(format!("{} seed {s}: no start/goal pair", config.family))
                 })?;
+                scene.family = config.family;
                 out.push(AnyScene::D2(scene));
             }
             out
@@ -321,7 +339,14 @@ fn scene_rows<const D: usize>(
     let grid = &scene.grid;
     let family = scene.family.to_string();
     let t0 = Instant::now();
-    let theta = reference::theta_star(grid, scene.start, scene.goal);
+    // On cost maps, `theta_star` is the cost-aware reference: A* on the
+    // objective, then cost-aware shortcutting (`scenes::cost_reference`).
+    let theta = if grid.has_costs() {
+        cost_reference::astar_objective(grid, scene.start, scene.goal, config.cost_weight)
+            .map(|(p, _)| cost_reference::smoothed(grid, &p, config.cost_weight))
+    } else {
+        reference::theta_star(grid, scene.start, scene.goal)
+    };
     let theta_ms = t0.elapsed().as_secs_f64() * 1e3;
     let reference_cost = theta.as_ref().map(|t| t.1);
     let mut rows = Vec::new();
@@ -363,7 +388,7 @@ fn scene_rows<const D: usize>(
             max_iterations: None,
             stop_on_first_solution: config.stop_on_first_solution,
             smooth: false,
-            cost_weight: BENCH_COST_WEIGHT,
+            cost_weight: config.cost_weight,
             seed: scene.seed,
             uniform_ratio: spec.uniform_ratio,
             engage_after: spec.engage_after,
@@ -401,7 +426,7 @@ fn scene_rows<const D: usize>(
         row.collision_checks = Some(s.collision_checks);
         row.cost_history = s.cost_history.clone();
         let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
-        finish_row(&mut row, grid, scene, &path, out.cost);
+        finish_row(&mut row, grid, scene, &path, out.cost, config.cost_weight);
         ours_rows[slot] = Some(row);
     }
     rows.extend(ours_rows.into_iter().flatten());
@@ -414,7 +439,12 @@ fn scene_rows<const D: usize>(
             }
         } else {
             let t = Instant::now();
-            let (path, cost) = astar_world(grid, scene.start, scene.goal);
+            let (path, cost) = if grid.has_costs() {
+                cost_reference::astar_objective(grid, scene.start, scene.goal, config.cost_weight)
+                    .map_or((Vec::new(), None), |(p, c)| (p, Some(c)))
+            } else {
+                astar_world(grid, scene.start, scene.goal)
+            };
             (path, cost, t.elapsed().as_secs_f64() * 1e3)
         };
         row.planning_time_ms = ms;
@@ -425,7 +455,7 @@ fn scene_rows<const D: usize>(
             row.cost_at_500ms = cost.filter(|_| ms <= 500.0);
             row.cost_history = vec![[ms, cost.unwrap_or_default()]];
         }
-        finish_row(&mut row, grid, scene, &path, cost);
+        finish_row(&mut row, grid, scene, &path, cost, config.cost_weight);
         rows.push(row);
     }
     Ok(rows)
@@ -438,11 +468,12 @@ fn finish_row<const D: usize>(
     scene: &Scene<D>,
     path: &[[f64; D]],
     cost: Option<f64>,
+    cost_weight: f64,
 ) {
     let Some(cost) = cost else {
         return;
     };
-    match validate_plan(grid, scene.start, scene.goal, path, BENCH_COST_WEIGHT, cost) {
+    match validate_plan(grid, scene.start, scene.goal, path, cost_weight, cost) {
         Ok(_) => {
             row.success = true;
             row.valid = true;
@@ -628,7 +659,8 @@ fn peer_row<const D: usize>(scene: &Scene<D>, peer: PeerLine) -> ResultRow {
         })
         .collect();
     if path.len() == peer.path.len() {
-        finish_row(&mut row, &scene.grid, scene, &path, peer.final_cost);
+        // The OMPL peers plan for length on the blocked cells alone.
+        finish_row(&mut row, &scene.grid, scene, &path, peer.final_cost, 0.0);
     } else {
         row.defect = Some("path has points of the wrong dimension".into());
     }

@@ -160,6 +160,10 @@ pub struct BenchArgs {
     /// Stop every run at its first solution (first-solution metrics only).
     #[arg(long)]
     pub stop_on_first_solution: bool,
+    /// Weight of the cell costs in the objective of every run and of the
+    /// grid references (only maps with costs, e.g. nav2-costs, feel it).
+    #[arg(long, default_value_t = rrtformer::api::request::DEFAULT_COST_WEIGHT)]
+    pub cost_weight: f64,
     /// Run every family with rrt_star, informed_rrt_star and
     /// rrt_star_former (anytime, the whole budget) and write one table per
     /// family plus the learned ÷ uniform ratios to report.md (--family,
@@ -184,6 +188,7 @@ impl BenchArgs {
             models,
             jobs: self.jobs,
             stop_on_first_solution: self.stop_on_first_solution,
+            cost_weight: self.cost_weight,
         }
     }
 }

@@ -3,7 +3,9 @@
 //! Every scene of `/work/shared/BENCHMARK.md` is produced from `(family, seed)`
 //! alone by [`generate`]; [`reference`] holds the grid planners (8/26-connected
 //! A*, any-angle Lazy Theta* with string pulling) that give the benchmark's
-//! `reference_cost`, and the exact closed-cell line-of-sight test they use.
+//! `reference_cost`, and the exact closed-cell line-of-sight test they use;
+//! [`cost_reference`] the references on maps with cell costs (A* on the
+//! objective, then cost-aware shortcutting).
 //!
 //! Collision semantics (closed cells) are the benchmark's: a point is free when
 //! every cell whose closed square (cube) contains it is free; points outside
@@ -15,6 +17,7 @@
 //! map, 3D slabs) live in [`hard`] and [`indoor`]; each module's doc has a
 //! table of its families.
 
+pub mod cost_reference;
 pub mod generate;
 pub mod hard;
 pub mod indoor;
@@ -41,6 +44,10 @@ pub enum Family {
     Paper3d,
     /// One of the Nav2 example maps, random start/goal.
     Nav2Real,
+    /// The `nav2-real` scenes on the same maps with a robot radius of
+    /// 0.1 m and Nav2's inflation layer (radius 0.55 m, cost scaling 3,
+    /// the TurtleBot3 settings): cost-aware planning.
+    Nav2Costs,
     /// 100×100 cells, 2–4 walls with 2–3-cell gaps between start and goal
     /// ([`hard::gaps2d`]).
     Gaps2d,
@@ -64,11 +71,12 @@ pub enum Family {
 
 impl Family {
     /// Every family, in declaration order.
-    pub const ALL: [Family; 12] = [
+    pub const ALL: [Family; 13] = [
         Family::Paper2d,
         Family::Paper2dFixed,
         Family::Paper3d,
         Family::Nav2Real,
+        Family::Nav2Costs,
         Family::Gaps2d,
         Family::TrapStart2d,
         Family::TrapGoal2d,
@@ -80,7 +88,7 @@ impl Family {
     ];
 
     /// The family's stable name (`paper2d`, `paper2d-fixed`, `paper3d`,
-    /// `nav2-real`, `gaps2d`, `trap-start2d`, `trap-goal2d`, `rooms2d`,
+    /// `nav2-real`, `nav2-costs`, `gaps2d`, `trap-start2d`, `trap-goal2d`, `rooms2d`,
     /// `warehouse2d`, `maze2d`, `large2d`, `gaps3d`).
     pub fn name(self) -> &'static str {
         match self {
@@ -88,6 +96,7 @@ impl Family {
             Family::Paper2dFixed => "paper2d-fixed",
             Family::Paper3d => "paper3d",
             Family::Nav2Real => "nav2-real",
+            Family::Nav2Costs => "nav2-costs",
             Family::Gaps2d => "gaps2d",
             Family::TrapStart2d => "trap-start2d",
             Family::TrapGoal2d => "trap-goal2d",
@@ -109,7 +118,8 @@ impl fmt::Display for Family {
 /// A string that names no [`Family`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "unknown scene family {0:?} (expected paper2d, paper2d-fixed, paper3d, nav2-real, gaps2d, \
+    "unknown scene family {0:?} (expected paper2d, paper2d-fixed, paper3d, nav2-real, nav2-costs, \
+     gaps2d, \
      trap-start2d, trap-goal2d, rooms2d, warehouse2d, maze2d, large2d or gaps3d)"
 )]
 pub struct ParseFamilyError(pub String);

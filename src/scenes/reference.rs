@@ -233,6 +233,20 @@ pub fn astar<const D: usize>(
     start: [usize; D],
     goal: [usize; D],
 ) -> Option<(Vec<[usize; D]>, f64)> {
+    astar_by(grid, start, goal, |_, _, length| length)
+}
+
+/// [`astar`] with the cost of each move given by `move_cost(from, to,
+/// length)` (cells, and the move's length in cells) instead of its length:
+/// e.g. the cell-cost objective between the two centres, as Nav2's grid
+/// planners price moves. `move_cost` must be at least `length` (the octile
+/// heuristic stays admissible) for the path to be optimal.
+pub fn astar_by<const D: usize>(
+    grid: &Grid<D>,
+    start: [usize; D],
+    goal: [usize; D],
+    move_cost: impl Fn([usize; D], [usize; D], f64) -> f64,
+) -> Option<(Vec<[usize; D]>, f64)> {
     if D == 0 || D > MAX_DIM {
         return None;
     }
@@ -285,7 +299,7 @@ pub fn astar<const D: usize>(
             if closed[nb] {
                 continue;
             }
-            let ng = gv + m.cost;
+            let ng = gv + move_cost(cell, nbc, m.cost);
             if ng < g[nb] {
                 g[nb] = ng;
                 parent[nb] = idx;
