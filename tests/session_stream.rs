@@ -181,6 +181,9 @@ async fn a_blocking_patch_is_acked_and_a_new_plan_is_pushed() {
     let again = next(&mut ws).await;
     assert_eq!(again["map_version"], 1);
     assert_eq!(again["plan"], latest["plan"]);
+    // The plan on connect has no reason: its change came before this
+    // client (the AsyncAPI document says `reason: null`).
+    assert_eq!(again["reason"], Value::Null);
 
     // The HTTP route pushes to the stream as well: a robot far off its
     // path gets a re-plan from where it is.

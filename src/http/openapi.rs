@@ -144,14 +144,15 @@ impl Modify for BearerAuth {
 }
 
 /// The map formats: `format` value and the component schema of its fields.
-pub const MAP_FORMATS: [(&str, &str); 4] = [
+pub const MAP_FORMATS: [(&str, &str); 5] = [
     ("grid", "GridSpec"),
     ("occupancy_grid", "OccupancyGridSpec"),
+    ("costmap", "CostmapSpec"),
     ("image", "ImageSpec"),
     ("obstacles", "ObstaclesSpec"),
 ];
 
-/// Turns `MapSpec` into a `oneOf` over the four format schemas with a
+/// Turns `MapSpec` into a `oneOf` over the five format schemas with a
 /// `format` discriminator.
 ///
 /// utoipa renders serde's internally tagged enum as `allOf` of the variant's
@@ -189,10 +190,10 @@ impl Modify for MapFormatDiscriminator {
                 .mapping
                 .insert(format.to_string(), format!("#/components/schemas/{name}"));
         }
-        let description = "The map, in one of four formats chosen by `format`. Cells are \
+        let description = "The map, in one of five formats chosen by `format`. Cells are \
                            row-major with x fastest and y up; cell (0, 0) sits at `origin` \
                            (its lower-left corner). Cell values are ROS occupancy values \
-                           (−1 unknown, 0–100).";
+                           (−1 unknown, 0–100), or Nav2 costs (0–255) in a `costmap`.";
         let map_spec = one_of
             .discriminator(Some(discriminator))
             .description(Some(description))

@@ -69,8 +69,13 @@ fn grid_sizes_positive(schemas: &mut Map<String, Value>) {
     if let Some(items) = property(schemas, "GridSpec", "size").and_then(|s| s.get_mut("items")) {
         items["minimum"] = json!(1);
     }
-    for axis in ["width", "height"] {
-        if let Some(p) = property(schemas, "MapMetaData", axis) {
+    for (schema, axis) in [
+        ("MapMetaData", "width"),
+        ("MapMetaData", "height"),
+        ("CostmapMetaData", "size_x"),
+        ("CostmapMetaData", "size_y"),
+    ] {
+        if let Some(p) = property(schemas, schema, axis) {
             p["minimum"] = json!(1);
         }
     }
@@ -138,6 +143,13 @@ fn cell_values_in_ros_range(schemas: &mut Map<String, Value>) {
     );
     for v in variants(schemas, "Update") {
         bound(v.pointer_mut("/properties/data/items"));
+    }
+    // `decode::costmap`: a costmap value is a uint8.
+    if let Some(items) = schemas
+        .get_mut("CostmapData")
+        .and_then(|o| o.pointer_mut("/oneOf/0/items"))
+    {
+        items["maximum"] = json!(255);
     }
 }
 

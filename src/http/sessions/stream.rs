@@ -122,13 +122,11 @@ async fn run_stream(
     let _open = state.shutdown.stream_token();
     let stopping = state.shutdown.wait();
     tokio::pin!(stopping);
-    let first = events.borrow_and_update().clone();
-    if !send(
-        &mut socket,
-        &StreamMessage::Plan(Box::new((*first).clone())),
-    )
-    .await
-    {
+    // The current plan, as documented: `reason: null` (the change that
+    // made it happened before this client connected).
+    let mut first = (*events.borrow_and_update().clone()).clone();
+    first.reason = None;
+    if !send(&mut socket, &StreamMessage::Plan(Box::new(first))).await {
         return;
     }
     let mut ping = tokio::time::interval(PING_INTERVAL);

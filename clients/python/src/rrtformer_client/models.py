@@ -16,7 +16,7 @@ from typing_extensions import Literal, NotRequired, TypedDict
 # --- enumerations -----------------------------------------------------------
 
 PlanStatus = Literal["solved", "no_valid_path", "timeout", "no_path"]
-ReplanReason = Literal["blocked", "robot_moved", "goal_changed", "improved"]
+ReplanReason = Literal["blocked", "robot_moved", "goal_changed", "improved", "cost_increased"]
 MapMode = Literal["trinary", "scale", "raw"]
 OutputFormat = Literal["path", "nav_msgs/Path"]
 ErrorCode = Literal[
@@ -132,6 +132,30 @@ class OccupancyGridSpec(TypedDict):
     header: NotRequired[Header]
 
 
+class CostmapMetaData(TypedDict):
+    """``nav2_msgs/CostmapMetaData``."""
+
+    resolution: float
+    size_x: int
+    size_y: int
+    origin: Pose
+    map_load_time: NotRequired[Any]
+    update_time: NotRequired[Any]
+    layer: NotRequired[Optional[str]]
+
+
+CostmapData = Union[List[int], str]
+
+
+class CostmapSpec(TypedDict):
+    """A Nav2 ``nav2_msgs/Costmap``: 0 free, 1–252 cost, 253 inscribed, 254 lethal, 255 unknown."""
+
+    format: Literal["costmap"]
+    metadata: CostmapMetaData
+    data: CostmapData
+    header: NotRequired[Header]
+
+
 class ImageSpec(TypedDict):
     """A map_server image (PGM or PNG, base64) with its YAML text or its fields."""
 
@@ -158,7 +182,7 @@ class ObstaclesSpec(TypedDict):
     boxes: NotRequired[List[List[float]]]
 
 
-MapSpec = Union[GridSpec, OccupancyGridSpec, ImageSpec, ObstaclesSpec]
+MapSpec = Union[GridSpec, OccupancyGridSpec, CostmapSpec, ImageSpec, ObstaclesSpec]
 
 # --- planning ---------------------------------------------------------------
 
@@ -175,6 +199,10 @@ class PlanParams(TypedDict, total=False):
     robot_radius: Optional[float]
     occupied_threshold: Optional[int]
     allow_unknown: Optional[bool]
+    cost_weight: Optional[float]
+    lethal_threshold: Optional[int]
+    inflation_radius: Optional[float]
+    cost_scaling_factor: Optional[float]
     smooth: Optional[bool]
     seed: Optional[int]
     uniform_ratio: Optional[float]
@@ -239,6 +267,9 @@ class PlanResponse(TypedDict):
     planner: str
     seed: int
     stats: ResponseStats
+    length: NotRequired[Optional[float]]
+    max_cell_cost: NotRequired[Optional[float]]
+    mean_cell_cost: NotRequired[Optional[float]]
     model: NotRequired[Optional[ModelRef]]
     ros_path: NotRequired[Optional[NavPath]]
 
