@@ -248,6 +248,9 @@ components:
       - INVALID_UPDATE
       - TOO_MANY_SESSIONS
       - RATE_LIMITED
+      - MAP_NOT_FOUND
+      - MAP_CHANGED
+      - PRECONDITION_FAILED
       - INTERNAL
     Header:
       description: '`std_msgs/Header`.'
@@ -462,41 +465,32 @@ components:
       - no_valid_path
       - timeout
       - no_path
-    Point3:
-      description: '`geometry_msgs/Point`.'
+    Point:
+      description: ROS `geometry_msgs/Point`.
       type: object
-      additionalProperties: false
       properties:
         x:
-          description: x, world units.
+          description: x.
           type: number
           format: double
         y:
-          description: y, world units.
+          description: y.
           type: number
           format: double
         z:
-          description: z, world units (ignored on 2D maps). Default 0.
+          description: z (ignored).
           type: number
           format: double
-      required:
-      - x
-      - y
     Pose:
-      description: '`geometry_msgs/Pose`.'
+      description: ROS `geometry_msgs/Pose`.
       type: object
-      additionalProperties: false
       properties:
         orientation:
-          oneOf:
-          - type: 'null'
-          - description: |-
-              `geometry_msgs/Quaternion`; the goal's heading in a `nav_msgs/Path`
-              answer. Default: the identity.
-            $ref: '#/components/schemas/Quaternion'
+          description: Orientation; must be the identity.
+          $ref: '#/components/schemas/Quaternion'
         position:
-          description: '`geometry_msgs/Point`.'
-          $ref: '#/components/schemas/Point3'
+          description: Position.
+          $ref: '#/components/schemas/Point'
       required:
       - position
     PoseStamped:
@@ -515,13 +509,13 @@ components:
       required:
       - pose
     Quaternion:
-      description: '`geometry_msgs/Quaternion`.'
+      description: ROS `geometry_msgs/Quaternion`.
       type: object
-      additionalProperties: false
       properties:
         w:
           description: w.
           type: number
+          default: 1.0
           format: double
         x:
           description: x.
@@ -535,11 +529,6 @@ components:
           description: z.
           type: number
           format: double
-      required:
-      - x
-      - y
-      - z
-      - w
     ReplanReason:
       description: Why a plan changed.
       type: string

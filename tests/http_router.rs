@@ -878,6 +878,10 @@ async fn every_error_code_has_a_test_here() {
         ErrorCode::InvalidUpdate,
         ErrorCode::TooManySessions,
         ErrorCode::RateLimited,
+        // Tested with the stored maps, in tests/maps_batch.rs.
+        ErrorCode::MapNotFound,
+        ErrorCode::MapChanged,
+        ErrorCode::PreconditionFailed,
         ErrorCode::Internal,
     ];
     assert_eq!(covered.len(), ErrorCode::ALL.len());

@@ -3,7 +3,9 @@
 //! stable error codes. Plans are put together in [`crate::engine`].
 //!
 //! Layout:
-//! - [`map_spec`]: the map formats (grid, occupancy_grid, image, obstacles).
+//! - [`map_spec`]: the map formats (grid, occupancy_grid, costmap, image,
+//!   obstacles) and the reference to a stored map.
+//! - [`maps`]: stored maps' metadata, the batch request and its results.
 //! - [`request`] / [`response`]: the plan request and response.
 //! - [`pose`] / [`nav_path`]: ROS shapes: `PoseStamped` ends, a
 //!   `nav_msgs/Path` answer.
@@ -16,6 +18,7 @@
 mod de;
 mod integral;
 pub mod map_spec;
+pub mod maps;
 pub mod nav_path;
 pub mod planners;
 pub mod pose;

@@ -57,13 +57,19 @@ pub enum ErrorCode {
     TooManySessions,
     /// A session received updates faster than `max_update_rate`.
     RateLimited,
+    /// No stored map has the id (never stored, deleted, or evicted).
+    MapNotFound,
+    /// The request named a stored map's digest and the map has changed.
+    MapChanged,
+    /// An `If-Match` / `If-None-Match` condition on a stored map failed.
+    PreconditionFailed,
     /// A bug: details are in the log, not in the response.
     Internal,
 }
 
 impl ErrorCode {
     /// Every code, for documentation and tests.
-    pub const ALL: [ErrorCode; 22] = [
+    pub const ALL: [ErrorCode; 25] = [
         ErrorCode::InvalidRequest,
         ErrorCode::InvalidMap,
         ErrorCode::MapTooLarge,
@@ -85,6 +91,9 @@ impl ErrorCode {
         ErrorCode::InvalidUpdate,
         ErrorCode::TooManySessions,
         ErrorCode::RateLimited,
+        ErrorCode::MapNotFound,
+        ErrorCode::MapChanged,
+        ErrorCode::PreconditionFailed,
         ErrorCode::Internal,
     ];
 
@@ -112,6 +121,9 @@ impl ErrorCode {
             ErrorCode::InvalidUpdate => "INVALID_UPDATE",
             ErrorCode::TooManySessions => "TOO_MANY_SESSIONS",
             ErrorCode::RateLimited => "RATE_LIMITED",
+            ErrorCode::MapNotFound => "MAP_NOT_FOUND",
+            ErrorCode::MapChanged => "MAP_CHANGED",
+            ErrorCode::PreconditionFailed => "PRECONDITION_FAILED",
             ErrorCode::Internal => "INTERNAL",
         }
     }
@@ -121,7 +133,9 @@ impl ErrorCode {
         match self {
             ErrorCode::InvalidRequest => 400,
             ErrorCode::Unauthorized => 401,
-            ErrorCode::NotFound => 404,
+            ErrorCode::NotFound | ErrorCode::MapNotFound => 404,
+            ErrorCode::MapChanged => 409,
+            ErrorCode::PreconditionFailed => 412,
             ErrorCode::MethodNotAllowed => 405,
             ErrorCode::MapTooLarge | ErrorCode::PayloadTooLarge => 413,
             ErrorCode::UnsupportedMediaType => 415,
@@ -181,6 +195,9 @@ impl ErrorCode {
             ErrorCode::InvalidUpdate => "A session update is invalid",
             ErrorCode::TooManySessions => "Too many planning sessions",
             ErrorCode::RateLimited => "Too many session updates",
+            ErrorCode::MapNotFound => "No such stored map",
+            ErrorCode::MapChanged => "The stored map has changed",
+            ErrorCode::PreconditionFailed => "Precondition failed",
             ErrorCode::Internal => "Internal error",
         }
     }

@@ -67,13 +67,20 @@ fn params_object<'de, D: serde::Deserializer<'de>>(d: D) -> Result<PlanParams, D
 }
 
 impl PlanRequest {
-    /// The planner the request names: `None` for the default, which also
-    /// covers Nav2's stock `planner_id` `GridBased` and an empty name
-    /// (Nav2's "the only planner").
+    /// The request without its map.
+    pub fn query(&self) -> PlanQuery<'_> {
+        PlanQuery {
+            start: &self.start,
+            goal: &self.goal,
+            planner: self.planner.as_deref(),
+            params: &self.params,
+            output: self.output,
+        }
+    }
+
+    /// See [`PlanQuery::planner_name`].
     pub fn planner_name(&self) -> Option<&str> {
-        self.planner
-            .as_deref()
-            .filter(|n| !n.is_empty() && *n != NAV2_DEFAULT_PLANNER_ID)
+        self.query().planner_name()
     }
 
     /// The start and goal coordinates for a `dim`-dimensional map, once
@@ -82,8 +89,42 @@ impl PlanRequest {
     /// # Errors
     /// `FRAME_MISMATCH` naming the end and both frames.
     pub fn ends(&self, dim: usize) -> Result<(Vec<f64>, Vec<f64>), ApiError> {
-        let map_frame = self.map.frame_id();
-        for (name, end) in [("start", &self.start), ("goal", &self.goal)] {
+        self.query().ends_in(dim, self.map.frame_id())
+    }
+}
+
+/// What a plan asks for besides its map: a [`PlanRequest`]'s fields, or
+/// one query of a batch.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanQuery<'a> {
+    /// Start.
+    pub start: &'a Position,
+    /// Goal.
+    pub goal: &'a Position,
+    /// The planner name as sent.
+    pub planner: Option<&'a str>,
+    /// Parameters.
+    pub params: &'a PlanParams,
+    /// Output shape.
+    pub output: OutputFormat,
+}
+
+impl<'a> PlanQuery<'a> {
+    /// The planner the query names: `None` for the default, which also
+    /// covers Nav2's stock `planner_id` `GridBased` and an empty name
+    /// (Nav2's "the only planner").
+    pub fn planner_name(&self) -> Option<&'a str> {
+        self.planner
+            .filter(|n| !n.is_empty() && *n != NAV2_DEFAULT_PLANNER_ID)
+    }
+
+    /// The start and goal coordinates for a `dim`-dimensional map in frame
+    /// `map_frame`, once both are known to be in it.
+    ///
+    /// # Errors
+    /// `FRAME_MISMATCH` naming the end and both frames.
+    pub fn ends_in(&self, dim: usize, map_frame: &str) -> Result<(Vec<f64>, Vec<f64>), ApiError> {
+        for (name, end) in [("start", self.start), ("goal", self.goal)] {
             end.check_frame(map_frame).map_err(|frame| {
                 ApiError::new(
                     ErrorCode::FrameMismatch,

@@ -6,6 +6,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::map_store::{MapStore, Owner};
 use crate::learned::ModelRegistry;
 use crate::map::{MapLimits, WorkBudget};
 
@@ -31,6 +32,11 @@ pub struct PlanContext {
     /// Reuse encoder features of maps seen before (the service); benchmarks
     /// leave it off so every run pays for its encoder.
     pub cache_features: bool,
+    /// The stored maps `{"id": …}` maps are read from (the service);
+    /// `None` answers such maps `MAP_NOT_FOUND`.
+    pub maps: Option<Arc<MapStore>>,
+    /// Whose stored maps the request may name.
+    pub owner: Owner,
 }
 
 impl PlanContext {

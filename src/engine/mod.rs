@@ -7,6 +7,8 @@
 //!   cancellation).
 //! - [`job`]: [`PlanJob`], one query parsed once (grid, typed start and
 //!   goal, planner, resolved parameters).
+//! - [`map_store`]: [`MapStore`], maps stored once and planned on by id;
+//!   [`resolve_map`] gives any request's map and its planning grid.
 //! - [`solve`](mod@solve): planner assembly; the learned sampler is chosen and set up
 //!   there only.
 //! - [`plan()`]: solve, smooth, and the independent validation.
@@ -16,18 +18,20 @@
 //! # How a request flows
 //! 1. [`execute`] checks the planner name (before a large map is decoded),
 //!    reads the map options and decodes and inflates the map
-//!    ([`crate::api::map_spec::MapSpec::to_grid`]);
+//!    ([`crate::api::map_spec::MapSpec::to_grid`]), or takes a stored
+//!    map's planning grid ([`resolve_map`]);
 //! 2. [`planner_for`] picks the planner for the map's dimension;
 //! 3. [`PlanJob::from_request_parts`] types start and goal, resolves the
 //!    parameters and checks both ends against the grid;
 //! 4. [`plan()`] runs [`solve()`] (problem, termination, sampler,
 //!    `planning::plan_from`), smooths, and validates with
-//!    [`crate::validate::validate_path`];
+//!    [`crate::validate::validate_plan`];
 //! 5. [`plan_response`] turns the [`Plan`] into the response body.
 
 pub mod context;
 pub mod error;
 pub mod job;
+pub mod map_store;
 pub mod plan;
 pub mod respond;
 pub mod solve;
@@ -35,6 +39,8 @@ pub mod solve;
 pub use context::PlanContext;
 pub use error::{Blocker, End, EngineError};
 pub use job::{planner_for, PlanJob};
+pub use map_store::{MapStore, Owner, Precondition, StoreError};
+
 pub use plan::{plan, Plan};
 pub use respond::{plan_response, tree_edges, TreeEdges};
 pub use solve::{free_volume, solve, LearnedReport, Solution, MAX_TREE_NODES};
@@ -44,9 +50,14 @@ use crate::api::planners::PlannerKind;
 use crate::api::problem::ApiError;
 use std::time::{Duration, Instant};
 
-use crate::api::request::{PlanParams, PlanRequest, DEFAULT_MAX_TIME_MS, MAX_TIME_MS_LIMIT};
+use crate::api::map_spec::MapSpec;
+use crate::api::problem::ErrorCode;
+use crate::api::request::{
+    PlanParams, PlanQuery, PlanRequest, DEFAULT_MAX_TIME_MS, MAX_TIME_MS_LIMIT,
+};
 use crate::api::response::PlanResponse;
-use crate::map::{AnyGrid, Grid};
+use crate::map::{AnyGrid, Grid, MapOptions};
+use std::sync::Arc;
 
 /// A finished request: the response plus what a drawing needs.
 #[derive(Debug, Clone)]
@@ -54,7 +65,7 @@ pub struct PlanRun {
     /// The response body.
     pub response: PlanResponse,
     /// The parsed (inflated) map.
-    pub grid: AnyGrid,
+    pub grid: Arc<AnyGrid>,
     /// Tree edges, world coordinates (only with [`PlanContext::keep_tree`]).
     pub tree_edges: TreeEdges,
 }
@@ -71,13 +82,85 @@ pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError
     }
     let options = req.params.map_options()?;
     let ctx = &with_request_deadline(ctx, &req.params);
-    let grid = req
-        .map
-        .to_grid_within(&options, &ctx.map, &ctx.work_budget())?;
-    let kind = planner_for(req.planner_name(), &req.params, grid.dimension(), ctx)?;
-    match grid {
-        AnyGrid::D2(g) => execute_on(req, kind, g, ctx, AnyGrid::D2),
-        AnyGrid::D3(g) => execute_on(req, kind, g, ctx, AnyGrid::D3),
+    let (spec, grid) = resolve_map(&req.map, &options, ctx)?;
+    execute_with(&req.query(), &spec, grid, ctx)
+}
+
+/// [`execute`] on a map already resolved (a batch builds it once for
+/// all its queries): `spec` is the map `grid` was built from.
+///
+/// # Errors
+/// As [`execute`].
+pub fn execute_with(
+    req: &PlanQuery<'_>,
+    spec: &MapSpec,
+    grid: Arc<AnyGrid>,
+    ctx: &PlanContext,
+) -> Result<PlanRun, ApiError> {
+    let kind = planner_for(req.planner_name(), req.params, grid.dimension(), ctx)?;
+    let response = match &*grid {
+        AnyGrid::D2(g) => execute_on(req, spec, kind, g, ctx)?,
+        AnyGrid::D3(g) => execute_on(req, spec, kind, g, ctx)?,
+    };
+    Ok(PlanRun {
+        tree_edges: response.1,
+        response: response.0,
+        grid,
+    })
+}
+
+/// A request's map once resolved: the request's own, or a stored one.
+#[derive(Debug)]
+pub enum MapSource<'a> {
+    /// Sent with the request.
+    Inline(&'a MapSpec),
+    /// Stored under the id the request named.
+    Stored(Arc<MapSpec>),
+}
+
+impl std::ops::Deref for MapSource<'_> {
+    type Target = MapSpec;
+
+    fn deref(&self) -> &MapSpec {
+        match self {
+            MapSource::Inline(m) => m,
+            MapSource::Stored(m) => m,
+        }
+    }
+}
+
+/// The map `map` stands for and its planning grid under `options`: an
+/// inline map is decoded and inflated within the context's budget; a
+/// stored one (`{"id": …}`) comes from the context's store, its grid built
+/// at most once per set of options.
+///
+/// # Errors
+/// Those of decoding; `MAP_NOT_FOUND` / `MAP_CHANGED` for stored maps.
+pub fn resolve_map<'a>(
+    map: &'a MapSpec,
+    options: &MapOptions,
+    ctx: &PlanContext,
+) -> Result<(MapSource<'a>, Arc<AnyGrid>), ApiError> {
+    match map {
+        MapSpec::Stored(r) => {
+            let store = ctx.maps.as_ref().ok_or_else(|| {
+                ApiError::new(
+                    ErrorCode::MapNotFound,
+                    format!(
+                        "no stored map {:?} here: maps by id are kept by `rrtformer serve` \
+                         (PUT /v1/maps/{{id}}); send the map itself",
+                        r.id
+                    ),
+                )
+            })?;
+            let (spec, grid) =
+                store.resolve(ctx.owner, r, options, &ctx.map, &ctx.work_budget())?;
+            Ok((MapSource::Stored(spec), grid))
+        }
+        inline => {
+            let grid = inline.to_grid_within(options, &ctx.map, &ctx.work_budget())?;
+            Ok((MapSource::Inline(inline), Arc::new(grid)))
+        }
     }
 }
 
@@ -102,7 +185,7 @@ pub fn with_request_deadline(ctx: &PlanContext, params: &PlanParams) -> PlanCont
 /// (−1) is said to be on an unknown cell, not on an obstacle.
 fn name_unknown_blocker<const D: usize>(
     e: EngineError,
-    req: &PlanRequest,
+    spec: &MapSpec,
     grid: &Grid<D>,
     ctx: &PlanContext,
 ) -> EngineError {
@@ -117,7 +200,7 @@ fn name_unknown_blocker<const D: usize>(
     let cell = grid.world_to_cell(std::array::from_fn(|a| point[a]));
     let unknown = grid
         .index(cell.map(|c| c.floor() as i64))
-        .zip(req.map.fields().ok())
+        .zip(spec.fields().ok())
         .and_then(|(index, fields)| crate::map::decode::value_at(&fields, &ctx.map, index))
         == Some(-1);
     let blocker = if unknown { Blocker::Unknown } else { blocker };
@@ -129,15 +212,15 @@ fn name_unknown_blocker<const D: usize>(
 }
 
 fn execute_on<const D: usize>(
-    req: &PlanRequest,
+    req: &PlanQuery<'_>,
+    spec: &MapSpec,
     kind: PlannerKind,
-    grid: Grid<D>,
+    grid: &Grid<D>,
     ctx: &PlanContext,
-    wrap: fn(Grid<D>) -> AnyGrid,
-) -> Result<PlanRun, ApiError> {
-    let (start, goal) = req.ends(D)?;
-    let job = PlanJob::from_request_parts(&grid, &start, &goal, kind, &req.params, ctx)
-        .map_err(|e| name_unknown_blocker(e, req, &grid, ctx))?;
+) -> Result<(PlanResponse, TreeEdges), ApiError> {
+    let (start, goal) = req.ends_in(D, spec.frame_id())?;
+    let job = PlanJob::from_request_parts(grid, &start, &goal, kind, req.params, ctx)
+        .map_err(|e| name_unknown_blocker(e, spec, grid, ctx))?;
     let plan = plan(&job, ctx, None)?;
     let tree_edges = if ctx.keep_tree {
         tree_edges(&plan.tree)
@@ -149,14 +232,10 @@ fn execute_on<const D: usize>(
         response.ros_path = Some(NavPath::from_points(
             &response.path,
             grid.resolution(),
-            req.map.frame_id(),
+            spec.frame_id(),
             req.goal.yaw(),
             Stamp::now(),
         ));
     }
-    Ok(PlanRun {
-        response,
-        grid: wrap(grid),
-        tree_edges,
-    })
+    Ok((response, tree_edges))
 }

@@ -84,6 +84,14 @@ pub struct Config {
     /// second, with bursts of up to one second's worth; more get 429
     /// `RATE_LIMITED`.
     pub max_update_rate: f64,
+    /// Memory of all stored maps together (`PUT /v1/maps/{id}`), bytes:
+    /// each map counts its JSON size plus each planning grid built from it;
+    /// the least recently used maps are evicted to make room.
+    pub max_map_store_bytes: u64,
+    /// Most queries in one `POST /v1/plan/batch` (at least 1); more get
+    /// 400 `INVALID_REQUEST`. A batch also needs that many free places in
+    /// the planning queue (`workers + queue_capacity`), or it gets 503.
+    pub max_batch_queries: usize,
 }
 
 impl Default for Config {
@@ -118,6 +126,8 @@ impl Default for Config {
             session_ttl_s: 600.0,
             max_patch_cells: 1 << 20,
             max_update_rate: 50.0,
+            max_map_store_bytes: crate::engine::map_store::DEFAULT_MAP_STORE_BYTES,
+            max_batch_queries: 64,
         }
     }
 }
@@ -128,7 +138,7 @@ impl Default for Config {
 pub struct ConfigError(pub String);
 
 /// The environment variables the service reads, with the field each sets.
-pub const ENV_VARS: [(&str, &str); 23] = [
+pub const ENV_VARS: [(&str, &str); 25] = [
     ("RRTFORMER_ADDR", "addr"),
     ("RRTFORMER_WORKERS", "workers"),
     ("RRTFORMER_QUEUE_CAPACITY", "queue_capacity"),
@@ -155,6 +165,8 @@ pub const ENV_VARS: [(&str, &str); 23] = [
     ("RRTFORMER_SESSION_TTL_S", "session_ttl_s"),
     ("RRTFORMER_MAX_PATCH_CELLS", "max_patch_cells"),
     ("RRTFORMER_MAX_UPDATE_RATE", "max_update_rate"),
+    ("RRTFORMER_MAX_MAP_STORE_BYTES", "max_map_store_bytes"),
+    ("RRTFORMER_MAX_BATCH_QUERIES", "max_batch_queries"),
 ];
 
 /// Overrides given on the command line (`None` = not given).
@@ -255,6 +267,10 @@ impl Config {
                 "RRTFORMER_SESSION_TTL_S" => c.session_ttl_s = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_PATCH_CELLS" => c.max_patch_cells = parse_env(&name, &value)?,
                 "RRTFORMER_MAX_UPDATE_RATE" => c.max_update_rate = parse_env(&name, &value)?,
+                "RRTFORMER_MAX_MAP_STORE_BYTES" => {
+                    c.max_map_store_bytes = parse_env(&name, &value)?
+                }
+                "RRTFORMER_MAX_BATCH_QUERIES" => c.max_batch_queries = parse_env(&name, &value)?,
                 _ => {
                     let known: Vec<&str> = ENV_VARS.iter().map(|v| v.0).collect();
                     return Err(ConfigError(format!(
@@ -337,6 +353,9 @@ impl Config {
                 "max_update_rate must be positive, got {}",
                 self.max_update_rate
             )));
+        }
+        if self.max_batch_queries == 0 {
+            return Err(ConfigError("max_batch_queries must be at least 1".into()));
         }
         if self.auth_exempt.iter().any(|p| p.starts_with("/v1")) {
             return Err(ConfigError("auth_exempt may not open /v1 routes".into()));

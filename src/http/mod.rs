@@ -27,6 +27,7 @@ pub mod docs;
 pub mod error;
 pub mod examples;
 pub mod extract;
+pub mod maps;
 pub mod metrics;
 pub mod middleware;
 pub mod openapi;
@@ -45,13 +46,14 @@ use axum::Router;
 
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
-use crate::engine::{execute, PlanContext, PlanRun};
+use crate::engine::{execute, MapStore, Owner, PlanContext, PlanRun};
 use crate::learned::{LearnedError, ModelRegistry};
 use crate::map::MapLimits;
 use config::Config;
 use metrics::Metrics;
 use pool::WorkerPool;
 pub use server::{serve, ServeError};
+use sha2::Digest;
 
 /// What runs a plan request on a worker; tests inject failing ones.
 pub type Executor =
@@ -154,6 +156,8 @@ pub struct AppState {
     pub sessions: Arc<sessions::SessionStore>,
     /// Request body bytes in flight (`max_body_bytes_in_flight`).
     pub body_budget: extract::BodyBudget,
+    /// Stored maps (`/v1/maps`).
+    pub maps: Arc<MapStore>,
 }
 
 impl AppState {
@@ -172,6 +176,7 @@ impl AppState {
             ttl: std::time::Duration::from_secs_f64(config.session_ttl_s),
             max_update_rate: config.max_update_rate,
         });
+        let config_map_bytes = config.max_map_store_bytes;
         Self {
             body_budget: extract::BodyBudget::new(config.max_body_bytes_in_flight),
             map_limits: MapLimits {
@@ -186,12 +191,13 @@ impl AppState {
             executor,
             models: None,
             sessions: Arc::new(sessions),
+            maps: Arc::new(MapStore::new(config_map_bytes)),
         }
     }
 
     /// What every request handed to the engine is bound by; `cancel` is
     /// raised when the client goes away.
-    pub fn execution_limits(&self, cancel: Option<Arc<AtomicBool>>) -> PlanContext {
+    pub fn execution_limits(&self, cancel: Option<Arc<AtomicBool>>, owner: Owner) -> PlanContext {
         PlanContext {
             map: self.map_limits,
             max_time_ms_cap: Some(self.config.max_time_ms),
@@ -200,7 +206,20 @@ impl AppState {
             keep_tree: false,
             models: self.models.clone(),
             cache_features: true,
+            maps: Some(self.maps.clone()),
+            owner,
         }
+    }
+
+    /// The owner of a request: a hash of its bearer key when auth is on
+    /// (the auth middleware has already checked the key), `None` when it is
+    /// off. Only the hash is kept, so no store holds a key.
+    pub fn owner_of(&self, headers: &axum::http::HeaderMap) -> Owner {
+        if self.config.api_keys.is_empty() {
+            return None;
+        }
+        let token = middleware::bearer_token(headers).unwrap_or_default();
+        Some(sha2::Sha256::digest(token.as_bytes()).into())
     }
 
     /// Runs `f` on a planning worker: `OVERLOADED` when the queue is full,
@@ -274,6 +293,14 @@ pub fn app(state: AppState) -> Router {
     let _ = openapi::document_json();
     Router::new()
         .route("/v1/plan", post(routes::plan))
+        .route("/v1/plan/batch", post(maps::plan_batch))
+        .route("/v1/maps", get(maps::list_maps))
+        .route(
+            "/v1/maps/{id}",
+            get(maps::get_map)
+                .put(maps::put_map)
+                .delete(maps::delete_map),
+        )
         .route("/v1/planners", get(routes::planners))
         .route("/v1/sessions", post(sessions::create))
         .route(

@@ -24,10 +24,11 @@ use utoipa::openapi::{Ref, RefOr};
 use utoipa::{Modify, OpenApi};
 
 use super::responses::{
-    BadRequest, Internal, MethodNotAllowed, NotFound, Overloaded, PayloadTooLarge, TooManyRequests,
-    Unauthorized, Unprocessable, UnsupportedMediaType,
+    BadRequest, Conflict, Internal, MethodNotAllowed, NotFound, Overloaded, PayloadTooLarge,
+    PreconditionFailed, TooManyRequests, Unauthorized, Unprocessable, UnsupportedMediaType,
 };
-use super::{routes, sessions};
+use super::{maps, routes, sessions};
+use crate::api::maps::MapRef;
 use crate::api::problem::{ErrorCode, Problem};
 use crate::api::session::{StreamMessage, StreamRequest};
 
@@ -38,9 +39,11 @@ pub const PROBLEM_JSON: &str = super::error::PROBLEM_JSON;
 const DESCRIPTION: &str = "\
 Transformer-guided RRT* (RRT*former) path planning as an HTTP/JSON service.
 
-`POST /v1/plan` takes a map (one of four formats, chosen by `map.format`: \
-`grid`, `occupancy_grid`, `image`, `obstacles`), a start and a goal, and \
+`POST /v1/plan` takes a map (one of five formats, chosen by `map.format`: \
+`grid`, `occupancy_grid`, `costmap`, `image`, `obstacles`; or `{\"id\": …}` \
+for a map stored with `PUT /v1/maps/{id}`), a start and a goal, and \
 answers with a collision-checked path and run statistics. \
+`POST /v1/plan/batch` plans many queries on one map. \
 `GET /v1/planners` lists the planners and their parameters.
 
 **Request bodies** must be `Content-Type: application/json`. `/v1/plan` also \
@@ -80,6 +83,11 @@ sent a valid one).";
         sessions::handlers::delete,
         sessions::handlers::update,
         sessions::stream::stream,
+        maps::plan_batch,
+        maps::put_map,
+        maps::get_map,
+        maps::delete_map,
+        maps::list_maps,
         routes::healthz,
         routes::readyz,
         routes::metrics,
@@ -93,13 +101,16 @@ sent a valid one).";
             Problem,
             ErrorCode,
             StreamRequest,
-            StreamMessage
+            StreamMessage,
+            MapRef
         ),
         responses(
             BadRequest,
             Unauthorized,
             NotFound,
             MethodNotAllowed,
+            Conflict,
+            PreconditionFailed,
             PayloadTooLarge,
             UnsupportedMediaType,
             Unprocessable,
@@ -112,6 +123,7 @@ sent a valid one).";
     tags(
         (name = "planning", description = "Path planning."),
         (name = "sessions", description = "Planning sessions: incremental map, robot and goal updates with re-planning."),
+        (name = "maps", description = "Maps stored once and planned on by id."),
         (name = "operations", description = "Health, readiness and metrics."),
         (name = "documentation", description = "This document and its interactive page."),
     ),
@@ -165,12 +177,13 @@ struct MapFormatDiscriminator;
 
 impl Modify for MapFormatDiscriminator {
     fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
-        use utoipa::openapi::schema::{Discriminator, OneOfBuilder, Schema};
+        use utoipa::openapi::schema::{OneOfBuilder, Schema};
         let Some(components) = openapi.components.as_mut() else {
             return;
         };
+        // No `discriminator`: the stored-map reference has no `format`
+        // (each format's `format` enum still tells the formats apart).
         let mut one_of = OneOfBuilder::new();
-        let mut discriminator = Discriminator::new("format");
         for (format, name) in MAP_FORMATS {
             let Some(RefOr::T(Schema::Object(object))) = components.schemas.get_mut(name) else {
                 continue;
@@ -186,18 +199,14 @@ impl Modify for MapFormatDiscriminator {
             object.properties = properties;
             object.required.insert(0, "format".to_string());
             one_of = one_of.item(Ref::from_schema_name(name));
-            discriminator
-                .mapping
-                .insert(format.to_string(), format!("#/components/schemas/{name}"));
         }
-        let description = "The map, in one of five formats chosen by `format`. Cells are \
-                           row-major with x fastest and y up; cell (0, 0) sits at `origin` \
-                           (its lower-left corner). Cell values are ROS occupancy values \
-                           (−1 unknown, 0–100), or Nav2 costs (0–255) in a `costmap`.";
-        let map_spec = one_of
-            .discriminator(Some(discriminator))
-            .description(Some(description))
-            .build();
+        one_of = one_of.item(Ref::from_schema_name("MapRef"));
+        let description = "The map, in one of five formats chosen by `format`, or `{\"id\": …}` \
+                           for a map stored with `PUT /v1/maps/{id}`. Cells are row-major with \
+                           x fastest and y up; cell (0, 0) sits at `origin` (its lower-left \
+                           corner). Cell values are ROS occupancy values (−1 unknown, 0–100), \
+                           or Nav2 costs (0–255) in a `costmap`.";
+        let map_spec = one_of.description(Some(description)).build();
         components
             .schemas
             .insert("MapSpec".to_string(), Schema::OneOf(map_spec).into());
@@ -377,6 +386,8 @@ mod tests {
             ("Unauthorized", 401),
             ("NotFound", 404),
             ("MethodNotAllowed", 405),
+            ("Conflict", 409),
+            ("PreconditionFailed", 412),
             ("PayloadTooLarge", 413),
             ("UnsupportedMediaType", 415),
             ("Unprocessable", 422),
@@ -451,13 +462,14 @@ mod tests {
         }
         assert!(json["paths"]["/healthz"]["get"].get("security").is_none());
         let map = &json["components"]["schemas"]["MapSpec"];
-        assert_eq!(map["discriminator"]["propertyName"], "format");
-        assert_eq!(map["oneOf"].as_array().unwrap().len(), MAP_FORMATS.len());
-        for (format, name) in MAP_FORMATS {
-            assert_eq!(
-                map["discriminator"]["mapping"][format],
-                format!("#/components/schemas/{name}")
-            );
+        let one_of = map["oneOf"].as_array().unwrap();
+        assert_eq!(one_of.len(), MAP_FORMATS.len() + 1);
+        assert_eq!(
+            one_of.last().unwrap()["$ref"],
+            "#/components/schemas/MapRef"
+        );
+        for (i, (format, name)) in MAP_FORMATS.into_iter().enumerate() {
+            assert_eq!(one_of[i]["$ref"], format!("#/components/schemas/{name}"));
             let variant = &json["components"]["schemas"][name];
             assert_eq!(variant["properties"]["format"]["enum"][0], format, "{name}");
             assert!(variant["required"]

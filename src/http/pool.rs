@@ -12,7 +12,7 @@
 
 use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc::{sync_channel, SyncSender, TrySendError};
+use std::sync::mpsc::{sync_channel, SyncSender};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -122,6 +122,55 @@ impl WorkerPool {
         F: FnOnce() -> R + Send + 'static,
         R: Send + 'static,
     {
+        let mut all = self.submit_all(vec![f])?;
+        all.pop().ok_or(Overloaded)
+    }
+
+    /// Queues every job of `jobs`, or none: [`Overloaded`] unless the pool
+    /// has that many free places (a batch counts like as many plans).
+    ///
+    /// # Errors
+    /// [`Overloaded`] when the places are not free or the pool is shut down.
+    pub fn submit_all<F, R>(
+        &self,
+        jobs: Vec<F>,
+    ) -> Result<Vec<oneshot::Receiver<Result<R, JobPanicked>>>, Overloaded>
+    where
+        F: FnOnce() -> R + Send + 'static,
+        R: Send + 'static,
+    {
+        let guard = self.sender.lock().map_err(|_| Overloaded)?;
+        let Some(sender) = guard.as_ref() else {
+            return Err(Overloaded);
+        };
+        let (capacity, n) = (self.capacity, jobs.len());
+        self.gauges
+            .admitted
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |a| {
+                (a + n <= capacity).then_some(a + n)
+            })
+            .map_err(|_| Overloaded)?;
+        let mut out = Vec::with_capacity(n);
+        for f in jobs {
+            let (job, rx) = self.wrap(f);
+            self.gauges.queued.fetch_add(1, Ordering::Relaxed);
+            // The channel has room for every admitted job: only a shut-down
+            // pool refuses, and then the job's receiver reports it gone.
+            if sender.try_send(job).is_err() {
+                self.gauges.queued.fetch_sub(1, Ordering::Relaxed);
+                self.gauges.admitted.fetch_sub(1, Ordering::AcqRel);
+            }
+            out.push(rx);
+        }
+        Ok(out)
+    }
+
+    /// `f` as a job that answers on the receiver and frees its place.
+    fn wrap<F, R>(&self, f: F) -> (Job, oneshot::Receiver<Result<R, JobPanicked>>)
+    where
+        F: FnOnce() -> R + Send + 'static,
+        R: Send + 'static,
+    {
         let (tx, rx) = oneshot::channel();
         let gauges = self.gauges.clone();
         let span = tracing::Span::current();
@@ -143,26 +192,7 @@ impl WorkerPool {
             gauges.admitted.fetch_sub(1, Ordering::AcqRel);
             let _ = tx.send(result);
         });
-        let guard = self.sender.lock().map_err(|_| Overloaded)?;
-        let Some(sender) = guard.as_ref() else {
-            return Err(Overloaded);
-        };
-        let capacity = self.capacity;
-        self.gauges
-            .admitted
-            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| {
-                (n < capacity).then_some(n + 1)
-            })
-            .map_err(|_| Overloaded)?;
-        self.gauges.queued.fetch_add(1, Ordering::Relaxed);
-        match sender.try_send(job) {
-            Ok(()) => Ok(rx),
-            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {
-                self.gauges.queued.fetch_sub(1, Ordering::Relaxed);
-                self.gauges.admitted.fetch_sub(1, Ordering::AcqRel);
-                Err(Overloaded)
-            }
-        }
+        (job, rx)
     }
 
     /// Stops accepting jobs without waiting for anything: queued and running

@@ -48,6 +48,11 @@ fn example_detail(code: ErrorCode) -> &'static str {
         ErrorCode::ModelUnavailable => {
             "no learned model for 3D maps is loaded (from models/manifest.json); name another planner"
         }
+        ErrorCode::MapNotFound => {
+            "no stored map \"warehouse\" (never stored, deleted, or evicted to make room): PUT it to /v1/maps/warehouse"
+        }
+        ErrorCode::MapChanged => "stored map \"warehouse\" changed: its digest is now 5f0c…",
+        ErrorCode::PreconditionFailed => "precondition failed: If-Match: the stored map has another digest",
         ErrorCode::Internal => "the request could not be completed; see the service log",
     }
 }
@@ -131,8 +136,10 @@ macro_rules! problem_responses {
 problem_responses! {
     BadRequest = 400, "The body is not a valid request (malformed JSON, missing or unknown fields, wrong types)";
     Unauthorized = 401, "Auth is on and the request has no valid `Authorization: Bearer <key>`";
-    NotFound = 404, "No such route, or no such session (unknown, expired, or created with another API key)";
+    NotFound = 404, "No such route, no such session (unknown, expired, or created with another API key), or no such stored map (unknown, deleted, evicted, or stored with another API key)";
     MethodNotAllowed = 405, "The route exists but not for this method";
+    Conflict = 409, "The request names a stored map's `digest` and the map stored under that id now has another";
+    PreconditionFailed = 412, "An `If-Match` or `If-None-Match` condition on the stored map does not hold";
     PayloadTooLarge = 413, "The map has more cells than the configured limit (or its obstacles would rasterise more than `max_raster_cells`), or the body (also after gzip decompression) is larger than `max_body_bytes`";
     UnsupportedMediaType = 415, "The body is not `application/json`, or its `Content-Encoding` is neither `gzip` nor `identity`";
     Unprocessable = 422, "The request is well-formed but cannot be planned (bad map, start or goal, parameter or planner name), or its `max_time_ms` ran out while the map was being built";

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use axum::extract::State;
-use axum::http::{header, StatusCode};
+use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Serialize;
@@ -75,11 +75,12 @@ use crate::api::response::PlanResponse;
 )]
 pub async fn plan(
     State(state): State<AppState>,
+    headers: HeaderMap,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Json<PlanResponse>, ApiError> {
     let cancel = Arc::new(AtomicBool::new(false));
     let mut guard = CancelOnDrop::new(cancel.clone());
-    let limits = state.execution_limits(Some(cancel));
+    let limits = state.execution_limits(Some(cancel), state.owner_of(&headers));
     let executor = state.executor.clone();
     let result = state.on_worker(move || executor(&req, &limits)).await;
     guard.disarm();

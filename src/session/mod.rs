@@ -53,6 +53,8 @@ pub use obstacles::ObstacleSet;
 pub use plan::{Blocked, PlanStop, SessionPlan};
 pub use update::UpdateLimits;
 
+use std::sync::Arc;
+
 use plan::{path_cost_now, trim};
 use run::{mark_stale, plan_kept, replan, Run};
 use update::{apply_one, Changes, World};
@@ -62,7 +64,9 @@ use crate::api::planners::PlannerKind;
 use crate::api::problem::ApiError;
 use crate::api::request::{PlanParams, PlanRequest, DEFAULT_COST_WEIGHT};
 use crate::api::session::Update;
-use crate::engine::{planner_for, with_request_deadline, EngineError, PlanContext, PlanJob};
+use crate::engine::{
+    planner_for, resolve_map, with_request_deadline, EngineError, PlanContext, PlanJob,
+};
 use crate::map::inflate::{prepare, prepare_within};
 use crate::map::{AnyGrid, Grid, MapOptions};
 use crate::planning::Changed;
@@ -227,10 +231,9 @@ impl AnySession {
         };
         // The first plan's `max_time_ms` bounds building the map too.
         let ctx = &with_request_deadline(ctx, &req.params);
-        let base = req
-            .map
-            .to_grid_within(&flat, &ctx.map, &ctx.work_budget())
-            .map_err(rejected)?;
+        // A stored map's grid is shared: the session edits its own copy.
+        let (spec, base) = resolve_map(&req.map, &flat, ctx).map_err(rejected)?;
+        let base = Arc::unwrap_or_clone(base);
         let settings = |resolution: f64| {
             // Bad parameters are refused by the first plan.
             let resolved = req.params.resolve(resolution, None).ok();
@@ -248,11 +251,11 @@ impl AnySession {
         Ok(match base {
             AnyGrid::D2(g) => {
                 let settings = settings(g.resolution());
-                AnySession::D2(Session::open_on(g, req, settings, ctx)?)
+                AnySession::D2(Session::open_on(g, &spec, req, settings, ctx)?)
             }
             AnyGrid::D3(g) => {
                 let settings = settings(g.resolution());
-                AnySession::D3(Session::open_on(g, req, settings, ctx)?)
+                AnySession::D3(Session::open_on(g, &spec, req, settings, ctx)?)
             }
         })
     }
@@ -287,11 +290,12 @@ impl<const D: usize> Session<D> {
     /// [`AnySession::open`]).
     fn open_on(
         base: Grid<D>,
+        spec: &MapSpec,
         req: &PlanRequest,
         settings: Settings,
         ctx: &PlanContext,
     ) -> Result<Self, SessionError> {
-        let obstacles = match &req.map {
+        let obstacles = match spec {
             MapSpec::Obstacles(o) => Some(ObstacleSet::from_spec(o).map_err(rejected)?),
             _ => None,
         };
@@ -299,7 +303,7 @@ impl<const D: usize> Session<D> {
             prepare_within(&base, &settings.options, &ctx.work_budget()).map_err(rejected)?;
         let kind =
             planner_for(settings.planner.as_deref(), &req.params, D, ctx).map_err(rejected)?;
-        let (start, goal) = req.ends(D).map_err(rejected)?;
+        let (start, goal) = req.query().ends_in(D, spec.frame_id()).map_err(rejected)?;
         let job = PlanJob::from_request_parts(&grid, &start, &goal, kind, &req.params, ctx)?;
         let (robot, goal) = (job.start(), job.goal());
         let first = plan_kept(&job, ctx, None)?;

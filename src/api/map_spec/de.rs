@@ -22,6 +22,7 @@ use super::{
     CostmapData, CostmapMetaData, CostmapSpec, GridSpec, ImageSpec, MapMetaData, MapSpec,
     ObstaclesSpec, OccupancyData, OccupancyGridSpec,
 };
+use crate::api::maps::MapRef;
 use crate::map::image::{MapMode, NegateFlag};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -53,6 +54,7 @@ const IMAGE: &[&str] = &[
     "free_thresh",
     "mode",
 ];
+const STORED: &[&str] = &["id", "digest"];
 const OBSTACLES: &[&str] = &[
     "format",
     "bounds",
@@ -90,6 +92,9 @@ struct Fields {
     rectangles: Option<Vec<Vec<f64>>>,
     spheres: Option<Vec<Vec<f64>>>,
     boxes: Option<Vec<Vec<f64>>>,
+    /// A stored map's reference: `id` (and `digest`) without `format`.
+    id: Option<String>,
+    digest: Option<Option<String>>,
     /// Names of the fields present, for the per-format check.
     present: Vec<&'static str>,
     /// Keys no format knows.
@@ -137,6 +142,8 @@ impl FlatFields for Fields {
             "rectangles" => read(map, &mut self.rectangles, "rectangles", p),
             "spheres" => read(map, &mut self.spheres, "spheres", p),
             "boxes" => read(map, &mut self.boxes, "boxes", p),
+            "id" => read(map, &mut self.id, "id", p),
+            "digest" => read(map, &mut self.digest, "digest", p),
             other => {
                 map.next_value::<IgnoredAny>()?;
                 self.unknown.push(other.to_string());
@@ -146,6 +153,13 @@ impl FlatFields for Fields {
     }
 
     fn build<E: de::Error>(self) -> Result<MapSpec, E> {
+        if self.format.is_none() && self.id.is_some() {
+            self.only(STORED)?;
+            return Ok(MapSpec::Stored(MapRef {
+                id: required(self.id, "id")?,
+                digest: self.digest.flatten(),
+            }));
+        }
         let format = required(self.format, "format")?;
         match format {
             Format::Grid => {
@@ -413,6 +427,36 @@ mod tests {
         let e =
             parse(json!({"format": "occupancy_grid", "info": info, "data": [0, 200]})).unwrap_err();
         assert!(e.contains("data[1] = 200 does not fit in int8"), "{e}");
+    }
+
+    #[test]
+    fn a_stored_map_is_named_by_id_without_a_format() {
+        let r = parse(json!({"id": "warehouse"})).unwrap();
+        assert_eq!(
+            r,
+            MapSpec::Stored(MapRef {
+                id: "warehouse".into(),
+                digest: None
+            })
+        );
+        let r = parse(json!({"digest": "ab12", "id": "w"})).unwrap();
+        assert_eq!(
+            r,
+            MapSpec::Stored(MapRef {
+                id: "w".into(),
+                digest: Some("ab12".into())
+            })
+        );
+        assert!(parse(json!({"id": "w", "size": [1, 1]})).is_err());
+        // It serialises back to the same object.
+        assert_eq!(
+            serde_json::to_value(&r).unwrap(),
+            json!({"id": "w", "digest": "ab12"})
+        );
+        // An inline map keeps its `format` tag first.
+        let g = parse(json!({"format": "grid", "size": [1, 1], "cells": [0]})).unwrap();
+        let text = serde_json::to_string(&g).unwrap();
+        assert!(text.starts_with("{\"format\":\"grid\""), "{text}");
     }
 
     #[test]

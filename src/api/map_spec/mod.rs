@@ -43,6 +43,7 @@ mod de;
 
 use serde::{Deserialize, Serialize};
 
+use crate::api::maps::MapRef;
 use crate::api::pose::DEFAULT_MAP_FRAME;
 use crate::map::decode::{
     self, Cells, CostCells, CostmapFields, GridFields, MapFields, ObstacleFields, OccupancyFields,
@@ -50,10 +51,11 @@ use crate::map::decode::{
 use crate::map::image::{MapMode, MapServerMeta, NegateFlag};
 use crate::map::{AnyGrid, MapError, MapLimits, MapOptions, WorkBudget};
 
-// `Deserialize` is in `de` (one pass, no untyped buffer).
-/// A map in one of the supported request formats.
-#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
-#[serde(tag = "format", rename_all = "snake_case")]
+// `Deserialize` is in `de` (one pass, no untyped buffer), `Serialize`
+// below (a stored map's reference has no `format`).
+/// A map in one of the supported request formats, or a reference to a
+/// stored one.
+#[derive(Debug, Clone, PartialEq, utoipa::ToSchema)]
 pub enum MapSpec {
     /// Raw ROS values on a 2D or 3D grid.
     Grid(GridSpec),
@@ -66,6 +68,33 @@ pub enum MapSpec {
     Image(ImageSpec),
     /// Geometric obstacles rasterised onto a grid.
     Obstacles(ObstaclesSpec),
+    /// `{"id": …}`: a map stored with `PUT /v1/maps/{id}`, resolved by the
+    /// engine before anything reads the map.
+    Stored(MapRef),
+}
+
+/// The derived form of the inline formats (`format` tag first).
+#[derive(Serialize)]
+#[serde(tag = "format", rename_all = "snake_case")]
+enum TaggedRef<'a> {
+    Grid(&'a GridSpec),
+    OccupancyGrid(&'a OccupancyGridSpec),
+    Costmap(&'a CostmapSpec),
+    Image(&'a ImageSpec),
+    Obstacles(&'a ObstaclesSpec),
+}
+
+impl Serialize for MapSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MapSpec::Grid(g) => TaggedRef::Grid(g).serialize(s),
+            MapSpec::OccupancyGrid(o) => TaggedRef::OccupancyGrid(o).serialize(s),
+            MapSpec::Costmap(c) => TaggedRef::Costmap(c).serialize(s),
+            MapSpec::Image(i) => TaggedRef::Image(i).serialize(s),
+            MapSpec::Obstacles(o) => TaggedRef::Obstacles(o).serialize(s),
+            MapSpec::Stored(r) => r.serialize(s),
+        }
+    }
 }
 
 fn default_resolution() -> f64 {
@@ -398,7 +427,7 @@ impl MapSpec {
             MapSpec::Grid(g) => Some(product(&mut g.size.iter().copied())),
             MapSpec::OccupancyGrid(o) => Some(o.info.width.saturating_mul(o.info.height)),
             MapSpec::Costmap(c) => Some(c.metadata.size_x.saturating_mul(c.metadata.size_y)),
-            MapSpec::Image(_) => None,
+            MapSpec::Image(_) | MapSpec::Stored(_) => None,
             MapSpec::Obstacles(o) => {
                 let [lo, hi] = o.bounds.as_slice() else {
                     return None;
@@ -459,6 +488,12 @@ impl MapSpec {
                 image_base64: &i.image_base64,
                 meta: i.meta()?,
             },
+            MapSpec::Stored(r) => {
+                return Err(MapError::Invalid(format!(
+                    "stored map {:?} must be resolved before it is read",
+                    r.id
+                )))
+            }
             MapSpec::Obstacles(o) => MapFields::Obstacles(ObstacleFields {
                 bounds: &o.bounds,
                 resolution: o.resolution,

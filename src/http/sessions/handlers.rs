@@ -12,7 +12,8 @@ use axum::Json;
 
 use super::dto;
 use super::improve::spawn_improvement;
-use super::store::{owner_of, SessionHandle};
+use super::store::SessionHandle;
+use crate::api::map_spec::MapSpec;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::session::{SessionCreated, SessionInfo, Update, UpdateBatch, UpdateResult};
@@ -55,13 +56,20 @@ pub async fn create(
 ) -> Result<Response, ApiError> {
     // Admitted (count, key quota, memory) before planning; the place is
     // given back if the plan fails or the client goes away.
-    let declared = req.map.declared_cells().unwrap_or(0);
+    let declared = match &req.map {
+        // A stored map's size is known; an unknown id fails when it plans.
+        MapSpec::Stored(r) => state
+            .maps
+            .info(state.owner_of(&headers), &r.id)
+            .map_or(0, |i| i.size.iter().map(|&s| s as u64).product()),
+        spec => spec.declared_cells().unwrap_or(0),
+    };
     let admission = state
         .sessions
-        .admit(owner_of(&state, &headers), footprint_bytes(declared))?;
+        .admit(state.owner_of(&headers), footprint_bytes(declared))?;
     let cancel = Arc::new(AtomicBool::new(false));
     let mut guard = CancelOnDrop::new(cancel.clone());
-    let limits = state.execution_limits(Some(cancel));
+    let limits = state.execution_limits(Some(cancel), state.owner_of(&headers));
     let session = state
         .on_worker(move || Ok(AnySession::open(&req, req.params.replan_time_ms, &limits)?))
         .await;
@@ -97,7 +105,7 @@ pub async fn get(
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<Json<SessionInfo>, ApiError> {
-    let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let handle = state.sessions.get(&id, &state.owner_of(&headers))?;
     Ok(Json((*handle.info()).clone()))
 }
 
@@ -121,7 +129,7 @@ pub async fn delete(
     headers: HeaderMap,
     Path(id): Path<String>,
 ) -> Result<StatusCode, ApiError> {
-    state.sessions.remove(&id, &owner_of(&state, &headers))?;
+    state.sessions.remove(&id, &state.owner_of(&headers))?;
     Ok(StatusCode::NO_CONTENT)
 }
 
@@ -163,7 +171,7 @@ pub async fn update(
     Path(id): Path<String>,
     JsonBody(batch): JsonBody<UpdateBatch>,
 ) -> Result<Json<UpdateResult>, ApiError> {
-    let handle = state.sessions.get(&id, &owner_of(&state, &headers))?;
+    let handle = state.sessions.get(&id, &state.owner_of(&headers))?;
     let updates = match batch {
         UpdateBatch::One(u) => vec![u],
         UpdateBatch::Many(v) => v,
@@ -198,7 +206,7 @@ pub(super) async fn apply_updates(
             ),
         ));
     }
-    let limits = state.execution_limits(None);
+    let limits = state.execution_limits(None, None);
     let update_limits = UpdateLimits {
         max_patch_cells: state.config.max_patch_cells,
         ..UpdateLimits::default()

@@ -22,7 +22,7 @@ pub(super) fn spawn_improvement(state: &AppState, handle: SessionHandle) {
     }
     let state = state.clone();
     tokio::spawn(async move {
-        let limits = state.execution_limits(Some(handle.improve_cancel.clone()));
+        let limits = state.execution_limits(Some(handle.improve_cancel.clone()), None);
         let h = handle.clone();
         let _ = state
             .on_worker(move || {

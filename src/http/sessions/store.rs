@@ -9,30 +9,16 @@ use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, MutexGuard, RwLock};
 use std::time::{Duration, Instant};
 
-use axum::http::HeaderMap;
-use sha2::{Digest, Sha256};
 use tokio::sync::watch;
 use uuid::Uuid;
 
 use super::dto;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::session::{PlanEvent, SessionInfo};
-use crate::http::AppState;
 use crate::session::{AnySession, ReplanReason};
 
 /// A hash of the API key that created a session (`None` with auth off).
-pub type Owner = Option<[u8; 32]>;
-
-/// The owner of a request: a hash of its bearer key when auth is on (the
-/// auth middleware has already checked the key). Only the hash is kept, so
-/// the store never holds a key.
-pub(super) fn owner_of(state: &AppState, headers: &HeaderMap) -> Owner {
-    if state.config.api_keys.is_empty() {
-        return None;
-    }
-    let token = crate::http::middleware::bearer_token(headers).unwrap_or_default();
-    Some(Sha256::digest(token.as_bytes()).into())
-}
+pub use crate::engine::Owner;
 
 struct Entry {
     owner: Owner,

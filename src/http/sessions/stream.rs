@@ -19,7 +19,7 @@ use axum::http::HeaderMap;
 use axum::response::Response;
 
 use super::handlers::apply_updates;
-use super::store::{owner_of, Owner, SessionHandle};
+use super::store::{Owner, SessionHandle};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::session::{StreamMessage, StreamRequest, UpdateResult};
 use crate::http::error::redact;
@@ -65,7 +65,7 @@ pub async fn stream(
     Path(id): Path<String>,
     ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
 ) -> Result<Response, ApiError> {
-    let owner = owner_of(&state, &headers);
+    let owner = state.owner_of(&headers);
     let handle = state.sessions.get(&id, &owner)?;
     let ws = ws.map_err(|r| {
         ApiError::new(
