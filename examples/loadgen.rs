@@ -8,7 +8,18 @@
 //! Sends `paper2d` scenes (100 × 100 grids as `cells_base64`,
 //! `stop_on_first_solution`, seed = scene seed) to `POST /v1/plan`, with the
 //! planner of `--planner` (`default` = no `planner` field: the service's
-//! default; `rrt_star` unless told).
+//! default; `rrt_star` unless told). `--workload` picks other requests:
+//! `warehouse-inline` sends `nav2-real` queries on the 1006 × 1674 nav2
+//! warehouse map with the map inline as a JSON `cells` array (≈ 3.4 MB);
+//! `warehouse-id` uploads that map once (`PUT /v1/maps/warehouse`) and sends
+//! the same queries with `"map": {"id": "warehouse"}`. `--batch N` sends
+//! the queries N at a time to `POST /v1/plan/batch` instead.
+//!
+//! Besides latency it reports, per planned query, the time outside
+//! planning: the client's latency minus the response's
+//! `stats.planning_time_ms` (JSON, HTTP, map decoding, queueing), and the
+//! mean planning time, from which the CPU limit (workers ÷ mean planning
+//! time) of a closed loop is worked out.
 //!
 //! - `--rate R > 0`: open loop. Request `i` is due at `t0 + i / R`; it is
 //!   sent then unless `--concurrency` requests are already in flight (it then
@@ -64,6 +75,13 @@ struct Args {
     /// Planner to request; `default` sends none (the service's default).
     #[arg(long, default_value = "rrt_star")]
     planner: String,
+    /// `paper2d`, `warehouse-inline` or `warehouse-id` (see the module doc).
+    #[arg(long, default_value = "paper2d")]
+    workload: String,
+    /// Send the queries this many at a time to `POST /v1/plan/batch`
+    /// (0 = one per `POST /v1/plan`).
+    #[arg(long, default_value_t = 0)]
+    batch: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,12 +91,118 @@ enum Kind {
     Other,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Sample {
     kind: Kind,
     /// From the due time (open loop) or the send (closed loop).
     latency: Duration,
     late: bool,
+    /// `stats.planning_time_ms` of each planned query in the answer.
+    planning_ms: Vec<f64>,
+}
+
+/// The warehouse map (the nav2 map of `assets/maps/nav2/`).
+fn warehouse() -> rrtformer::map::Grid<2> {
+    rrtformer::map::image::load_map_server_yaml(
+        std::path::Path::new("assets/maps/nav2/warehouse.yaml"),
+        &rrtformer::map::MapOptions::default(),
+        &rrtformer::map::MapLimits::default(),
+    )
+    .expect("assets/maps/nav2/warehouse.yaml (run from the repository root)")
+}
+
+/// The map of a grid as a `grid` spec with a JSON `cells` array.
+fn inline_map(grid: &rrtformer::map::Grid<2>) -> serde_json::Value {
+    let cells: Vec<u8> = grid
+        .blocked_cells()
+        .iter()
+        .map(|&b| if b { 100u8 } else { 0 })
+        .collect();
+    json!({"format": "grid", "size": grid.size(), "resolution": grid.resolution(),
+           "origin": grid.origin(), "cells": cells})
+}
+
+/// The queries (`start`, `goal`, `planner`, `params`) of the warehouse
+/// workloads, and the map they share.
+fn warehouse_queries(args: &Args) -> (serde_json::Value, Vec<serde_json::Value>) {
+    let grid = warehouse();
+    let maps = [grid];
+    let queries = (args.first_seed..args.first_seed + args.scenes.max(1))
+        .filter_map(|seed| rrtformer::scenes::generate::nav2_real(&maps, seed))
+        .map(|scene| {
+            let mut q = json!({"start": scene.start, "goal": scene.goal,
+                "params": {"stop_on_first_solution": true, "seed": scene.seed,
+                           "max_time_ms": args.max_time_ms}});
+            if args.planner != "default" {
+                q["planner"] = args.planner.clone().into();
+            }
+            q
+        })
+        .collect();
+    (inline_map(&maps[0]), queries)
+}
+
+/// The request bodies of `args.workload`, one per scene (one per batch with
+/// `--batch`), and the map to upload first, if any.
+fn workload(args: &Args) -> (Vec<Vec<u8>>, Option<serde_json::Value>) {
+    let (map, queries, upload) = match args.workload.as_str() {
+        "paper2d" if args.batch == 0 => {
+            let b = bodies(
+                args.first_seed,
+                args.scenes,
+                args.max_time_ms,
+                &args.planner,
+            );
+            return (b, None);
+        }
+        "paper2d" => {
+            // One paper2d map, its scenes' ends as the queries.
+            let scene = paper2d(args.first_seed);
+            let queries = (0..args.scenes.max(1))
+                .map(|i| {
+                    let mut q = json!({"start": scene.start, "goal": scene.goal,
+                        "params": {"stop_on_first_solution": true, "seed": i,
+                                   "max_time_ms": args.max_time_ms}});
+                    if args.planner != "default" {
+                        q["planner"] = args.planner.clone().into();
+                    }
+                    q
+                })
+                .collect();
+            let grid = scene.grid;
+            let map = inline_map(&grid);
+            (map, queries, None)
+        }
+        "warehouse-inline" => {
+            let (map, q) = warehouse_queries(args);
+            (map, q, None)
+        }
+        "warehouse-id" => {
+            let (map, q) = warehouse_queries(args);
+            (json!({"id": "warehouse"}), q, Some(map))
+        }
+        other => {
+            eprintln!("error: unknown --workload {other:?}");
+            std::process::exit(2);
+        }
+    };
+    let bodies = if args.batch == 0 {
+        queries
+            .iter()
+            .map(|q| {
+                let mut body = q.clone();
+                body["map"] = map.clone();
+                serde_json::to_vec(&body).expect("serialisable")
+            })
+            .collect()
+    } else {
+        queries
+            .chunks(args.batch)
+            .filter(|c| c.len() == args.batch)
+            .map(|c| serde_json::to_vec(&json!({"map": map, "queries": c})).expect("serialisable"))
+            .collect()
+    };
+    (bodies, upload)
 }
 
 /// The request bodies, one per scene.
@@ -113,29 +237,37 @@ fn bodies(first_seed: u64, n: u64, max_time_ms: f64, planner: &str) -> Vec<Vec<u
         .collect()
 }
 
-async fn one(client: &reqwest::Client, url: &str, body: &[u8]) -> Kind {
+async fn one(client: &reqwest::Client, url: &str, body: &[u8]) -> (Kind, Vec<f64>) {
     let resp = client
         .post(url)
         .header("content-type", "application/json")
         .body(body.to_vec())
         .send()
         .await;
-    match resp {
-        Ok(r) => {
-            let status = r.status().as_u16();
-            let bytes = r.bytes().await;
-            match (status, bytes) {
-                (200, Ok(b)) if contains(&b, br#""status":"solved""#) => Kind::Ok,
-                (503, Ok(_)) => Kind::Overloaded,
-                _ => Kind::Other,
-            }
-        }
-        Err(_) => Kind::Other,
+    let Ok(r) = resp else {
+        return (Kind::Other, Vec::new());
+    };
+    let status = r.status().as_u16();
+    let Ok(bytes) = r.bytes().await else {
+        return (Kind::Other, Vec::new());
+    };
+    if status == 503 {
+        return (Kind::Overloaded, Vec::new());
     }
-}
-
-fn contains(hay: &[u8], needle: &[u8]) -> bool {
-    hay.windows(needle.len()).any(|w| w == needle)
+    let Ok(v) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
+        return (Kind::Other, Vec::new());
+    };
+    // A plan, or a batch's results: every item must be solved.
+    let items = match v.get("results").and_then(|r| r.as_array()) {
+        Some(items) => items.clone(),
+        None => vec![v],
+    };
+    let solved = status == 200 && items.iter().all(|i| i["status"] == "solved");
+    let planning = items
+        .iter()
+        .filter_map(|i| i["stats"]["planning_time_ms"].as_f64())
+        .collect();
+    (if solved { Kind::Ok } else { Kind::Other }, planning)
 }
 
 fn percentile(sorted: &[Duration], q: f64) -> Duration {
@@ -192,6 +324,38 @@ fn report(args: &Args, samples: &[Sample], wall: Duration) {
             ms(*lat.last().unwrap())
         );
     }
+    // Outside planning, single plans only (a batch's queries overlap).
+    let ok: Vec<&Sample> = samples.iter().filter(|s| s.kind == Kind::Ok).collect();
+    let planning: Vec<f64> = ok
+        .iter()
+        .flat_map(|s| s.planning_ms.iter().copied())
+        .collect();
+    if planning.is_empty() {
+        return;
+    }
+    let mean_planning = planning.iter().sum::<f64>() / planning.len() as f64;
+    println!(
+        "planning:    {} queries planned, mean planning_time_ms {:.3} ms ({:.1} queries/s planned)",
+        planning.len(),
+        mean_planning,
+        planning.len() as f64 / wall.as_secs_f64()
+    );
+    if args.batch == 0 {
+        let mut outside: Vec<Duration> = ok
+            .iter()
+            .filter_map(|s| {
+                let p = s.planning_ms.first()?;
+                Some(s.latency.saturating_sub(Duration::from_secs_f64(p / 1e3)))
+            })
+            .collect();
+        outside.sort();
+        println!(
+            "outside planning (latency − planning_time_ms): p50 {:.2} ms  p90 {:.2} ms  p99 {:.2} ms",
+            ms(percentile(&outside, 0.5)),
+            ms(percentile(&outside, 0.9)),
+            ms(percentile(&outside, 0.99))
+        );
+    }
 }
 
 async fn closed_loop(
@@ -216,11 +380,12 @@ async fn closed_loop(
                     }
                     let body = &bodies[(i % bodies.len() as u64) as usize];
                     let started = Instant::now();
-                    let kind = one(&client, &url, body).await;
+                    let (kind, planning_ms) = one(&client, &url, body).await;
                     out.push(Sample {
                         kind,
                         latency: started.elapsed(),
                         late: false,
+                        planning_ms,
                     });
                 }
                 out
@@ -258,12 +423,13 @@ async fn open_loop(
             // the due time.
             let late = waiting.elapsed() > Duration::from_millis(1);
             let body = &bodies[(i % bodies.len() as u64) as usize];
-            let kind = one(&client, &url, body).await;
+            let (kind, planning_ms) = one(&client, &url, body).await;
             drop(permit);
             Sample {
                 kind,
                 latency: due.elapsed(),
                 late,
+                planning_ms,
             }
         }));
     }
@@ -276,6 +442,7 @@ async fn open_loop(
                 kind: Kind::Other,
                 latency: Duration::from_secs(60),
                 late: false,
+                planning_ms: Vec::new(),
             }),
         }
     }
@@ -300,13 +467,18 @@ async fn main() {
         eprintln!("error: --rate must be in [0, 10000]");
         std::process::exit(2);
     }
-    let bodies = Arc::new(bodies(
-        args.first_seed,
-        args.scenes,
-        args.max_time_ms,
-        &args.planner,
-    ));
-    let url: Arc<str> = format!("http://{}/v1/plan", args.addr).into();
+    let (bodies, upload) = workload(&args);
+    if bodies.is_empty() {
+        eprintln!("error: no requests (fewer scenes than --batch?)");
+        std::process::exit(2);
+    }
+    let bodies = Arc::new(bodies);
+    let route = if args.batch > 0 {
+        "/v1/plan/batch"
+    } else {
+        "/v1/plan"
+    };
+    let url: Arc<str> = format!("http://{}{route}", args.addr).into();
     let client = reqwest::Client::builder()
         .pool_max_idle_per_host(4096)
         .timeout(Duration::from_secs(120))
@@ -328,8 +500,21 @@ async fn main() {
         eprintln!("error: {ready} is not ready");
         std::process::exit(1);
     }
+    if let Some(map) = upload {
+        let r = client
+            .put(format!("http://{}/v1/maps/warehouse", args.addr))
+            .json(&map)
+            .send()
+            .await
+            .expect("PUT /v1/maps/warehouse");
+        assert!(
+            r.status().is_success(),
+            "PUT /v1/maps/warehouse: {}",
+            r.status()
+        );
+    }
     eprintln!(
-        "[loadgen] {} scenes, body ~{} bytes, target {}",
+        "[loadgen] {} requests, body ~{} bytes, target {}",
         bodies.len(),
         bodies[0].len(),
         args.addr

@@ -37,9 +37,11 @@ spec:
             - {name: RRTFORMER_QUEUE_CAPACITY, value: "32"}
             # The memory limit below is derived from these budgets (the
             # arithmetic is in docker/README.md): 256 MiB of bodies in flight
-            # (≈ 2× that at peak) + 1 GiB of sessions + the process at rest.
+            # (≈ 2× that at peak) + 768 MiB of sessions + 256 MiB of stored
+            # maps + the process at rest.
             - {name: RRTFORMER_MAX_BODY_BYTES_IN_FLIGHT, value: "268435456"}
-            - {name: RRTFORMER_MAX_SESSION_BYTES, value: "1073741824"}
+            - {name: RRTFORMER_MAX_SESSION_BYTES, value: "805306368"}
+            - {name: RRTFORMER_MAX_MAP_STORE_BYTES, value: "268435456"}
             # - name: RRTFORMER_API_KEYS
             #   valueFrom: {secretKeyRef: {name: rrtformer-api-keys, key: keys}}
           resources:

@@ -151,14 +151,37 @@ impl std::fmt::Debug for MapStore {
     }
 }
 
-/// Bytes a planning grid holds: a flag per cell, and a cost per cell when
-/// it has costs.
+/// Bytes a planning grid holds: a flag per cell, a cost per cell when it
+/// has costs, and its component labels (4 bytes a cell).
 fn grid_bytes(grid: &AnyGrid) -> u64 {
     let (cells, costs) = match grid {
         AnyGrid::D2(g) => (g.cell_count(), g.has_costs()),
         AnyGrid::D3(g) => (g.cell_count(), g.has_costs()),
     };
-    cells as u64 * if costs { 2 } else { 1 }
+    cells as u64 * if costs { 6 } else { 5 }
+}
+
+/// Builds a stored map's planning grid, with what every plan on it would
+/// otherwise recompute (the free cells' count and bounds, the connected
+/// components the reachability check looks up) done once, here.
+fn build(
+    spec: &MapSpec,
+    options: &MapOptions,
+    limits: &MapLimits,
+    budget: &WorkBudget,
+) -> Result<Arc<AnyGrid>, StoreError> {
+    let grid = spec.to_grid_within(options, limits, budget)?;
+    match &grid {
+        AnyGrid::D2(g) => warm(g),
+        AnyGrid::D3(g) => warm(g),
+    }
+    Ok(Arc::new(grid))
+}
+
+fn warm<const D: usize>(g: &crate::map::Grid<D>) {
+    g.blocked_count();
+    g.free_world_bounds();
+    g.components();
 }
 
 fn format_name(spec: &MapSpec) -> &'static str {
@@ -223,7 +246,7 @@ impl MapStore {
         })?;
         let digest = hex(&Sha256::digest(&json));
         let options = MapOptions::default();
-        let grid = Arc::new(spec.to_grid_within(&options, limits, budget)?);
+        let grid = build(&spec, &options, limits, budget)?;
         let info = info_of(id, &spec, &grid, digest);
         let mut entry = Entry {
             spec: Arc::new(spec),
@@ -362,7 +385,7 @@ impl MapStore {
             }
             (entry.spec.clone(), entry.info.digest.clone())
         };
-        let grid = Arc::new(spec.to_grid_within(options, limits, budget)?);
+        let grid = build(&spec, options, limits, budget)?;
         let mut inner = self.lock();
         // Keep it only if the map was not replaced or removed meanwhile.
         if let Some(entry) = inner.entries.get_mut(&key) {
@@ -568,7 +591,7 @@ mod tests {
         };
         let g3 = resolve(&store, None, "m", &inflated).unwrap();
         assert!(!Arc::ptr_eq(&g1, &g3));
-        assert_eq!(store.info(None, "m").unwrap().bytes, info.bytes + 100);
+        assert_eq!(store.info(None, "m").unwrap().bytes, info.bytes + 500);
         let stale = MapRef {
             id: "m".into(),
             digest: Some("x".into()),

@@ -160,5 +160,14 @@ fn reachable<const D: usize>(job: &PlanJob<'_, D>, ctx: &PlanContext) -> bool {
     let (Some(start), Some(goal)) = (cell(job.start()), cell(job.goal())) else {
         return true;
     };
+    // A shared grid (a stored map) has its components labelled: a lookup.
+    if let Some(labels) = grid.known_components() {
+        let label = |c: [usize; D]| {
+            grid.index(c.map(|v| v as i64))
+                .map_or(connectivity::BLOCKED, |i| labels[i])
+        };
+        let (a, b) = (label(start), label(goal));
+        return a != connectivity::BLOCKED && a == b;
+    }
     connectivity::connected(grid, start, goal, &ctx.work_budget()).unwrap_or(true)
 }

@@ -83,6 +83,64 @@ pub fn connected<const D: usize>(
     unreachable!("the loop returns")
 }
 
+/// The label of a blocked cell in [`components`].
+pub const BLOCKED: u32 = 0;
+
+/// The face-connected components of the free cells (the connectivity of
+/// [`connected`]): one label per cell, row-major, [`BLOCKED`] for obstacle
+/// cells and equal labels (from 1) exactly for cells joined by free cells.
+/// One scanline flood per component, `O(cells)`: worth it for a grid many
+/// queries share (a stored map), where [`connected`] becomes a lookup.
+pub fn components<const D: usize>(grid: &Grid<D>) -> Vec<u32> {
+    let size = grid.size();
+    let blocked = grid.blocked_cells();
+    let mut strides = [1usize; D];
+    for a in 1..D {
+        strides[a] = strides[a - 1] * size[a - 1];
+    }
+    let mut labels = vec![BLOCKED; blocked.len()];
+    let mut next = 1u32;
+    let mut seeds = Vec::new();
+    for start in 0..blocked.len() {
+        if blocked[start] || labels[start] != BLOCKED {
+            continue;
+        }
+        seeds.push(start);
+        while let Some(seed) = seeds.pop() {
+            if labels[seed] != BLOCKED {
+                continue;
+            }
+            let row = seed - seed % size[0];
+            let (mut lo, mut hi) = (seed, seed);
+            while lo > row && !blocked[lo - 1] {
+                lo -= 1;
+            }
+            while hi + 1 < row + size[0] && !blocked[hi + 1] {
+                hi += 1;
+            }
+            labels[lo..=hi].fill(next);
+            let cell = grid.cell_of_index(row);
+            for a in 1..D {
+                let below = (cell[a] > 0).then(|| row - strides[a]);
+                let above = (cell[a] + 1 < size[a]).then(|| row + strides[a]);
+                for next_row in [below, above].into_iter().flatten() {
+                    let mut in_run = false;
+                    for x in lo - row..=hi - row {
+                        let n = next_row + x;
+                        let open = !blocked[n] && labels[n] == BLOCKED;
+                        if open && !in_run {
+                            seeds.push(n);
+                        }
+                        in_run = open;
+                    }
+                }
+            }
+        }
+        next += 1;
+    }
+    labels
+}
+
 /// What one [`Flood::step`] did.
 enum Step {
     /// Filled a run of this many cells.
@@ -283,6 +341,11 @@ mod tests {
                 reference(&g, a, z),
                 "2D trial {trial}"
             );
+            // The labels say the same as the search.
+            let labels = components(&g);
+            let label = |c: [usize; 2]| labels[c[0] + w * c[1]];
+            let same = label(a) != BLOCKED && label(a) == label(z);
+            assert_eq!(same, reference(&g, a, z), "2D labels, trial {trial}");
             let size = [
                 rng.random_range(1..9),
                 rng.random_range(1..9),
@@ -299,6 +362,10 @@ mod tests {
                 reference(&g3, a, z),
                 "3D trial {trial}"
             );
+            let labels = components(&g3);
+            let index = |c: [usize; 3]| c[0] + size[0] * (c[1] + size[1] * c[2]);
+            let same = labels[index(a)] != BLOCKED && labels[index(a)] == labels[index(z)];
+            assert_eq!(same, reference(&g3, a, z), "3D labels, trial {trial}");
         }
     }
 

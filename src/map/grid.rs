@@ -8,6 +8,8 @@
 //! free) live in the planner's collision checker and in the independent
 //! validator; this type only stores cells and converts coordinates.
 
+use std::sync::{Arc, OnceLock};
+
 use super::MapError;
 
 /// A validated occupancy grid of dimension `D` (2 or 3).
@@ -21,6 +23,26 @@ pub struct Grid<const D: usize> {
     /// Traversal cost of each cell, 0–[`MAX_CELL_COST`], same order; `None`
     /// when every cell costs 0 (pure occupancy), which costs no memory.
     costs: Option<Vec<u8>>,
+    /// Facts computed from `blocked` on first use, reset by every mutable
+    /// access to it: a grid many plans share (a stored map) computes them
+    /// once.
+    derived: Derived<D>,
+}
+
+/// See [`Grid::blocked_count`], [`Grid::free_world_bounds`] and
+/// [`Grid::components`].
+#[derive(Clone, Debug, Default)]
+struct Derived<const D: usize> {
+    blocked_count: OnceLock<usize>,
+    free_bounds: OnceLock<Option<([f64; D], [f64; D])>>,
+    components: OnceLock<Arc<Vec<u32>>>,
+}
+
+/// Caches are not part of a grid's value.
+impl<const D: usize> PartialEq for Derived<D> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The highest traversal cost of a free cell: Nav2's costmap scale, where
@@ -79,6 +101,7 @@ impl<const D: usize> Grid<D> {
             origin,
             blocked,
             costs: None,
+            derived: Derived::default(),
         })
     }
 
@@ -170,9 +193,25 @@ impl<const D: usize> Grid<D> {
         self.blocked.len()
     }
 
-    /// Number of obstacle cells.
+    /// Number of obstacle cells (counted once).
     pub fn blocked_count(&self) -> usize {
-        self.blocked.iter().filter(|&&b| b).count()
+        *self
+            .derived
+            .blocked_count
+            .get_or_init(|| self.blocked.iter().filter(|&&b| b).count())
+    }
+
+    /// The face-connected components of the free cells
+    /// ([`super::connectivity::components`]), labelled once.
+    pub fn components(&self) -> &[u32] {
+        self.derived
+            .components
+            .get_or_init(|| Arc::new(super::connectivity::components(self)))
+    }
+
+    /// [`Grid::components`] if they were already labelled.
+    pub fn known_components(&self) -> Option<&[u32]> {
+        self.derived.components.get().map(|c| c.as_slice())
     }
 
     /// The obstacle flags, row-major, x fastest.
@@ -231,6 +270,7 @@ impl<const D: usize> Grid<D> {
 
     /// Mutable obstacle flags, row-major, x fastest (the length is fixed).
     pub fn blocked_cells_mut(&mut self) -> &mut [bool] {
+        self.derived = Derived::default();
         &mut self.blocked
     }
 
@@ -246,7 +286,10 @@ impl<const D: usize> Grid<D> {
     /// Marks one in-range cell; out-of-range cells are ignored.
     pub fn set_blocked(&mut self, cell: [i64; D], blocked: bool) {
         if let Some(i) = self.index(cell) {
-            self.blocked[i] = blocked;
+            if self.blocked[i] != blocked {
+                self.derived = Derived::default();
+                self.blocked[i] = blocked;
+            }
         }
     }
 
@@ -284,6 +327,13 @@ impl<const D: usize> Grid<D> {
     /// by staying inside — and on ROS maps, which are often mostly unknown
     /// padding, it wastes far fewer samples.
     pub fn free_world_bounds(&self) -> Option<([f64; D], [f64; D])> {
+        *self
+            .derived
+            .free_bounds
+            .get_or_init(|| self.scan_free_bounds())
+    }
+
+    fn scan_free_bounds(&self) -> Option<([f64; D], [f64; D])> {
         let mut lo = [usize::MAX; D];
         let mut hi = [0usize; D];
         let mut any = false;
@@ -386,6 +436,20 @@ mod tests {
         m.costs_mut()[1] = 0;
         m.compact_costs();
         assert!(!m.has_costs());
+    }
+
+    #[test]
+    fn derived_facts_follow_every_edit() {
+        let mut g = Grid::<2>::empty([4, 1], 1.0, [0.0; 2]).unwrap();
+        assert_eq!((g.blocked_count(), g.components()), (0, &[1, 1, 1, 1][..]));
+        g.set_blocked([1, 0], true);
+        assert_eq!(g.known_components(), None, "reset by the edit");
+        assert_eq!((g.blocked_count(), g.components()), (1, &[1, 0, 2, 2][..]));
+        g.blocked_cells_mut()[1] = false;
+        assert_eq!(g.blocked_count(), 0);
+        assert_eq!(g.free_world_bounds(), Some(([0.0, 0.0], [4.0, 1.0])));
+        g.blocked_cells_mut().fill(true);
+        assert_eq!(g.free_world_bounds(), None);
     }
 
     #[test]
