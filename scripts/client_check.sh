@@ -3,7 +3,7 @@
 set -euo pipefail
 # The Python client (clients/python): install it with its test extra into a
 # throwaway venv, run its tests (they start "$BIN serve" themselves and check
-# the models against openapi/openapi.json), then run both examples against a
+# the models against openapi/openapi.json), then run the examples against a
 # service started here.
 BIN=${BIN:-target/release/rrtformer}
 BIN=$(realpath "$BIN")
@@ -30,6 +30,11 @@ head -n 1 "$tmp/plan.out"
 grep -q 'reason blocked' "$tmp/follow.out" && grep -q 'the stream ended with the session' "$tmp/follow.out" \
   || { echo "follow_session.py saw no re-plan or no end:"; cat "$tmp/follow.out"; exit 1; }
 echo "follow_session.py: $(grep -c '^plan ' "$tmp/follow.out") plans followed"
+"$tmp/venv/bin/python" clients/python/examples/fleet_batch.py "http://$ADDR" > "$tmp/fleet.out" \
+  || { echo "fleet_batch.py failed:"; cat "$tmp/fleet.out"; exit 1; }
+grep -q 'refused GOAL_OCCUPIED' "$tmp/fleet.out" \
+  || { echo "fleet_batch.py saw no per-query problem:"; cat "$tmp/fleet.out"; exit 1; }
+echo "fleet_batch.py: $(tail -n 1 "$tmp/fleet.out")"
 kill -TERM "$PID"
 wait "$PID" || true
 PID=

@@ -8,7 +8,9 @@ required keys must be the schema's ``required`` list. Unions pair up with
 ``oneOf`` alternatives (TypedDicts by their ``type`` literal or by name),
 ``Optional`` with a nullable schema, ``Literal`` with an ``enum`` of the same
 values, ``List`` with ``array``. Every TypedDict of ``models`` must be
-reached. ``route_errors(doc, routes)`` checks the routes the clients call.
+reached. ``route_errors(doc, routes)`` checks the routes the clients call:
+each success status documented, with the route's model as its JSON body
+(none for 204 and 304, which carry no body).
 """
 
 from types import ModuleType
@@ -20,6 +22,7 @@ Schema = Dict[str, Any]
 _PRIMITIVES = {str: "string", int: "integer", float: "number", bool: "boolean"}
 _REF = "#/components/schemas/"
 _CONSTRAINING = {"type", "$ref", "oneOf", "allOf", "properties", "enum", "items"}
+_NO_BODY = {204, 304}  # RFC 9110: these answers have no content
 
 
 class Checker:
@@ -95,12 +98,15 @@ class Checker:
         errors = []
         for annotation in annotation_alts:
             tag = _tag(annotation)
+            named = [alt for alt in schema_alts if _named(annotation, alt)]
             if tag is not None:
                 alts = [alt for alt in schema_alts if self.tag(alt) == tag]
                 if len(alts) != 1:
                     errors.append(f"{where}: no alternative of type {tag} for {annotation.__name__}")
                 else:
                     errors += self.compare(annotation, alts[0], f"{where}[{tag[0]}]")
+            elif named:  # the alternative of its name: its own mismatches, not "matches none"
+                errors += self.compare(annotation, named[0], where)
             elif not any(not self.compare(annotation, alt, where) for alt in schema_alts):
                 errors.append(f"{where}: {_name(annotation)} matches no alternative of the schema")
         for alt in schema_alts:
@@ -112,7 +118,7 @@ class Checker:
         tag = _tag(annotation)
         if tag is not None:
             return self.tag(alt) == tag
-        return not self.compare(annotation, alt, "")
+        return _named(annotation, alt) or not self.compare(annotation, alt, "")
 
     def tag(self, schema: Schema) -> Optional[Tuple[Any, ...]]:
         """The values of an object alternative's ``type`` property, if it has one."""
@@ -198,8 +204,8 @@ def route_errors(doc: Schema, routes: Any) -> List[str]:
                 continue
             ref = answer.get("content", {}).get("application/json", {}).get("schema", {}).get("$ref")
             documented = ref[len(_REF):] if ref else None
-            if documented != (route.returns.__name__ if route.returns else None):
-                client = route.returns.__name__ if route.returns else None
+            client = route.returns.__name__ if route.returns and status not in _NO_BODY else None
+            if documented != client:
                 errors.append(f"{route.method} {route.template} {status}: document says {documented}, client {client}")
     return errors
 
@@ -221,6 +227,11 @@ def _tag(annotation: Any) -> Optional[Tuple[Any, ...]]:
         return None
     kind = get_type_hints(annotation).get("type")
     return get_args(kind) if get_origin(kind) is Literal else None
+
+
+def _named(annotation: Any, schema: Schema) -> bool:
+    """Whether ``schema`` is a ``$ref`` to the schema a TypedDict is named after."""
+    return is_typeddict(annotation) and schema.get("$ref") == _REF + annotation.__name__
 
 
 def _typed(values: List[Any]) -> List[Tuple[str, str]]:

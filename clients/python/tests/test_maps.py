@@ -1,4 +1,4 @@
-"""``map_from_pgm_yaml``: which image it reads and what it sends."""
+"""``map_from_pgm_yaml``: which image it reads and what it sends; ``map_ref`` and the stored maps' conditions."""
 
 import base64
 from pathlib import Path
@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 from support import REPO_ROOT
 
-from rrtformer_client import map_from_pgm_yaml
+from rrtformer_client import map_from_pgm_yaml, map_ref, routes
 
 
 def test_the_repository_map() -> None:
@@ -41,3 +41,25 @@ def test_a_yaml_without_an_image(tmp_path: Path) -> None:
     (tmp_path / "map.yaml").write_text("resolution: 0.05\n  image: nested.pgm\n")
     with pytest.raises(ValueError, match="no top-level `image:`"):
         map_from_pgm_yaml(tmp_path / "map.yaml")
+
+
+def test_a_map_reference() -> None:
+    assert map_ref("warehouse") == {"id": "warehouse"}
+    assert map_ref("warehouse", "ab12") == {"id": "warehouse", "digest": "ab12"}
+
+
+@pytest.mark.parametrize(
+    ("value", "sent"),
+    [
+        ("ab12", '"ab12"'),  # a digest, as MapInfo has it: quoted
+        (" ab12 ", '"ab12"'),
+        ("*", "*"),
+        ('"ab12"', '"ab12"'),  # already an entity tag (the ETag header's form)
+        ('"a", "b"', '"a", "b"'),
+        ('W/"a"', 'W/"a"'),
+    ],
+)
+def test_conditions_quote_a_digest_and_pass_tags_as_they_are(value: str, sent: str) -> None:
+    assert routes.conditions(if_match=value) == {"If-Match": sent}
+    assert routes.conditions(if_none_match=value) == {"If-None-Match": sent}
+    assert routes.conditions() == {}

@@ -3,14 +3,17 @@
 ``Client`` (sync) and ``AsyncClient`` call the HTTP routes, ``AsyncClient.stream``
 follows a session's WebSocket, ``map_from_pgm_yaml`` turns a map_server map
 into a request's map, ``models`` has the typed bodies and ``errors`` the
-problem objects raised as exceptions.
+problem objects raised as exceptions. Stored maps (``put_map``, ``map_ref``)
+and batches (``plan_batch``) are calls of both clients.
 """
 
 from .async_client import AsyncClient
 from .client import Client
 from .errors import (
     BadRequestError,
+    ConflictError,
     NotFoundError,
+    PreconditionFailedError,
     RateLimitedError,
     RrtformerError,
     ServiceUnavailableError,
@@ -19,7 +22,7 @@ from .errors import (
     UnauthorizedError,
     UnprocessableError,
 )
-from .maps import map_from_pgm_yaml
+from .maps import map_from_pgm_yaml, map_ref
 from .stream import Backoff, SessionStream
 
 __version__ = "0.1.0"
@@ -29,7 +32,9 @@ __all__ = [
     "Backoff",
     "BadRequestError",
     "Client",
+    "ConflictError",
     "NotFoundError",
+    "PreconditionFailedError",
     "RateLimitedError",
     "RrtformerError",
     "ServiceUnavailableError",
@@ -39,4 +44,5 @@ __all__ = [
     "UnauthorizedError",
     "UnprocessableError",
     "map_from_pgm_yaml",
+    "map_ref",
 ]

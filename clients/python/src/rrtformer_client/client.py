@@ -1,17 +1,24 @@
 """``Client``: the synchronous client (httpx) of one rrtformer service."""
 
-from typing import Any, Optional, cast
+from typing import Any, Dict, List, Optional, Sequence, Union, cast, overload
 
 import httpx
+from typing_extensions import Literal
 
 from . import routes
+from .errors import RrtformerError
 from .models import (
+    BatchQuery,
     Health,
+    MapInfo,
+    MapList,
+    MapSpec,
     PlannersResponse,
     PlanRequest,
     PlanResponse,
     SessionCreated,
     SessionInfo,
+    StoredMap,
     UpdateBatch,
     UpdateResult,
 )
@@ -46,9 +53,27 @@ class Client:
     def close(self) -> None:
         self._http.close()
 
-    def _call(self, route: routes.Route, body: Any = None, **parameters: str) -> Any:
-        response = self._http.request(route.method, route.path(**parameters), json=body)
-        return routes.answer(route, response)
+    def _send(
+        self,
+        route: routes.Route,
+        body: Any = None,
+        *,
+        headers: Optional[Dict[str, str]] = None,
+        query: Optional[Dict[str, str]] = None,
+        **parameters: str,
+    ) -> httpx.Response:
+        return self._http.request(route.method, route.path(**parameters), json=body, headers=headers, params=query)
+
+    def _call(
+        self,
+        route: routes.Route,
+        body: Any = None,
+        *,
+        headers: Optional[Dict[str, str]] = None,
+        query: Optional[Dict[str, str]] = None,
+        **parameters: str,
+    ) -> Any:
+        return routes.answer(route, self._send(route, body, headers=headers, query=query, **parameters))
 
     def healthz(self) -> Health:
         """Liveness: ``{"status": "ok"}``."""
@@ -66,6 +91,19 @@ class Client:
         """Plan one path; an unsolved ``status`` is an answer, a refused request raises."""
         return cast(PlanResponse, self._call(routes.PLAN, request))
 
+    def plan_batch(self, map: MapSpec, queries: Sequence[BatchQuery]) -> List[Union[PlanResponse, RrtformerError]]:
+        """Plan many queries on one map (inline, or ``map_ref(id)``), built once for all of them.
+
+        One item per query, in order: its ``PlanResponse`` (any ``status``), or
+        the problem that refused it alone (e.g. ``GOAL_OCCUPIED``) as an
+        ``RrtformerError`` returned in its place, not raised. A batch refused
+        as a whole raises: ``BadRequestError`` (malformed, or not 1 to
+        ``max_batch_queries`` queries), ``NotFoundError`` (``MAP_NOT_FOUND``),
+        ``ConflictError`` (``MAP_CHANGED``), ``ServiceUnavailableError``
+        (``OVERLOADED``: fewer free places in the queue than queries).
+        """
+        return routes.batch_results(self._send(routes.PLAN_BATCH, {"map": map, "queries": list(queries)}))
+
     def create_session(self, request: PlanRequest) -> SessionCreated:
         """Open a planning session (the plan request, plus ``params.replan_time_ms``)."""
         return cast(SessionCreated, self._call(routes.CREATE_SESSION, request))
@@ -81,3 +119,54 @@ class Client:
     def delete_session(self, session_id: str) -> None:
         """Close a session; its streams end (close code 1000)."""
         self._call(routes.DELETE_SESSION, id=session_id)
+
+    def put_map(
+        self, map_id: str, map: MapSpec, *, if_match: Optional[str] = None, if_none_match: Optional[str] = None
+    ) -> MapInfo:
+        """Store ``map`` under ``map_id`` (1–128 of ``A–Z a–z 0–9 . _ -``), replacing the map there.
+
+        The service builds (and so checks) its planning grid first; plans,
+        batches and sessions then send ``map_ref(map_id)`` instead of the map.
+        The answer's ``digest`` changes exactly when the map does.
+        ``if_none_match="*"`` stores only under a free id and ``if_match=digest``
+        replaces only that version (``"*"``: only an existing map); otherwise
+        ``PreconditionFailedError`` (412). Answered 201 (new id) or 200 (replaced).
+        """
+        conditions = routes.conditions(if_match=if_match, if_none_match=if_none_match)
+        return cast(MapInfo, self._call(routes.PUT_MAP, map, headers=conditions, id=map_id))
+
+    @overload
+    def get_map(
+        self, map_id: str, *, include_map: Literal[False] = False, if_none_match: Optional[str] = None
+    ) -> Optional[MapInfo]: ...
+
+    @overload
+    def get_map(
+        self, map_id: str, *, include_map: Literal[True], if_none_match: Optional[str] = None
+    ) -> Optional[StoredMap]: ...
+
+    @overload
+    def get_map(
+        self, map_id: str, *, include_map: bool, if_none_match: Optional[str] = None
+    ) -> Union[MapInfo, StoredMap, None]: ...
+
+    def get_map(
+        self, map_id: str, *, include_map: bool = False, if_none_match: Optional[str] = None
+    ) -> Union[MapInfo, StoredMap, None]:
+        """The stored map's ``MapInfo``; with ``include_map`` a ``StoredMap`` (also the ``map`` as sent).
+
+        Returns ``None`` when ``if_none_match`` is the stored map's digest
+        (304 Not Modified: the copy the caller holds is current). An unknown
+        id raises ``NotFoundError`` (``MAP_NOT_FOUND``).
+        """
+        query = {"include": "map"} if include_map else None
+        conditions = routes.conditions(if_none_match=if_none_match)
+        return cast(Optional[MapInfo], self._call(routes.GET_MAP, headers=conditions, query=query, id=map_id))
+
+    def delete_map(self, map_id: str, *, if_match: Optional[str] = None) -> None:
+        """Remove a stored map (``if_match=digest``: only that version); sessions opened on it keep theirs."""
+        self._call(routes.DELETE_MAP, headers=routes.conditions(if_match=if_match), id=map_id)
+
+    def list_maps(self) -> List[MapInfo]:
+        """The maps stored with this client's API key."""
+        return cast(MapList, self._call(routes.LIST_MAPS))["maps"]

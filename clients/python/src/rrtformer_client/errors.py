@@ -4,7 +4,9 @@ Every non-2xx answer becomes a ``RrtformerError`` (a subclass for the
 statuses a caller reacts to differently) carrying the problem's ``status``,
 ``code``, ``title`` and ``detail``, and ``retry_after`` where the service
 sent ``Retry-After`` (429 ``RATE_LIMITED``, 503 ``OVERLOADED`` /
-``TOO_MANY_SESSIONS``). The stream has two errors of its own.
+``TOO_MANY_SESSIONS``). A batch's per-query problems are the same
+exceptions, returned in their query's place instead of raised
+(``error_from_problem``). The stream has two errors of its own.
 """
 
 import json
@@ -54,7 +56,18 @@ class UnauthorizedError(RrtformerError):
 
 
 class NotFoundError(RrtformerError):
-    """404: no such route or session (unknown, expired, another key's, or the replica restarted)."""
+    """404: no such route or session (``NOT_FOUND``: unknown, expired, another key's, or the
+    replica restarted), or no such stored map (``MAP_NOT_FOUND``: never stored, deleted,
+    evicted to make room, or another key's: ``PUT`` it again)."""
+
+
+class ConflictError(RrtformerError):
+    """409 ``MAP_CHANGED``: a ``MapRef``'s ``digest`` is no longer the stored map's (it was replaced)."""
+
+
+class PreconditionFailedError(RrtformerError):
+    """412 ``PRECONDITION_FAILED``: an ``if_match`` / ``if_none_match`` condition on a stored map
+    does not hold (``If-None-Match: *`` on a taken id, ``If-Match`` naming another version)."""
 
 
 class UnprocessableError(RrtformerError):
@@ -86,6 +99,8 @@ _BY_STATUS: Dict[int, Type[RrtformerError]] = {
     400: BadRequestError,
     401: UnauthorizedError,
     404: NotFoundError,
+    409: ConflictError,
+    412: PreconditionFailedError,
     422: UnprocessableError,
     429: RateLimitedError,
     503: ServiceUnavailableError,
@@ -96,22 +111,40 @@ def error_from_answer(status: int, reason: str, headers: Mapping[str, str], body
     """The exception for an error answer: its problem object's fields, or, for a body that
     is not one (a proxy's HTML page, say), the reason phrase and the start of the body."""
     problem = _problem(body)
-    cls = _BY_STATUS.get(status, RrtformerError)
-    common: Dict[str, Any] = {
-        "status": status,
-        "retry_after": _retry_after(headers.get("retry-after")),
-        "request_id": headers.get("x-request-id"),
-    }
+    retry_after = _retry_after(headers.get("retry-after"))
+    request_id = headers.get("x-request-id")
     if problem is None:
         text = body.decode("utf-8", "replace").strip()[:500]
-        return cls(code=None, title=reason, detail=text, **common)
+        cls = _BY_STATUS.get(status, RrtformerError)
+        return cls(status=status, code=None, title=reason, detail=text, retry_after=retry_after, request_id=request_id)
+    return error_from_problem(problem, status=status, title=reason, retry_after=retry_after, request_id=request_id)
+
+
+def error_from_problem(
+    problem: Mapping[str, Any],
+    *,
+    status: Optional[int] = None,
+    title: str = "",
+    retry_after: Optional[float] = None,
+    request_id: Optional[str] = None,
+) -> RrtformerError:
+    """The exception for a problem object, by its ``status`` (or ``status`` given: the answer's).
+
+    Also a batch item's problem, with the batch's ``request_id``; ``title``
+    stands in for a problem without one.
+    """
+    if status is None:
+        status = problem.get("status") if isinstance(problem.get("status"), int) else None
+    cls = _BY_STATUS.get(status, RrtformerError) if status is not None else RrtformerError
     return cls(
+        status=status,
         code=problem.get("code"),
-        title=str(problem.get("title", reason)),
+        title=str(problem.get("title", title)),
         detail=str(problem.get("detail", "")),
         type=problem.get("type"),
-        problem=problem,
-        **common,
+        retry_after=retry_after,
+        request_id=request_id,
+        problem=dict(problem),
     )
 
 

@@ -1,11 +1,12 @@
-"""Map objects built from files: a ROS ``map_server`` map (YAML + PGM or PNG) as an ``image`` map."""
+"""Map objects: a ROS ``map_server`` map (YAML + PGM or PNG) read into an ``image`` map, and the
+reference to a map stored with ``put_map`` that a plan, batch or session sends instead of the map."""
 
 import base64
 import re
 from pathlib import Path
-from typing import Union
+from typing import Optional, Union
 
-from .models import ImageSpec
+from .models import ImageSpec, MapRef
 
 _IMAGE_KEY = re.compile(r"^image\s*:\s*(?P<value>.*?)\s*$", re.MULTILINE)
 
@@ -32,6 +33,20 @@ def map_from_pgm_yaml(yaml_path: Union[str, Path]) -> ImageSpec:
     if not image.is_absolute():
         image = yaml_file.parent / image
     return {"format": "image", "image_base64": base64.b64encode(image.read_bytes()).decode("ascii"), "yaml": text}
+
+
+def map_ref(map_id: str, digest: Optional[str] = None) -> MapRef:
+    """``{"id": map_id}``: the map stored under ``map_id``, in place of a map in a plan, batch or session.
+
+    With ``digest`` (the ``digest`` that ``put_map`` or ``get_map`` answered)
+    the service plans only on that version of the map: one replaced since
+    raises ``ConflictError`` (409 ``MAP_CHANGED``). Without it, the map stored
+    under the id now is used. An unknown id raises ``NotFoundError``
+    (404 ``MAP_NOT_FOUND``).
+    """
+    if digest is None:
+        return {"id": map_id}
+    return {"id": map_id, "digest": digest}
 
 
 def _scalar(value: str) -> str:

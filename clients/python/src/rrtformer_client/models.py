@@ -3,10 +3,12 @@
 Each class or alias is named after the schema of ``openapi/openapi.json``
 it mirrors (``components.schemas``); the union members of ``Update`` and
 ``StreamMessage``, which the document writes inline, are named after their
-``type``. Requests are plain dictionaries of these shapes and responses come
-back as the decoded JSON, so nothing is converted on the way and fields a
-newer service adds pass through. ``tests/test_schema_sync.py`` checks every
-field, type and required key here against the document.
+``type``. ``StoredMap`` is the one body the document leaves out (it is the
+service's ``api::maps::StoredMap``: ``MapInfo`` plus the map). Requests are
+plain dictionaries of these shapes and responses come back as the decoded
+JSON, so nothing is converted on the way and fields a newer service adds
+pass through. ``tests/test_schema_sync.py`` checks every field, type and
+required key here against the document.
 """
 
 from typing import Any, Dict, List, Optional, Union
@@ -41,6 +43,9 @@ ErrorCode = Literal[
     "INVALID_UPDATE",
     "TOO_MANY_SESSIONS",
     "RATE_LIMITED",
+    "MAP_NOT_FOUND",
+    "MAP_CHANGED",
+    "PRECONDITION_FAILED",
     "INTERNAL",
 ]
 NegateFlag = Union[bool, Literal[0, 1]]
@@ -182,7 +187,19 @@ class ObstaclesSpec(TypedDict):
     boxes: NotRequired[List[List[float]]]
 
 
-MapSpec = Union[GridSpec, OccupancyGridSpec, CostmapSpec, ImageSpec, ObstaclesSpec]
+class MapRef(TypedDict):
+    """``{"id": …}`` in place of a map: the map stored under ``id`` (``PUT /v1/maps/{id}``).
+
+    With ``digest`` (the stored map's ``MapInfo.digest``) a map replaced
+    since is refused (409 ``MAP_CHANGED``) instead of planned on.
+    """
+
+    id: str
+    digest: NotRequired[Optional[str]]
+
+
+MapSpec = Union[GridSpec, OccupancyGridSpec, CostmapSpec, ImageSpec, ObstaclesSpec, MapRef]
+"""A map in one of five formats (chosen by ``format``), or a ``MapRef`` to a stored one."""
 
 # --- planning ---------------------------------------------------------------
 
@@ -328,6 +345,63 @@ class Problem(TypedDict):
     status: int
     detail: str
     code: ErrorCode
+
+
+# --- stored maps and batches -------------------------------------------------
+
+
+class MapInfo(TypedDict):
+    """A stored map's metadata: ``PUT`` and ``GET /v1/maps/{id}``, and ``GET /v1/maps``."""
+
+    id: str
+    digest: str
+    format: str
+    dimension: int
+    size: List[int]
+    resolution: float
+    origin: List[float]
+    frame_id: str
+    has_costs: bool
+    bytes: int
+
+
+class StoredMap(MapInfo):
+    """``GET /v1/maps/{id}?include=map`` answer: the metadata and the map as it was sent."""
+
+    map: MapSpec
+
+
+class MapList(TypedDict):
+    """``GET /v1/maps`` answer."""
+
+    maps: List[MapInfo]
+
+
+class BatchQuery(TypedDict):
+    """One query of a batch: a ``PlanRequest`` without its map."""
+
+    start: Position
+    goal: Position
+    planner: NotRequired[Optional[str]]
+    params: NotRequired[PlanParams]
+    output: NotRequired[OutputFormat]
+
+
+class BatchRequest(TypedDict):
+    """``POST /v1/plan/batch`` body: one map (inline or a ``MapRef``), the queries in order."""
+
+    map: MapSpec
+    queries: List[BatchQuery]
+
+
+BatchItem = Union[PlanResponse, Problem]
+"""One query's answer: its plan (any ``status``), or the problem that refused it."""
+
+
+class BatchResponse(TypedDict):
+    """``POST /v1/plan/batch`` answer: one item per query, in the queries' order."""
+
+    results: List[BatchItem]
 
 
 # --- sessions ---------------------------------------------------------------
