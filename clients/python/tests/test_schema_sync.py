@@ -13,88 +13,33 @@ from rrtformer_client import models, routes
 DOCUMENT = Path(__file__).resolve().parents[3] / "openapi" / "openapi.json"
 REF = "#/components/schemas/"
 
-# Two bugs of the service's document, undone here only while they are there (each is a
-# service fix to make; the models follow what the service reads and answers):
-#  * Two Rust types named `Pose` (api::pose, a PoseStamped's, and api::map_spec, a map
-#    origin's) and two named `Quaternion` share one component name, and since 29e9e51 the
-#    map origin's won: `PoseStamped.pose` reads as a map origin (position `Point`, every
-#    field optional, orientation "must be the identity", no null). The service still reads
-#    a PoseStamped as api::pose::Pose, the schema the document had before.
-#  * `GET /v1/maps/{id}?include=map` answers api::maps::StoredMap (MapInfo plus `map`),
-#    which the document leaves out (the 200 names MapInfo alone).
-POSE = {
-    "type": "object",
-    "required": ["position"],
-    "properties": {
-        "position": {"$ref": REF + "Point3"},
-        "orientation": {"oneOf": [{"type": "null"}, {"$ref": REF + "Quaternion"}]},
-    },
-    "additionalProperties": False,
-}
-QUATERNION = {
-    "type": "object",
-    "required": ["x", "y", "z", "w"],
-    "properties": {axis: {"type": "number"} for axis in "xyzw"},
-    "additionalProperties": False,
-}
-STORED_MAP = {
-    "allOf": [
-        {"$ref": REF + "MapInfo"},
-        {"type": "object", "required": ["map"], "properties": {"map": {"$ref": REF + "MapSpec"}}},
-    ]
-}
-
-
-def undo_known_bugs(document: Dict[str, Any]) -> Dict[str, Any]:
-    """A copy of ``document`` with the known bugs above undone, each only if it is there."""
-    fixed = copy.deepcopy(document)
-    schemas = fixed["components"]["schemas"]
-    if schemas["Pose"]["properties"]["position"].get("$ref") == REF + "Point" and "Point3" in schemas:
-        schemas["Pose"], schemas["Quaternion"] = POSE, QUATERNION
-    schemas.setdefault("StoredMap", STORED_MAP)
-    return fixed
-
 
 @pytest.fixture(scope="module")
-def raw_doc() -> Dict[str, Any]:
+def doc() -> Dict[str, Any]:
     document: Dict[str, Any] = json.loads(DOCUMENT.read_text(encoding="utf-8"))
     return document
-
-
-@pytest.fixture(scope="module")
-def doc(raw_doc: Dict[str, Any]) -> Dict[str, Any]:
-    return undo_known_bugs(raw_doc)
 
 
 def test_models_match_the_document(doc: Dict[str, Any]) -> None:
     assert model_errors(doc, models) == []
 
 
-def test_known_bugs_are_undone_narrowly(raw_doc: Dict[str, Any], doc: Dict[str, Any]) -> None:
-    raw, fixed = raw_doc["components"]["schemas"], doc["components"]["schemas"]
-    changed = {name for name in set(raw) | set(fixed) if raw.get(name) != fixed.get(name)}
-    assert changed <= {"Pose", "Quaternion", "StoredMap"}
-    assert undo_known_bugs(doc) == doc  # a document without the bugs is left as it is
-    # The raw document differs from the models by exactly the bugs present, nothing else.
-    expected = []
-    if "Pose" in changed:
-        expected += [
-            "Pose.orientation (Quaternion): schema refuses null, the model does",
-            "Pose.position: Point3 stands for schema Point",
-        ] + [f"Quaternion.{axis}: required by the model, optional in schema Quaternion" for axis in "wxyz"]
-    if "StoredMap" in changed:
-        expected.append("StoredMap: no schema of the document describes it")
-    assert model_errors(raw_doc, models) == sorted(expected)
-
-
-def test_every_schema_a_call_sends_or_receives_is_modelled(raw_doc: Dict[str, Any]) -> None:
+def test_every_schema_a_call_sends_or_receives_is_modelled(doc: Dict[str, Any]) -> None:
     used = {
         "PlanRequest", "PlanResponse", "PlannersResponse", "Health", "Problem", "SessionCreated",
         "SessionInfo", "UpdateResult", "UpdateBatch", "PlanEvent", "StreamRequest", "StreamMessage",
-        "MapSpec", "MapRef", "MapInfo", "MapList", "BatchRequest", "BatchQuery", "BatchItem", "BatchResponse",
+        "MapSpec", "MapRef", "MapInfo", "StoredMap", "MapList", "BatchRequest", "BatchQuery", "BatchItem",
+        "BatchResponse", "PoseStamped", "Pose", "MapOrigin",
     }  # fmt: skip
-    assert used <= set(raw_doc["components"]["schemas"])
-    assert all(hasattr(models, name) for name in used | {"StoredMap"})  # StoredMap: see undo_known_bugs
+    assert used <= set(doc["components"]["schemas"])
+    assert all(hasattr(models, name) for name in used)
+
+
+def test_calls_on_a_stored_map_document_its_refusals(doc: Dict[str, Any]) -> None:
+    # A `{"id": …}` map: 404 MAP_NOT_FOUND, and 409 MAP_CHANGED for a stale digest.
+    for route in (routes.PLAN, routes.PLAN_BATCH, routes.CREATE_SESSION):
+        responses = doc["paths"][route.template][route.method.lower()]["responses"]
+        assert {"404", "409"} <= set(responses), f"{route.method} {route.template}"
 
 
 def test_routes_match_the_document(doc: Dict[str, Any]) -> None:
@@ -220,3 +165,34 @@ def test_a_body_on_a_bodyless_answer_is_caught(doc: Dict[str, Any]) -> None:
     answer = changed["paths"]["/v1/maps/{id}"]["get"]["responses"]["304"]
     answer["content"] = {"application/json": {"schema": {"$ref": REF + "MapInfo"}}}
     assert route_errors(changed, routes.ROUTES) == ["GET /v1/maps/{id} 304: document says MapInfo, client None"]
+
+
+def test_a_map_origin_standing_for_a_pose_stamped_pose_is_caught(doc: Dict[str, Any]) -> None:
+    # Two Rust types named `Pose` once shared one schema name, the map origin's winning.
+    changed = copy.deepcopy(doc)
+    changed["components"]["schemas"]["PoseStamped"]["properties"]["pose"] = {"$ref": REF + "MapOrigin"}
+    assert model_errors(changed, models) == ["PoseStamped.pose: Pose stands for schema MapOrigin"]
+
+
+def test_a_map_origin_made_strict_is_caught(doc: Dict[str, Any]) -> None:
+    changed = copy.deepcopy(doc)
+    changed["components"]["schemas"]["MapOriginQuaternion"]["required"] = ["x", "y", "z", "w"]
+    assert model_errors(changed, models) == [
+        f"MapOriginQuaternion.{axis}: required by schema MapOriginQuaternion, not by the model" for axis in "wxyz"
+    ]
+
+
+def test_a_stored_map_left_out_of_the_document_is_caught(doc: Dict[str, Any]) -> None:
+    changed = copy.deepcopy(doc)
+    del changed["components"]["schemas"]["StoredMap"]
+    changed["paths"]["/v1/maps/{id}"]["get"]["responses"]["200"]["content"]["application/json"]["schema"] = {
+        "$ref": REF + "MapInfo"
+    }
+    assert model_errors(changed, models) == ["StoredMap: no schema of the document describes it"]
+    assert route_errors(changed, routes.ROUTES) == ["GET /v1/maps/{id} 200: document says MapInfo, client StoredMap"]
+
+
+def test_a_stored_map_whose_map_is_required_again_is_caught(doc: Dict[str, Any]) -> None:
+    changed = copy.deepcopy(doc)
+    changed["components"]["schemas"]["StoredMap"]["allOf"][1]["required"] = ["map"]
+    assert model_errors(changed, models) == ["StoredMap.map: required by schema StoredMap, not by the model"]

@@ -43,7 +43,8 @@ def test_put_get_list_delete(client: Client, map_id: str) -> None:
     assert client.put_map(map_id, walled)["digest"] == info["digest"]  # the same map again: the same digest
     got = client.get_map(map_id)
     assert got is not None and (got["id"], got["digest"]) == (map_id, info["digest"])
-    assert "map" not in got
+    assert "map" not in got  # a StoredMap without `map`: the MapInfo alone
+    assert set(got) == set(MapInfo.__annotations__)
     stored = client.get_map(map_id, include_map=True)
     assert stored is not None and stored["map"] == walled and stored["digest"] == info["digest"]
     assert {m["id"]: m["digest"] for m in client.list_maps()}[map_id] == info["digest"]
@@ -92,11 +93,17 @@ def test_an_unchanged_map_is_none(client: Client, stored_map: MapInfo) -> None:
     map_id, digest = stored_map["id"], stored_map["digest"]
     assert client.get_map(map_id, if_none_match=digest) is None  # 304
     assert client.get_map(map_id, include_map=True, if_none_match=digest) is None
+    assert client.get_map(map_id, if_none_match="*") is None  # `*`: any stored version (RFC 9110 §13.1.2)
+    assert client.get_map(map_id, include_map=True, if_none_match="*") is None
     fresh = client.get_map(map_id, if_none_match=STALE)  # another digest: the map as it is now
     assert fresh is not None and fresh["digest"] == digest
     client.put_map(map_id, grid())
     replaced = client.get_map(map_id, if_none_match=digest)
     assert replaced is not None and replaced["digest"] != digest
+    assert client.get_map(map_id, if_none_match="*") is None  # still stored, so still "unchanged" for `*`
+    client.delete_map(map_id)
+    with pytest.raises(NotFoundError):
+        client.get_map(map_id, if_none_match="*")  # no map: nothing matches `*`
 
 
 def test_a_plan_by_id_is_the_plan_on_the_map_inline(client: Client, stored_map: MapInfo) -> None:
@@ -158,6 +165,7 @@ def test_the_async_client_stores_maps_too(service: str, map_id: str) -> None:
         async with AsyncClient(service) as client:
             info = await client.put_map(map_id, grid(walled=True), if_none_match="*")
             assert await client.get_map(map_id, if_none_match=info["digest"]) is None
+            assert await client.get_map(map_id, if_none_match="*") is None
             stored = await client.get_map(map_id, include_map=True)
             assert stored is not None and stored["map"] == grid(walled=True)
             assert map_id in {m["id"] for m in await client.list_maps()}

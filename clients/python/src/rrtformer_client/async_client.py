@@ -129,16 +129,16 @@ class AsyncClient:
     @overload
     async def get_map(
         self, map_id: str, *, include_map: bool, if_none_match: Optional[str] = None
-    ) -> Union[MapInfo, StoredMap, None]: ...
+    ) -> Optional[MapInfo]: ...  # either answer (a StoredMap is a MapInfo); `"map" in answer` tells
 
     async def get_map(
         self, map_id: str, *, include_map: bool = False, if_none_match: Optional[str] = None
-    ) -> Union[MapInfo, StoredMap, None]:
-        """The stored map's ``MapInfo`` (``include_map``: ``StoredMap``); ``None`` when ``if_none_match``
-        is its digest (304 Not Modified)."""
+    ) -> Optional[StoredMap]:
+        """The stored map's metadata, a ``MapInfo`` (``include_map``: a ``StoredMap`` with the ``map``);
+        ``None`` when ``if_none_match`` is its digest or ``"*"`` (304 Not Modified). As ``Client.get_map``."""
         query = {"include": "map"} if include_map else None
         conditions = routes.conditions(if_none_match=if_none_match)
-        return cast(Optional[MapInfo], await self._call(routes.GET_MAP, headers=conditions, query=query, id=map_id))
+        return cast(Optional[StoredMap], await self._call(routes.GET_MAP, headers=conditions, query=query, id=map_id))
 
     async def delete_map(self, map_id: str, *, if_match: Optional[str] = None) -> None:
         """Remove a stored map (``if_match=digest``: only that version)."""

@@ -148,20 +148,25 @@ class Client:
     @overload
     def get_map(
         self, map_id: str, *, include_map: bool, if_none_match: Optional[str] = None
-    ) -> Union[MapInfo, StoredMap, None]: ...
+    ) -> Optional[MapInfo]: ...  # either answer (a StoredMap is a MapInfo); `"map" in answer` tells
 
     def get_map(
         self, map_id: str, *, include_map: bool = False, if_none_match: Optional[str] = None
-    ) -> Union[MapInfo, StoredMap, None]:
-        """The stored map's ``MapInfo``; with ``include_map`` a ``StoredMap`` (also the ``map`` as sent).
+    ) -> Optional[StoredMap]:
+        """The stored map's metadata; with ``include_map`` also the ``map`` as it was sent.
 
-        Returns ``None`` when ``if_none_match`` is the stored map's digest
-        (304 Not Modified: the copy the caller holds is current). An unknown
-        id raises ``NotFoundError`` (``MAP_NOT_FOUND``).
+        The service answers a ``StoredMap`` either way. Without ``include_map``
+        it has no ``map`` key, which is exactly a ``MapInfo``, and is typed
+        as one; with it (``include_map=True``) it is a ``StoredMap`` whose
+        ``map`` is present (a ``bool`` known only at run time: ``MapInfo``,
+        and ``"map" in answer`` tells). Returns ``None`` when ``if_none_match`` is the
+        stored map's digest, or ``"*"`` (any stored version): 304 Not
+        Modified, the copy the caller holds is current. An unknown id raises
+        ``NotFoundError`` (``MAP_NOT_FOUND``).
         """
         query = {"include": "map"} if include_map else None
         conditions = routes.conditions(if_none_match=if_none_match)
-        return cast(Optional[MapInfo], self._call(routes.GET_MAP, headers=conditions, query=query, id=map_id))
+        return cast(Optional[StoredMap], self._call(routes.GET_MAP, headers=conditions, query=query, id=map_id))
 
     def delete_map(self, map_id: str, *, if_match: Optional[str] = None) -> None:
         """Remove a stored map (``if_match=digest``: only that version); sessions opened on it keep theirs."""

@@ -3,9 +3,9 @@
 Each class or alias is named after the schema of ``openapi/openapi.json``
 it mirrors (``components.schemas``); the union members of ``Update`` and
 ``StreamMessage``, which the document writes inline, are named after their
-``type``. ``StoredMap`` is the one body the document leaves out (it is the
-service's ``api::maps::StoredMap``: ``MapInfo`` plus the map). Requests are
-plain dictionaries of these shapes and responses come back as the decoded
+``type``. Two ROS poses differ: a ``PoseStamped`` end's ``Pose`` (strict:
+``Point3``, a full ``Quaternion`` or null) and a map origin's ``MapOrigin``
+(lenient: every number defaults). Requests are plain dictionaries of these shapes and responses come back as the decoded
 JSON, so nothing is converted on the way and fields a newer service adds
 pass through. ``tests/test_schema_sync.py`` checks every field, type and
 required key here against the document.
@@ -84,6 +84,31 @@ class Pose(TypedDict):
     orientation: NotRequired[Optional[Quaternion]]
 
 
+class MapOriginPoint(TypedDict, total=False):
+    """``geometry_msgs/Point`` of a map's origin: each coordinate defaults to 0 (``z`` is ignored)."""
+
+    x: float
+    y: float
+    z: float
+
+
+class MapOriginQuaternion(TypedDict, total=False):
+    """``geometry_msgs/Quaternion`` of a map's origin: must be the identity (``w`` defaults to 1, the rest to 0)."""
+
+    x: float
+    y: float
+    z: float
+    w: float
+
+
+class MapOrigin(TypedDict):
+    """``geometry_msgs/Pose`` as a map's origin (``MapMetaData``, ``CostmapMetaData``): the pose of
+    cell (0, 0)'s lower-left corner; ``orientation`` defaults to the identity."""
+
+    position: MapOriginPoint
+    orientation: NotRequired[MapOriginQuaternion]
+
+
 class PoseStamped(TypedDict):
     """``geometry_msgs/PoseStamped``; ``header.frame_id`` must be the map's."""
 
@@ -97,7 +122,7 @@ class MapMetaData(TypedDict):
     resolution: float
     width: int
     height: int
-    origin: Pose
+    origin: MapOrigin
     map_load_time: NotRequired[Any]
 
 
@@ -143,7 +168,7 @@ class CostmapMetaData(TypedDict):
     resolution: float
     size_x: int
     size_y: int
-    origin: Pose
+    origin: MapOrigin
     map_load_time: NotRequired[Any]
     update_time: NotRequired[Any]
     layer: NotRequired[Optional[str]]
@@ -366,9 +391,13 @@ class MapInfo(TypedDict):
 
 
 class StoredMap(MapInfo):
-    """``GET /v1/maps/{id}?include=map`` answer: the metadata and the map as it was sent."""
+    """``GET /v1/maps/{id}`` answer: the metadata, and with ``?include=map`` the map as it was sent.
 
-    map: MapSpec
+    Without ``?include=map`` there is no ``map`` key: the answer is a ``MapInfo``
+    (``Client.get_map`` types it so); with it, ``map`` is the map as stored.
+    """
+
+    map: NotRequired[Optional[MapSpec]]
 
 
 class MapList(TypedDict):

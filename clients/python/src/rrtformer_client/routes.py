@@ -26,6 +26,7 @@ from .models import (
     PlanResponse,
     SessionCreated,
     SessionInfo,
+    StoredMap,
     UpdateResult,
 )
 
@@ -57,7 +58,7 @@ UPDATE_SESSION = Route("POST", "/v1/sessions/{id}/updates", (200,), UpdateResult
 SESSION_STREAM = Route("GET", "/v1/sessions/{id}/stream", (101,), None)  # the WebSocket (stream.py)
 LIST_MAPS = Route("GET", "/v1/maps", (200,), MapList)
 PUT_MAP = Route("PUT", "/v1/maps/{id}", (201, 200), MapInfo)  # 201 stored under a new id, 200 replaced
-GET_MAP = Route("GET", "/v1/maps/{id}", (200, 304), MapInfo)  # ?include=map: a StoredMap; 304: unchanged
+GET_MAP = Route("GET", "/v1/maps/{id}", (200, 304), StoredMap)  # `map` only with ?include=map; 304: unchanged
 DELETE_MAP = Route("DELETE", "/v1/maps/{id}", (204,), None)
 
 ROUTES = (
