@@ -465,32 +465,41 @@ components:
       - no_valid_path
       - timeout
       - no_path
-    Point:
-      description: ROS `geometry_msgs/Point`.
+    Point3:
+      description: '`geometry_msgs/Point`.'
       type: object
+      additionalProperties: false
       properties:
         x:
-          description: x.
+          description: x, world units.
           type: number
           format: double
         y:
-          description: y.
+          description: y, world units.
           type: number
           format: double
         z:
-          description: z (ignored).
+          description: z, world units (ignored on 2D maps). Default 0.
           type: number
           format: double
+      required:
+      - x
+      - y
     Pose:
-      description: ROS `geometry_msgs/Pose`.
+      description: '`geometry_msgs/Pose`.'
       type: object
+      additionalProperties: false
       properties:
         orientation:
-          description: Orientation; must be the identity.
-          $ref: '#/components/schemas/Quaternion'
+          oneOf:
+          - type: 'null'
+          - description: |-
+              `geometry_msgs/Quaternion`; the goal's heading in a `nav_msgs/Path`
+              answer. Default: the identity.
+            $ref: '#/components/schemas/Quaternion'
         position:
-          description: Position.
-          $ref: '#/components/schemas/Point'
+          description: '`geometry_msgs/Point`.'
+          $ref: '#/components/schemas/Point3'
       required:
       - position
     PoseStamped:
@@ -509,13 +518,13 @@ components:
       required:
       - pose
     Quaternion:
-      description: ROS `geometry_msgs/Quaternion`.
+      description: '`geometry_msgs/Quaternion`.'
       type: object
+      additionalProperties: false
       properties:
         w:
           description: w.
           type: number
-          default: 1.0
           format: double
         x:
           description: x.
@@ -529,6 +538,11 @@ components:
           description: z.
           type: number
           format: double
+      required:
+      - x
+      - y
+      - z
+      - w
     ReplanReason:
       description: Why a plan changed.
       type: string

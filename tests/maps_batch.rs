@@ -137,6 +137,15 @@ async fn get_list_delete_and_conditional_requests() {
         .await
         .unwrap();
     assert_eq!(full["map"], walled_map());
+    assert!(info.get("map").is_none(), "the map only on request");
+    // If-None-Match: * matches any current map.
+    let r = c
+        .get(s.url("/v1/maps/m"))
+        .header("if-none-match", "*")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), StatusCode::NOT_MODIFIED);
     assert_eq!(full["digest"], info["digest"]);
     // If-Match with a stale tag: 412; with the current one: replaced (200).
     let mut other = walled_map();

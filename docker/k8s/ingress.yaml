@@ -35,6 +35,10 @@ metadata:
     # The service accepts bodies up to max_body_bytes (64 MiB by default);
     # ingress-nginx would stop them at 1 MiB.
     nginx.ingress.kubernetes.io/proxy-body-size: "64m"
+    # Stateless routes to the least loaded pod: ingress-nginx has no
+    # least_conn; EWMA (peak latency) is its load-aware balancer. The
+    # routing that scripts/scale_out.sh runs for real uses least_conn.
+    nginx.ingress.kubernetes.io/load-balance: "ewma"
 spec:
   ingressClassName: nginx
   rules:

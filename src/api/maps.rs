@@ -71,15 +71,16 @@ pub struct MapList {
     pub maps: Vec<MapInfo>,
 }
 
-/// `GET /v1/maps/{id}?include=map` body: the metadata and the map as
-/// stored.
+/// `GET /v1/maps/{id}` body: the metadata, and with `?include=map` the map
+/// as stored.
 #[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct StoredMap {
     /// The metadata.
     #[serde(flatten)]
     pub info: MapInfo,
-    /// The map, as it was sent.
-    pub map: MapSpec,
+    /// The map as it was sent (only with `?include=map`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapSpec>,
 }
 
 /// `POST /v1/plan/batch` body: one map, many queries.

@@ -82,7 +82,8 @@ fn build_deadline(state: &AppState) -> Instant {
     tag = "maps",
     operation_id = "put_map",
     summary = "Store a map under an id",
-    description = "Stores the map (any format `POST /v1/plan` takes) under `id` for this API \
+    description = "Stores the map (any format `POST /v1/plan` takes; not a reference to \
+                   another stored map: 422) under `id` for this API \
                    key, after building its planning grid, which also checks it; a map already \
                    there is replaced. Plans, batches and sessions then send \
                    `\"map\": {\"id\": …}` instead of the map. The answer's `digest` (also the \
@@ -157,10 +158,10 @@ pub struct GetMapQuery {
     params(
         ("id" = String, Path, description = "The map's id."),
         GetMapQuery,
-        ("If-None-Match" = Option<String>, Header, description = "Quoted digests: 304 when the stored map is one of them."),
+        ("If-None-Match" = Option<String>, Header, description = "Quoted digests (or `*`): 304 when the stored map is one of them."),
     ),
     responses(
-        (status = 200, description = "The metadata (`?include=map`: with `map`).", body = MapInfo,
+        (status = 200, description = "The metadata (`?include=map`: with `map`).", body = StoredMap,
          headers(("ETag" = String, description = "The quoted digest."))),
         (status = 304, description = "Unchanged since the `If-None-Match` digest."),
         (status = 400, response = BadRequest),
@@ -190,21 +191,20 @@ pub async fn get_map(
         .get(state.owner_of(&headers), &id)
         .map_err(ApiError::from)?;
     let tag = etag(&info.digest);
-    if let Some(Some(t)) = header_str(&headers, header::IF_NONE_MATCH).map(tags) {
-        if t.contains(&info.digest) {
-            return Ok((StatusCode::NOT_MODIFIED, [(header::ETAG, tag)]).into_response());
-        }
+    // RFC 9110 §13.1.2: `*` matches any current representation.
+    let unchanged = match header_str(&headers, header::IF_NONE_MATCH).map(tags) {
+        Some(None) => true,
+        Some(Some(t)) => t.contains(&info.digest),
+        None => false,
+    };
+    if unchanged {
+        return Ok((StatusCode::NOT_MODIFIED, [(header::ETAG, tag)]).into_response());
     }
-    let headers = [(header::ETAG, tag)];
-    Ok(if with_map {
-        let body = StoredMap {
-            info,
-            map: (*spec).clone(),
-        };
-        (headers, Json(body)).into_response()
-    } else {
-        (headers, Json(info)).into_response()
-    })
+    let body = StoredMap {
+        info,
+        map: with_map.then(|| (*spec).clone()),
+    };
+    Ok(([(header::ETAG, tag)], Json(body)).into_response())
 }
 
 /// `DELETE /v1/maps/{id}`.
@@ -290,6 +290,7 @@ enum MapSpecOf {
         (status = 200, description = "One plan or problem per query, in order.", body = BatchResponse),
         (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
         (status = 409, response = Conflict),
         (status = 413, response = PayloadTooLarge),
         (status = 415, response = UnsupportedMediaType),

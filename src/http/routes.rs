@@ -14,8 +14,8 @@ use serde::Serialize;
 use super::examples::{plan_example, plan_response_example};
 use super::extract::JsonBody;
 use super::responses::{
-    BadRequest, Internal, Overloaded, PayloadTooLarge, Unauthorized, Unprocessable,
-    UnsupportedMediaType,
+    BadRequest, Conflict, Internal, NotFound, Overloaded, PayloadTooLarge, Unauthorized,
+    Unprocessable, UnsupportedMediaType,
 };
 use super::{docs, AppState, CancelOnDrop};
 use crate::api::planners::{parameters_of, ParameterSpec, PlannerKind};
@@ -65,6 +65,8 @@ use crate::api::response::PlanResponse;
          body = PlanResponse, example = json!(plan_response_example())),
         (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+        (status = 409, response = Conflict),
         (status = 413, response = PayloadTooLarge),
         (status = 415, response = UnsupportedMediaType),
         (status = 422, response = Unprocessable),

@@ -156,8 +156,11 @@ pub struct MapMetaData {
     pub origin: Pose,
 }
 
-/// ROS `geometry_msgs/Pose`.
+/// ROS `geometry_msgs/Pose` as a map's origin (lenient: every number
+/// defaults). Named `MapOrigin` in the OpenAPI document, apart from the
+/// strict `Pose` of a `PoseStamped` end.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = MapOrigin)]
 pub struct Pose {
     /// Position.
     pub position: Point,
@@ -166,8 +169,10 @@ pub struct Pose {
     pub orientation: Quaternion,
 }
 
-/// ROS `geometry_msgs/Point`.
+/// ROS `geometry_msgs/Point` of a map's origin (`MapOriginPoint` in the
+/// OpenAPI document).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = MapOriginPoint)]
 pub struct Point {
     /// x.
     #[serde(default)]
@@ -180,8 +185,10 @@ pub struct Point {
     pub z: f64,
 }
 
-/// ROS `geometry_msgs/Quaternion`.
+/// ROS `geometry_msgs/Quaternion` of a map's origin (`MapOriginQuaternion`
+/// in the OpenAPI document).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = MapOriginQuaternion)]
 pub struct Quaternion {
     /// x.
     #[serde(default)]

@@ -19,8 +19,8 @@ use crate::api::request::PlanRequest;
 use crate::api::session::{SessionCreated, SessionInfo, Update, UpdateBatch, UpdateResult};
 use crate::http::extract::JsonBody;
 use crate::http::responses::{
-    BadRequest, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests, Unauthorized,
-    Unprocessable, UnsupportedMediaType,
+    BadRequest, Conflict, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests,
+    Unauthorized, Unprocessable, UnsupportedMediaType,
 };
 use crate::http::{AppState, CancelOnDrop};
 use crate::session::{footprint_bytes, AnySession, ReplanReason, UpdateLimits};
@@ -41,6 +41,8 @@ use crate::session::{footprint_bytes, AnySession, ReplanReason, UpdateLimits};
         (status = 201, description = "Created, with the first plan.", body = SessionCreated),
         (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
+        (status = 404, response = NotFound),
+        (status = 409, response = Conflict),
         (status = 413, response = PayloadTooLarge),
         (status = 415, response = UnsupportedMediaType),
         (status = 422, response = Unprocessable),
