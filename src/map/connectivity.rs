@@ -110,31 +110,11 @@ pub fn components<const D: usize>(grid: &Grid<D>) -> Vec<u32> {
             if labels[seed] != BLOCKED {
                 continue;
             }
-            let row = seed - seed % size[0];
-            let (mut lo, mut hi) = (seed, seed);
-            while lo > row && !blocked[lo - 1] {
-                lo -= 1;
-            }
-            while hi + 1 < row + size[0] && !blocked[hi + 1] {
-                hi += 1;
-            }
+            let (lo, hi) = run_of(blocked, seed, size[0]);
             labels[lo..=hi].fill(next);
-            let cell = grid.cell_of_index(row);
-            for a in 1..D {
-                let below = (cell[a] > 0).then(|| row - strides[a]);
-                let above = (cell[a] + 1 < size[a]).then(|| row + strides[a]);
-                for next_row in [below, above].into_iter().flatten() {
-                    let mut in_run = false;
-                    for x in lo - row..=hi - row {
-                        let n = next_row + x;
-                        let open = !blocked[n] && labels[n] == BLOCKED;
-                        if open && !in_run {
-                            seeds.push(n);
-                        }
-                        in_run = open;
-                    }
-                }
-            }
+            seed_neighbour_rows(grid, &strides, (lo, hi), &mut seeds, |n| {
+                !blocked[n] && labels[n] == BLOCKED
+            });
         }
         next += 1;
     }
@@ -183,32 +163,56 @@ impl Flood {
         if other.get(seed) {
             return Step::Met;
         }
-        let row = seed - seed % width;
-        let (mut lo, mut hi) = (seed, seed);
-        while lo > row && !blocked[lo - 1] {
-            lo -= 1;
-        }
-        while hi + 1 < row + width && !blocked[hi + 1] {
-            hi += 1;
-        }
+        let (lo, hi) = run_of(blocked, seed, width);
         self.visited.set_range(lo, hi);
-        let cell = grid.cell_of_index(row);
-        for a in 1..D {
-            let below = (cell[a] > 0).then(|| row - strides[a]);
-            let above = (cell[a] + 1 < size[a]).then(|| row + strides[a]);
-            for next_row in [below, above].into_iter().flatten() {
-                let mut in_run = false;
-                for x in lo - row..=hi - row {
-                    let n = next_row + x;
-                    let open = !blocked[n] && !self.visited.get(n);
-                    if open && !in_run {
-                        self.seeds.push(n);
-                    }
-                    in_run = open;
+        let visited = &self.visited;
+        seed_neighbour_rows(grid, strides, (lo, hi), &mut self.seeds, |n| {
+            !blocked[n] && !visited.get(n)
+        });
+        Step::Filled(hi - lo + 1)
+    }
+}
+
+/// The maximal run of free cells along x through free cell `seed`, as
+/// flat indices `(lo, hi)` within its row of `width` cells.
+fn run_of(blocked: &[bool], seed: usize, width: usize) -> (usize, usize) {
+    let row = seed - seed % width;
+    let (mut lo, mut hi) = (seed, seed);
+    while lo > row && !blocked[lo - 1] {
+        lo -= 1;
+    }
+    while hi + 1 < row + width && !blocked[hi + 1] {
+        hi += 1;
+    }
+    (lo, hi)
+}
+
+/// Pushes one seed per run of `open` cells in the rows next to the run
+/// `lo..=hi` (along y, and z in 3D): the scanline flood's step.
+fn seed_neighbour_rows<const D: usize>(
+    grid: &Grid<D>,
+    strides: &[usize; D],
+    (lo, hi): (usize, usize),
+    seeds: &mut Vec<usize>,
+    open: impl Fn(usize) -> bool,
+) {
+    let size = grid.size();
+    let row = lo - lo % size[0];
+    let cell = grid.cell_of_index(row);
+    for a in 1..D {
+        let below = (cell[a] > 0).then(|| row - strides[a]);
+        let above = (cell[a] + 1 < size[a]).then(|| row + strides[a]);
+        for next_row in [below, above].into_iter().flatten() {
+            let mut in_run = false;
+            for x in lo - row..=hi - row {
+                let n = next_row + x;
+                let is_open = open(n);
+                if is_open && !in_run {
+                    seeds.push(n);
                 }
+                in_run = is_open;
             }
         }
-        Step::Filled(hi - lo + 1)
     }
 }
 
