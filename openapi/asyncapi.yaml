@@ -447,6 +447,20 @@ components:
         status:
           description: Solved or not, and why not.
           $ref: '#/components/schemas/PlanStatus'
+        tree:
+          description: |-
+            The planner's final tree, when the request asked for it with
+            `include_tree`: one `[parent, child]` pair of world points per edge.
+          type:
+          - array
+          - 'null'
+          items:
+            type: array
+            items:
+              type: array
+              items:
+                type: number
+                format: double
       required:
       - status
       - nav2_error_code

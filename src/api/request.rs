@@ -39,6 +39,10 @@ pub struct PlanRequest {
     /// (sessions ignore it).
     #[serde(default, skip_serializing_if = "is_default_output")]
     pub output: OutputFormat,
+    /// Also return the planner's final tree in `tree` (for drawing, e.g.
+    /// by the viewer). Default false. `POST /v1/plan` only.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub include_tree: bool,
 }
 
 fn is_default_output(o: &OutputFormat) -> bool {

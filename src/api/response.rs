@@ -79,6 +79,10 @@ pub struct PlanResponse {
     /// `"output": "nav_msgs/Path"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ros_path: Option<NavPath>,
+    /// The planner's final tree, when the request asked for it with
+    /// `include_tree`: one `[parent, child]` pair of world points per edge.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tree: Option<Vec<Vec<Vec<f64>>>>,
 }
 
 /// Which learned model ran: compare the digests with `models/manifest.json`.

@@ -81,9 +81,18 @@ pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError
         PlannerKind::from_name(name)?;
     }
     let options = req.params.map_options()?;
-    let ctx = &with_request_deadline(ctx, &req.params);
-    let (spec, grid) = resolve_map(&req.map, &options, ctx)?;
-    execute_with(&req.query(), &spec, grid, ctx)
+    let mut ctx = with_request_deadline(ctx, &req.params);
+    ctx.keep_tree |= req.include_tree;
+    let (spec, grid) = resolve_map(&req.map, &options, &ctx)?;
+    let mut run = execute_with(&req.query(), &spec, grid, &ctx)?;
+    if req.include_tree {
+        let edges = run
+            .tree_edges
+            .iter()
+            .map(|(a, b)| vec![a.clone(), b.clone()]);
+        run.response.tree = Some(edges.collect());
+    }
+    Ok(run)
 }
 
 /// [`execute`] on a map already resolved (a batch builds it once for

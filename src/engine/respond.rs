@@ -56,6 +56,7 @@ pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
             reused_nodes: plan.reused_nodes,
         },
         ros_path: None,
+        tree: None,
     }
 }
 

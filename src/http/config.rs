@@ -113,6 +113,7 @@ impl Default for Config {
                 "/metrics".into(),
                 "/openapi.json".into(),
                 "/docs".into(),
+                "/viewer".into(),
             ],
             log_format: LogFormat::Text,
             shutdown_grace_ms: 15_000,

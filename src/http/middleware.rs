@@ -77,7 +77,7 @@ pub(crate) fn bearer_token(headers: &axum::http::HeaderMap) -> Option<&str> {
 
 /// API-key auth: with keys configured, every path not in `auth_exempt`
 /// (and always every `/v1` path) needs `Authorization: Bearer <key>`; an
-/// exempt `/docs` also exempts the paths under `/docs/`. Keys
+/// exempt `/docs` or `/viewer` also exempts the paths under it. Keys
 /// are compared in constant time and never logged.
 pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Response {
     let keys = &state.config.api_keys;
@@ -86,11 +86,10 @@ pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Re
     }
     let path = req.uri().path();
     let exempt = !path.starts_with("/v1")
-        && state
-            .config
-            .auth_exempt
-            .iter()
-            .any(|p| p == path || (p == "/docs" && path.starts_with("/docs/")));
+        && state.config.auth_exempt.iter().any(|p| {
+            p == path
+                || (matches!(p.as_str(), "/docs" | "/viewer") && path.starts_with(&format!("{p}/")))
+        });
     if exempt {
         return next.run(req).await;
     }

@@ -37,6 +37,7 @@ pub mod responses;
 pub mod routes;
 pub mod server;
 pub mod sessions;
+pub mod viewer;
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -316,6 +317,11 @@ pub fn app(state: AppState) -> Router {
         .route("/docs", get(routes::docs))
         .route("/docs/swagger-ui-bundle.js", get(routes::docs_bundle_js))
         .route("/docs/swagger-ui.css", get(routes::docs_css))
+        .route("/viewer", get(viewer::page))
+        .route("/viewer/app.js", get(viewer::script))
+        .route("/viewer/app.css", get(viewer::style))
+        .route("/viewer/examples", get(viewer::examples))
+        .route("/viewer/examples/{name}", get(viewer::example))
         .fallback(routes::not_found)
         .method_not_allowed_fallback(routes::method_not_allowed)
         .layer(axum::middleware::from_fn_with_state(

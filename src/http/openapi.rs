@@ -27,7 +27,7 @@ use super::responses::{
     BadRequest, Conflict, Internal, MethodNotAllowed, NotFound, Overloaded, PayloadTooLarge,
     PreconditionFailed, TooManyRequests, Unauthorized, Unprocessable, UnsupportedMediaType,
 };
-use super::{maps, routes, sessions};
+use super::{maps, routes, sessions, viewer};
 use crate::api::maps::MapRef;
 use crate::api::problem::{ErrorCode, Problem};
 use crate::api::session::{StreamMessage, StreamRequest};
@@ -95,6 +95,11 @@ sent a valid one).";
         routes::docs,
         routes::docs_bundle_js,
         routes::docs_css,
+        viewer::page,
+        viewer::script,
+        viewer::style,
+        viewer::examples,
+        viewer::example,
     ),
     components(
         schemas(
