@@ -1,8 +1,11 @@
-//! SVG drawings of a plan: obstacles, tree, path, start and goal.
+//! SVG drawings of a plan: obstacles, tree, path, start and goal, with a
+//! legend, a scale bar and world coordinates at the corners.
 //!
 //! 3D maps are drawn as their top view (a column is dark when any cell in
 //! it is blocked, shaded by how many are). World y points up, as in ROS. The
-//! view is cropped to the free cells' bounding box plus a margin.
+//! view is cropped to the free cells' bounding box plus a margin. The tree
+//! is one path element (its edges as move/line pairs), which keeps a drawing
+//! of tens of thousands of edges small.
 
 use std::fmt::Write;
 
@@ -123,19 +126,18 @@ fn render(
             r#"<path fill="rgb({shade},{shade},{shade})" d="{path}"/>"#
         );
     }
-    let _ = writeln!(
-        s,
-        r##"<g stroke="#7fa7d9" stroke-width="0.8" fill="none">"##
-    );
-    for (a, b) in d.tree_edges {
-        let (ax, ay) = px(a);
-        let (bx, by) = px(b);
+    if !d.tree_edges.is_empty() {
+        let mut tree = String::new();
+        for (a, b) in d.tree_edges {
+            let (ax, ay) = px(a);
+            let (bx, by) = px(b);
+            let _ = write!(tree, "M{ax:.1} {ay:.1}L{bx:.1} {by:.1}");
+        }
         let _ = writeln!(
             s,
-            r#"<line x1="{ax:.2}" y1="{ay:.2}" x2="{bx:.2}" y2="{by:.2}"/>"#
+            r##"<path stroke="#7fa7d9" stroke-width="0.8" fill="none" d="{tree}"/>"##
         );
     }
-    let _ = writeln!(s, "</g>");
     if d.path.len() >= 2 {
         let pts: Vec<String> = d
             .path
@@ -160,8 +162,79 @@ fn render(
             );
         }
     }
+    let world = |cx: usize, cy: usize| (origin[0] + cx as f64 * res, origin[1] + cy as f64 * res);
+    annotate(&mut s, pw, ph, scale / res, world(x0, y0), world(x1, y1));
     s.push_str("</svg>\n");
     s
+}
+
+/// The legend, a scale bar (`px_per_unit` pixels per world unit) and the
+/// world coordinates of the view's corners `lo`, `hi`.
+fn annotate(s: &mut String, pw: f64, ph: f64, px_per_unit: f64, lo: (f64, f64), hi: (f64, f64)) {
+    let text = r##"font-family="sans-serif" font-size="12" fill="#000""##;
+    let _ = writeln!(
+        s,
+        r##"<g {text}><rect x="6" y="6" width="116" height="92" fill="#ffffff" fill-opacity="0.85" stroke="#999"/>"##
+    );
+    let rows = [
+        (
+            r##"<rect x="14" y="14" width="14" height="10" fill="rgb(40,40,40)"/>"##,
+            "obstacle",
+        ),
+        (
+            r##"<line x1="14" y1="37" x2="28" y2="37" stroke="#7fa7d9" stroke-width="2"/>"##,
+            "tree",
+        ),
+        (
+            r##"<line x1="14" y1="54" x2="28" y2="54" stroke="#d62728" stroke-width="3"/>"##,
+            "path",
+        ),
+        (
+            r##"<circle cx="21" cy="71" r="5" fill="#2ca02c" stroke="#000"/>"##,
+            "start",
+        ),
+        (
+            r##"<circle cx="21" cy="88" r="5" fill="#ff7f0e" stroke="#000"/>"##,
+            "goal",
+        ),
+    ];
+    for (i, (mark, label)) in rows.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r#"{mark}<text x="36" y="{}">{label}</text>"#,
+            24 + 17 * i
+        );
+    }
+    // A scale bar of a round length near a fifth of the width.
+    let target = pw / 5.0 / px_per_unit;
+    let magnitude = 10f64.powf(target.log10().floor());
+    let length = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .rfind(|&l| l <= target)
+        .unwrap_or(magnitude);
+    let bar = length * px_per_unit;
+    let (bx, by) = (pw - bar - 12.0, ph - 14.0);
+    let _ = writeln!(
+        s,
+        r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="18" fill="#ffffff" fill-opacity="0.85"/><line x1="{bx:.1}" y1="{by:.1}" x2="{:.1}" y2="{by:.1}" stroke="#000" stroke-width="3"/><text x="{bx:.1}" y="{:.1}">{length} m</text>"##,
+        bx - 4.0,
+        by - 16.0,
+        bar + 8.0,
+        bx + bar,
+        by - 4.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="4" y="{:.1}">({:.2}, {:.2})</text><text x="{:.1}" y="{:.1}" text-anchor="end">({:.2}, {:.2})</text></g>"#,
+        ph - 4.0,
+        lo.0,
+        lo.1,
+        pw - 4.0,
+        if ph > 130.0 { 118.0 } else { ph - 30.0 },
+        hi.0,
+        hi.1
+    );
 }
 
 #[cfg(test)]
@@ -185,6 +258,37 @@ mod tests {
         // Cell (0, 0) is drawn at the bottom-left: y = 800 − 80.
         assert!(s.contains(r#"d="M0.00 720.00h80.00v80.00h-80.00z""#), "{s}");
         assert!(s.contains("<polyline points=\"120.00,680.00 680.00,120.00\""));
-        assert_eq!(s.matches("<circle").count(), 2);
+        // Start and goal, and their two legend marks.
+        assert_eq!(s.matches("<circle").count(), 4);
+        for label in [
+            "obstacle",
+            "tree",
+            "path",
+            "start",
+            "goal",
+            "2 m",
+            "(0.00, 0.00)",
+            "(10.00, 10.00)",
+        ] {
+            assert!(s.contains(label), "{label}: {s}");
+        }
+    }
+
+    #[test]
+    fn the_tree_is_one_path_element() {
+        let grid = AnyGrid::D2(Grid::<2>::empty([10, 10], 1.0, [0.0, 0.0]).unwrap());
+        let edges: Vec<(Vec<f64>, Vec<f64>)> = (0..50)
+            .map(|i| (vec![1.0, 1.0], vec![1.0 + i as f64 * 0.1, 8.0]))
+            .collect();
+        let path = vec![vec![1.5, 1.5], vec![8.5, 8.5]];
+        let s = svg(&Drawing {
+            grid: &grid,
+            tree_edges: &edges,
+            path: &path,
+            start: &path[0],
+            goal: &path[1],
+        });
+        assert_eq!(s.matches("<line").count(), 3, "only the legend's lines");
+        assert_eq!(s.matches("M80.0 720.0L").count(), 50);
     }
 }
