@@ -262,6 +262,7 @@ class PlanRequest(TypedDict):
     planner: NotRequired[Optional[str]]
     params: NotRequired[PlanParams]
     output: NotRequired[OutputFormat]
+    include_tree: NotRequired[bool]
 
 
 class ModelRef(TypedDict):
@@ -314,6 +315,7 @@ class PlanResponse(TypedDict):
     mean_cell_cost: NotRequired[Optional[float]]
     model: NotRequired[Optional[ModelRef]]
     ros_path: NotRequired[Optional[NavPath]]
+    tree: NotRequired[Optional[List[List[List[float]]]]]
 
 
 class ParameterSpec(TypedDict):
