@@ -449,16 +449,29 @@ fn nav_msgs_path_output_has_a_pose_per_cell_facing_along_the_path() {
 
 #[test]
 fn include_tree_returns_the_planners_tree_edges() {
-    let mut v = plan_value(json!([-1.0, 2.0]), json!([7.0, 2.0]), json!({"seed": 3, "max_iterations": 300}));
-    let plain = execute(&request(v.clone()), &PlanContext::default()).unwrap().response;
+    let mut v = plan_value(
+        json!([-1.0, 2.0]),
+        json!([7.0, 2.0]),
+        json!({"seed": 3, "max_iterations": 300}),
+    );
+    let plain = execute(&request(v.clone()), &PlanContext::default())
+        .unwrap()
+        .response;
     assert_eq!(plain.tree, None, "only on request");
     v["include_tree"] = json!(true);
-    let r = execute(&request(v), &PlanContext::default()).unwrap().response;
+    let r = execute(&request(v), &PlanContext::default())
+        .unwrap()
+        .response;
     let tree = r.tree.expect("the tree");
     // One edge per node but the root.
     assert_eq!(tree.len() + 1, r.stats.nodes);
-    assert!(tree.iter().all(|e| e.len() == 2 && e[0].len() == 2 && e[1].len() == 2));
+    assert!(tree
+        .iter()
+        .all(|e| e.len() == 2 && e[0].len() == 2 && e[1].len() == 2));
     // The path's second waypoint hangs off the start in the tree.
     assert!(tree.iter().any(|e| e[0] == r.path[0] && e[1] == r.path[1]));
-    assert_eq!(r.path, plain.path, "asking for the tree changes nothing else");
+    assert_eq!(
+        r.path, plain.path,
+        "asking for the tree changes nothing else"
+    );
 }

@@ -60,6 +60,7 @@ fn no_run<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
             reused_nodes: None,
         },
         ros_path: None,
+        tree: None,
     }
 }
 
