@@ -14,7 +14,7 @@ info:
 
     **End**: the stream closes when the session is deleted or expires (idle TTL; close code 1000), when the client closes it, or when the service shuts down (close code 1001, going away). A `GET` on the route without the WebSocket upgrade headers answers 400 `INVALID_REQUEST` as a problem object. A closed stream does not come back: `GET /v1/sessions/{id}` answers 404 `NOT_FOUND` for a session that is gone; create a new one.
 
-    **Authentication**: when the service runs with API keys, the upgrade request needs `Authorization: Bearer <key>` (401 before the upgrade otherwise), and a session is only visible to the key that created it (404 for any other).
+    **Authentication**: when the service runs with API keys, the upgrade request needs `Authorization: Bearer <key>` (401 before the upgrade otherwise) — or, for clients that cannot set headers on a WebSocket handshake (browsers), the key as `?access_token=<key>` in the URL — and a session is only visible to the key that created it (404 for any other).
 
     **Convention**: this document describes the server (AsyncAPI 3). Client messages are operations the server `receive`s; `ack` and `error` are the `reply` of that operation; `plan` is an operation the server `send`s.
   license:

@@ -469,3 +469,39 @@ async fn shutdown_closes_streams_with_1001_and_deletion_with_1000() {
     assert_eq!(close_code(&mut ws).await, 1001);
     stopping.await.unwrap().unwrap();
 }
+
+#[tokio::test]
+async fn with_auth_the_stream_takes_the_key_as_a_header_or_as_access_token() {
+    const KEY: &str = "stream-key-0123456789";
+    let addr = start_with(Config {
+        workers: 2,
+        api_keys: vec![KEY.to_string()],
+        ..Config::default()
+    })
+    .await;
+    let id = create_with(addr, &grid_body(), Some(KEY)).await;
+    // No key: refused at the handshake.
+    let bare = format!("ws://{addr}/v1/sessions/{id}/stream");
+    assert!(tokio_tungstenite::connect_async(bare.as_str())
+        .await
+        .is_err());
+    // A wrong key in the query: refused too.
+    let wrong = format!("{bare}?access_token=not-the-key-00000");
+    assert!(tokio_tungstenite::connect_async(wrong.as_str())
+        .await
+        .is_err());
+    // The key in the query (what a browser can do): the session's plan.
+    let (mut ws, _) = tokio_tungstenite::connect_async(format!("{bare}?access_token={KEY}"))
+        .await
+        .unwrap();
+    let first = next(&mut ws).await;
+    assert_eq!(first["type"], "plan");
+    // The query is the stream's alone: an HTTP route still needs the header.
+    let status = reqwest::Client::new()
+        .get(format!("http://{addr}/v1/sessions/{id}?access_token={KEY}"))
+        .send()
+        .await
+        .unwrap()
+        .status();
+    assert_eq!(status, 401);
+}

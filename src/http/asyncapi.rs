@@ -94,8 +94,10 @@ does not come back: `GET /v1/sessions/{id}` answers 404 `NOT_FOUND` for a \
 session that is gone; create a new one.
 
 **Authentication**: when the service runs with API keys, the upgrade request \
-needs `Authorization: Bearer <key>` (401 before the upgrade otherwise), and a \
-session is only visible to the key that created it (404 for any other).
+needs `Authorization: Bearer <key>` (401 before the upgrade otherwise) — or, \
+for clients that cannot set headers on a WebSocket handshake (browsers), the key \
+as `?access_token=<key>` in the URL — and a session is only visible to the key \
+that created it (404 for any other).
 
 **Convention**: this document describes the server (AsyncAPI 3). Client \
 messages are operations the server `receive`s; `ack` and `error` are the \

@@ -75,8 +75,27 @@ pub(crate) fn bearer_token(headers: &axum::http::HeaderMap) -> Option<&str> {
         .map(|(_, token)| token.trim())
 }
 
+/// The API key a session stream's URL carries (`?access_token=<key>`):
+/// a browser's WebSocket cannot send an `Authorization` header, so the
+/// stream route alone also takes the key there (the logs name the route,
+/// never the query).
+pub(crate) fn stream_token(uri: &axum::http::Uri) -> Option<String> {
+    #[derive(serde::Deserialize)]
+    struct TokenQuery {
+        access_token: Option<String>,
+    }
+    let path = uri.path();
+    if !(path.starts_with("/v1/sessions/") && path.ends_with("/stream")) {
+        return None;
+    }
+    axum::extract::Query::<TokenQuery>::try_from_uri(uri)
+        .ok()
+        .and_then(|q| q.0.access_token)
+}
+
 /// API-key auth: with keys configured, every path not in `auth_exempt`
-/// (and always every `/v1` path) needs `Authorization: Bearer <key>`; an
+/// (and always every `/v1` path) needs `Authorization: Bearer <key>` (the
+/// session stream also `?access_token=<key>`, [`stream_token`]); an
 /// exempt `/docs` or `/viewer` also exempts the paths under it. Keys
 /// are compared in constant time and never logged.
 pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Response {
@@ -93,7 +112,8 @@ pub async fn auth(State(state): State<AppState>, req: Request, next: Next) -> Re
     if exempt {
         return next.run(req).await;
     }
-    let presented = bearer_token(req.headers());
+    let query_token = stream_token(req.uri());
+    let presented = bearer_token(req.headers()).or(query_token.as_deref());
     let ok = presented.is_some_and(|p| {
         // Check every key so the time does not depend on which one matched.
         keys.iter().fold(0u8, |acc, k| {

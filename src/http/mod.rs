@@ -216,11 +216,16 @@ impl AppState {
     /// (the auth middleware has already checked the key), `None` when it is
     /// off. Only the hash is kept, so no store holds a key.
     pub fn owner_of(&self, headers: &axum::http::HeaderMap) -> Owner {
+        self.owner_of_token(middleware::bearer_token(headers))
+    }
+
+    /// [`AppState::owner_of`] for a key given some other way (a stream's
+    /// `access_token`).
+    pub fn owner_of_token(&self, token: Option<&str>) -> Owner {
         if self.config.api_keys.is_empty() {
             return None;
         }
-        let token = middleware::bearer_token(headers).unwrap_or_default();
-        Some(sha2::Sha256::digest(token.as_bytes()).into())
+        Some(sha2::Sha256::digest(token.unwrap_or_default().as_bytes()).into())
     }
 
     /// Runs `f` on a planning worker: `OVERLOADED` when the queue is full,

@@ -47,7 +47,12 @@ const PING_INTERVAL: Duration = Duration::from_secs(20);
                    Messages: the `StreamRequest` and `StreamMessage` schemas. A `GET` \
                    without the WebSocket upgrade headers answers 400 `INVALID_REQUEST` \
                    (a problem object).",
-    params(("id" = String, Path, description = "The session id")),
+    params(
+        ("id" = String, Path, description = "The session id"),
+        ("access_token" = Option<String>, Query, description = "The API key, for clients that \
+          cannot set `Authorization` on a WebSocket handshake (browsers); only this route takes \
+          it."),
+    ),
     responses(
         (status = 101, description = "Switching to the WebSocket protocol. Close codes: \
                                       1000 the session was deleted or expired, 1001 the \
@@ -62,10 +67,13 @@ const PING_INTERVAL: Duration = Duration::from_secs(20);
 pub async fn stream(
     State(state): State<AppState>,
     headers: HeaderMap,
+    uri: axum::http::Uri,
     Path(id): Path<String>,
     ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
 ) -> Result<Response, ApiError> {
-    let owner = state.owner_of(&headers);
+    let query_token = crate::http::middleware::stream_token(&uri);
+    let token = crate::http::middleware::bearer_token(&headers).or(query_token.as_deref());
+    let owner = state.owner_of_token(token);
     let handle = state.sessions.get(&id, &owner)?;
     let ws = ws.map_err(|r| {
         ApiError::new(

@@ -635,7 +635,11 @@ async function plan() {
 }
 
 // ------------------------------------------------------------- sessions
-function wsUrl(id) { return (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/v1/sessions/" + encodeURIComponent(id) + "/stream"; }
+function wsUrl(id) {
+  // A browser WebSocket cannot send Authorization: the stream route takes the key as access_token.
+  const auth = apiKey ? "?access_token=" + encodeURIComponent(apiKey) : "";
+  return (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/v1/sessions/" + encodeURIComponent(id) + "/stream" + auth;
+}
 
 async function createSession() {
   if (!S.map || !S.start || !S.goal) return status("load a map and set a start and a goal first");
@@ -679,7 +683,7 @@ function follow(id, info) {
   ws.onmessage = (ev) => onStream(ses, JSON.parse(ev.data));
   ws.onclose = (ev) => {
     log(`stream closed (${ev.code}${ev.reason ? " " + ev.reason : ""})`);
-    if (S.session === ses && !ses.closing) { status(`stream closed with code ${ev.code}` + (apiKey ? " (a browser WebSocket cannot send the API key)" : "")); }
+    if (S.session === ses && !ses.closing) { status(`stream closed with code ${ev.code}` + (apiKey ? " (is the API key right?)" : "")); }
   };
   ws.onerror = () => log("stream error");
   showPoints();
