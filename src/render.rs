@@ -1,4 +1,5 @@
-//! SVG drawings of a plan: obstacles, tree, path, start and goal, with a
+//! SVG drawings of a plan: obstacles (and, on 2D maps, the cells sent as
+//! unknown, in their own colour), tree, path, start and goal, with a
 //! legend, a scale bar and world coordinates at the corners.
 //!
 //! 3D maps are drawn as their top view (a column is dark when any cell in
@@ -26,21 +27,36 @@ pub struct Drawing<'a> {
     pub start: &'a [f64],
     /// Goal point.
     pub goal: &'a [f64],
+    /// 2D maps: the cells that were sent as unknown (drawn apart from
+    /// obstacles), row-major like the grid; `None` draws them as obstacles.
+    pub unknown: Option<&'a [bool]>,
 }
+
+/// The fill of unknown cells (the viewer's colour).
+const UNKNOWN_FILL: &str = "#b8c4d9";
 
 /// Renders `d` as a standalone SVG document.
 pub fn svg(d: &Drawing<'_>) -> String {
     match d.grid {
-        AnyGrid::D2(g) => render(g.size(), g.resolution(), g.origin(), d, |x, y| {
-            if g.is_blocked([x as i64, y as i64]) {
-                1.0
-            } else {
-                0.0
-            }
-        }),
+        AnyGrid::D2(g) => {
+            let w = g.size()[0];
+            let unknown = d.unknown.filter(|u| u.len() == g.cell_count());
+            render(g.size(), g.resolution(), g.origin(), d, |x, y| {
+                if unknown.is_some_and(|u| u[x + w * y]) {
+                    UNKNOWN
+                } else if g.is_blocked([x as i64, y as i64]) {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+        }
         AnyGrid::D3(g) => render_top_view(g, d),
     }
 }
+
+/// The occupancy value of an unknown cell in [`render`].
+const UNKNOWN: f64 = -1.0;
 
 fn render_top_view(g: &Grid<3>, d: &Drawing<'_>) -> String {
     let [w, h, depth] = g.size();
@@ -66,7 +82,7 @@ fn render(
     let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
     for y in 0..h {
         for x in 0..w {
-            if occupancy(x, y) < 1.0 {
+            if (0.0..1.0).contains(&occupancy(x, y)) {
                 x0 = x0.min(x);
                 y0 = y0.min(y);
                 x1 = x1.max(x + 1);
@@ -97,6 +113,7 @@ fn render(
     // Obstacles: one path per shade made of horizontal runs, so no seams
     // appear between neighbouring cells.
     let mut shades: std::collections::BTreeMap<u8, String> = Default::default();
+    let mut unknown = String::new();
     for y in y0..y1 {
         let mut x = x0;
         while x < x1 {
@@ -105,10 +122,15 @@ fn render(
             while end < x1 && (occupancy(end, y) - v).abs() < 1e-9 {
                 end += 1;
             }
-            if v > 0.0 {
+            if v != 0.0 {
                 let shade = (200.0 - 160.0 * v).clamp(0.0, 255.0) as u8;
+                let target = if v == UNKNOWN {
+                    &mut unknown
+                } else {
+                    shades.entry(shade).or_default()
+                };
                 let _ = write!(
-                    shades.entry(shade).or_default(),
+                    target,
                     "M{:.2} {:.2}h{:.2}v{:.2}h{:.2}z",
                     (x - x0) as f64 * scale,
                     ph - (y + 1 - y0) as f64 * scale,
@@ -125,6 +147,10 @@ fn render(
             s,
             r#"<path fill="rgb({shade},{shade},{shade})" d="{path}"/>"#
         );
+    }
+    let has_unknown = !unknown.is_empty();
+    if has_unknown {
+        let _ = writeln!(s, r#"<path fill="{UNKNOWN_FILL}" d="{unknown}"/>"#);
     }
     if !d.tree_edges.is_empty() {
         let mut tree = String::new();
@@ -163,18 +189,35 @@ fn render(
         }
     }
     let world = |cx: usize, cy: usize| (origin[0] + cx as f64 * res, origin[1] + cy as f64 * res);
-    annotate(&mut s, pw, ph, scale / res, world(x0, y0), world(x1, y1));
+    annotate(
+        &mut s,
+        pw,
+        ph,
+        scale / res,
+        world(x0, y0),
+        world(x1, y1),
+        has_unknown,
+    );
     s.push_str("</svg>\n");
     s
 }
 
 /// The legend, a scale bar (`px_per_unit` pixels per world unit) and the
 /// world coordinates of the view's corners `lo`, `hi`.
-fn annotate(s: &mut String, pw: f64, ph: f64, px_per_unit: f64, lo: (f64, f64), hi: (f64, f64)) {
+fn annotate(
+    s: &mut String,
+    pw: f64,
+    ph: f64,
+    px_per_unit: f64,
+    lo: (f64, f64),
+    hi: (f64, f64),
+    has_unknown: bool,
+) {
     let text = r##"font-family="sans-serif" font-size="12" fill="#000""##;
+    let height = if has_unknown { 109 } else { 92 };
     let _ = writeln!(
         s,
-        r##"<g {text}><rect x="6" y="6" width="116" height="92" fill="#ffffff" fill-opacity="0.85" stroke="#999"/>"##
+        r##"<g {text}><rect x="6" y="6" width="116" height="{height}" fill="#ffffff" fill-opacity="0.85" stroke="#999"/>"##
     );
     let rows = [
         (
@@ -203,6 +246,12 @@ fn annotate(s: &mut String, pw: f64, ph: f64, px_per_unit: f64, lo: (f64, f64), 
             s,
             r#"{mark}<text x="36" y="{}">{label}</text>"#,
             24 + 17 * i
+        );
+    }
+    if has_unknown {
+        let _ = writeln!(
+            s,
+            r#"<rect x="14" y="99" width="14" height="10" fill="{UNKNOWN_FILL}"/><text x="36" y="109">unknown</text>"#
         );
     }
     // A scale bar of a round length near a fifth of the width.
@@ -253,6 +302,7 @@ mod tests {
             path: &path,
             start: &path[0],
             goal: &path[1],
+            unknown: None,
         });
         assert!(s.starts_with("<svg"));
         // Cell (0, 0) is drawn at the bottom-left: y = 800 − 80.
@@ -275,6 +325,31 @@ mod tests {
     }
 
     #[test]
+    fn unknown_cells_are_drawn_apart_and_named_in_the_legend() {
+        let mut g = Grid::<2>::empty([10, 10], 1.0, [0.0, 0.0]).unwrap();
+        g.set_blocked([0, 0], true);
+        g.set_blocked([9, 9], true);
+        let grid = AnyGrid::D2(g);
+        let mut unknown = vec![false; 100];
+        unknown[99] = true;
+        let path = vec![vec![1.5, 1.5], vec![8.5, 8.5]];
+        let d = |u| Drawing {
+            grid: &grid,
+            tree_edges: &[],
+            path: &path,
+            start: &path[0],
+            goal: &path[1],
+            unknown: u,
+        };
+        let s = svg(&d(Some(&unknown)));
+        let cell = format!(r#"<path fill="{UNKNOWN_FILL}" d="M720.00 0.00h80.00v80.00h-80.00z"/>"#);
+        assert!(s.contains(&cell), "{s}");
+        assert!(s.contains(">unknown</text>"));
+        let plain = svg(&d(None));
+        assert!(!plain.contains(UNKNOWN_FILL));
+    }
+
+    #[test]
     fn the_tree_is_one_path_element() {
         let grid = AnyGrid::D2(Grid::<2>::empty([10, 10], 1.0, [0.0, 0.0]).unwrap());
         let edges: Vec<(Vec<f64>, Vec<f64>)> = (0..50)
@@ -287,6 +362,7 @@ mod tests {
             path: &path,
             start: &path[0],
             goal: &path[1],
+            unknown: None,
         });
         assert_eq!(s.matches("<line").count(), 3, "only the legend's lines");
         assert_eq!(s.matches("M80.0 720.0L").count(), 50);

@@ -11,6 +11,7 @@ use rrtformer::api::planners::PlannerKind;
 use rrtformer::api::problem::{ApiError, ErrorCode};
 use rrtformer::api::request::PlanRequest;
 use rrtformer::engine::{execute, PlanContext};
+use rrtformer::map::{AnyGrid, MapLimits, MapOptions};
 use rrtformer::render;
 
 use crate::cli::PlanArgs;
@@ -72,16 +73,53 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     println!("{out}");
     if let Some(path) = args.svg {
         let dim = run.grid.dimension();
+        let unknown = unknown_cells(&req);
         let doc = render::svg(&render::Drawing {
             grid: &run.grid,
             tree_edges: &run.tree_edges,
             path: &run.response.path,
             start: &req.start.coords(dim),
             goal: &req.goal.coords(dim),
+            unknown: unknown.as_deref(),
         });
         std::fs::write(&path, doc).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The cells of a 2D map that were sent as unknown, for drawing: blocked
+/// when unknown cells are obstacles and free when they are not (both
+/// before inflation). `None` when unknown cells are free anyway, and for
+/// 3D and stored maps.
+fn unknown_cells(req: &PlanRequest) -> Option<Vec<bool>> {
+    let opts = req.params.map_options().ok()?;
+    if opts.allow_unknown {
+        return None;
+    }
+    let strict = MapOptions {
+        robot_radius: 0.0,
+        inflation: None,
+        ..opts
+    };
+    let lenient = MapOptions {
+        allow_unknown: true,
+        ..strict
+    };
+    let limits = MapLimits::default();
+    let (strict, lenient) = (
+        req.map.to_grid(&strict, &limits).ok()?,
+        req.map.to_grid(&lenient, &limits).ok()?,
+    );
+    match (strict, lenient) {
+        (AnyGrid::D2(a), AnyGrid::D2(b)) => Some(
+            a.blocked_cells()
+                .iter()
+                .zip(b.blocked_cells())
+                .map(|(&x, &y)| x && !y)
+                .collect(),
+        ),
+        _ => None,
+    }
 }
 
 /// Prints `err` as its problem+json body; the exit status of a plan problem.
