@@ -8,7 +8,7 @@ use super::map_spec::MapSpec;
 use super::nav_path::OutputFormat;
 use super::pose::Position;
 use super::problem::Problem;
-use super::request::PlanParams;
+use super::request::{PlanParams, PlanQuery};
 use super::response::PlanResponse;
 
 /// Longest map id.
@@ -115,6 +115,19 @@ pub struct BatchQuery {
     /// As in `POST /v1/plan`.
     #[serde(default)]
     pub output: OutputFormat,
+}
+
+impl BatchQuery {
+    /// The query as the engine takes it.
+    pub fn query(&self) -> PlanQuery<'_> {
+        PlanQuery {
+            start: &self.start,
+            goal: &self.goal,
+            planner: self.planner.as_deref(),
+            params: &self.params,
+            output: self.output,
+        }
+    }
 }
 
 /// One query's answer: its plan, or the problem that refused it.

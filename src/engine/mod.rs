@@ -76,12 +76,7 @@ pub struct PlanRun {
 /// An [`ApiError`] with the stable code of the first problem found; a path
 /// that fails independent validation becomes `INTERNAL` (never returned).
 pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError> {
-    // Reject an unknown name before the (possibly large) map is parsed.
-    if let Some(name) = req.planner_name() {
-        PlannerKind::from_name(name)?;
-    }
-    let options = req.params.map_options()?;
-    let mut ctx = with_request_deadline(ctx, &req.params);
+    let (options, mut ctx) = before_the_map(&req.query(), ctx)?;
     ctx.keep_tree |= req.include_tree;
     let (spec, grid) = resolve_map(&req.map, &options, &ctx)?;
     let mut run = execute_with(&req.query(), &spec, grid, &ctx)?;
@@ -93,6 +88,24 @@ pub fn execute(req: &PlanRequest, ctx: &PlanContext) -> Result<PlanRun, ApiError
         run.response.tree = Some(edges.collect());
     }
     Ok(run)
+}
+
+/// What a query needs before its map is built, checked first so that a
+/// bad name or parameter is refused before a (possibly large) map is
+/// decoded: the planner name, the map options, and `ctx` with the
+/// query's deadline ([`with_request_deadline`]).
+///
+/// # Errors
+/// `UNKNOWN_PLANNER`, or `INVALID_PARAMETER` for the map options.
+pub fn before_the_map(
+    query: &PlanQuery<'_>,
+    ctx: &PlanContext,
+) -> Result<(MapOptions, PlanContext), ApiError> {
+    if let Some(name) = query.planner_name() {
+        PlannerKind::from_name(name)?;
+    }
+    let options = query.params.map_options()?;
+    Ok((options, with_request_deadline(ctx, query.params)))
 }
 
 /// [`execute`] on a map already resolved (a batch builds it once for

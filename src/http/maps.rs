@@ -350,7 +350,7 @@ pub async fn plan_batch(
     for rx in receivers {
         let item = match rx.await {
             Ok(Ok(Ok(response))) => {
-                observe(&state, &response);
+                state.observe_plan(&response);
                 BatchItem::Plan(Box::new(response))
             }
             Ok(Ok(Err(e))) => BatchItem::Problem(e.to_problem()),
@@ -364,15 +364,6 @@ pub async fn plan_batch(
     Ok(Json(BatchResponse { results }))
 }
 
-fn observe(state: &AppState, r: &PlanResponse) {
-    let s = &r.stats;
-    let inference_ms = s.inference_time_ms.unwrap_or(0.0) + s.encoder_time_ms.unwrap_or(0.0);
-    state.metrics.observe_plan(
-        s.planning_time_ms / 1e3,
-        r.model.is_some().then_some(inference_ms / 1e3),
-    );
-}
-
 /// Query `i` of a batch on a worker: its map options' grid (built here if
 /// it is the first query needing them), then the plan as `POST /v1/plan`
 /// makes it.
@@ -382,19 +373,9 @@ fn run_query(
     ctx: &PlanContext,
     grids: &Mutex<Vec<(MapOptions, GridSlot)>>,
 ) -> Result<PlanResponse, ApiError> {
-    let q = &req.queries[i];
-    let query = crate::api::request::PlanQuery {
-        start: &q.start,
-        goal: &q.goal,
-        planner: q.planner.as_deref(),
-        params: &q.params,
-        output: q.output,
-    };
-    if let Some(name) = query.planner_name() {
-        crate::api::planners::PlannerKind::from_name(name)?;
-    }
-    let options = q.params.map_options()?;
-    let ctx = &engine::with_request_deadline(ctx, &q.params);
+    let query = req.queries[i].query();
+    let (options, ctx) = engine::before_the_map(&query, ctx)?;
+    let ctx = &ctx;
     let slot = {
         let mut g = grids.lock().unwrap_or_else(|e| e.into_inner());
         match g.iter().find(|(o, _)| *o == options) {

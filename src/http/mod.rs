@@ -212,6 +212,17 @@ impl AppState {
         }
     }
 
+    /// Records a planned response's planning and model time in the metrics
+    /// (single plans and every query of a batch).
+    pub fn observe_plan(&self, response: &crate::api::response::PlanResponse) {
+        let s = &response.stats;
+        let inference_ms = s.inference_time_ms.unwrap_or(0.0) + s.encoder_time_ms.unwrap_or(0.0);
+        self.metrics.observe_plan(
+            s.planning_time_ms / 1e3,
+            response.model.is_some().then_some(inference_ms / 1e3),
+        );
+    }
+
     /// The owner of a request: a hash of its bearer key when auth is on
     /// (the auth middleware has already checked the key), `None` when it is
     /// off. Only the hash is kept, so no store holds a key.

@@ -87,13 +87,7 @@ pub async fn plan(
     let result = state.on_worker(move || executor(&req, &limits)).await;
     guard.disarm();
     let run = result?;
-    let stats = &run.response.stats;
-    let inference_ms =
-        stats.inference_time_ms.unwrap_or(0.0) + stats.encoder_time_ms.unwrap_or(0.0);
-    state.metrics.observe_plan(
-        stats.planning_time_ms / 1e3,
-        (run.response.model.is_some()).then_some(inference_ms / 1e3),
-    );
+    state.observe_plan(&run.response);
     Ok(Json(run.response))
 }
 

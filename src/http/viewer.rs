@@ -6,6 +6,7 @@
 
 use std::sync::LazyLock;
 
+use axum::body::Bytes;
 use axum::extract::Path;
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -55,8 +56,25 @@ fn nav2_request(pgm: &[u8], yaml: &str) -> String {
     .to_string()
 }
 
-/// Every example, built once.
-static EXAMPLES: LazyLock<Vec<Example>> = LazyLock::new(|| {
+/// Every example, built once, with its list entry (the body is shared,
+/// not copied, by every answer).
+static EXAMPLES: LazyLock<Vec<(ExampleInfo, Bytes)>> = LazyLock::new(|| {
+    examples_text()
+        .into_iter()
+        .map(|(name, summary, text)| {
+            let dimension = dimension_of(&text);
+            let info = ExampleInfo {
+                name,
+                summary,
+                dimension,
+            };
+            (info, Bytes::from(text))
+        })
+        .collect()
+});
+
+/// Every example's name, summary and request JSON.
+fn examples_text() -> Vec<Example> {
     let file = |name, summary, text: &str| (name, summary, text.to_string());
     vec![
         file(
@@ -126,10 +144,10 @@ static EXAMPLES: LazyLock<Vec<Example>> = LazyLock::new(|| {
             ),
         ),
     ]
-});
+}
 
 /// One entry of `GET /viewer/examples`.
-#[derive(Debug, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct ExampleInfo {
     /// Name for `GET /viewer/examples/{name}`.
     pub name: &'static str,
@@ -184,14 +202,7 @@ pub async fn style() -> Response {
     responses((status = 200, description = "The examples.", body = ExampleList)))]
 pub async fn examples() -> Json<ExampleList> {
     Json(ExampleList {
-        examples: EXAMPLES
-            .iter()
-            .map(|(name, summary, text)| ExampleInfo {
-                name,
-                summary,
-                dimension: dimension_of(text),
-            })
-            .collect(),
+        examples: EXAMPLES.iter().map(|(info, _)| info.clone()).collect(),
     })
 }
 
@@ -204,9 +215,9 @@ pub async fn examples() -> Json<ExampleList> {
         (status = 404, response = super::responses::NotFound),
     ))]
 pub async fn example(Path(name): Path<String>) -> Result<Response, ApiError> {
-    let (_, _, text) = EXAMPLES
+    let (_, text) = EXAMPLES
         .iter()
-        .find(|(n, _, _)| *n == name)
+        .find(|(info, _)| info.name == name)
         .ok_or_else(|| {
             ApiError::new(
                 ErrorCode::NotFound,
@@ -231,11 +242,11 @@ mod tests {
 
     #[test]
     fn every_example_is_a_plan_request_with_its_dimension() {
-        for (name, _, text) in EXAMPLES.iter() {
+        for (name, _, text) in examples_text() {
             let req: PlanRequest =
-                serde_json::from_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+                serde_json::from_str(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
             let dim = if name.ends_with("3d") { 3 } else { 2 };
-            assert_eq!(dimension_of(text), dim, "{name}");
+            assert_eq!(dimension_of(&text), dim, "{name}");
             assert_eq!(req.start.coords(dim).len(), dim);
         }
     }
