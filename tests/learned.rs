@@ -12,7 +12,7 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rrtformer::engine::free_volume;
 use rrtformer::learned::{
-    init_runtime, resample_occupancy, LearnedError, LearnedModel, LearnedSampler,
+    init_runtime, resample_occupancy, Guide, LearnedError, LearnedModel, LearnedSampler,
     LearnedSamplerConfig,
 };
 use rrtformer::map::Grid;
@@ -131,6 +131,18 @@ fn check_golden_with(m: &LearnedModel, dir: &Path, name: &str) {
     let mut occ = vec![0.0f32; cells];
     for i in g["occupancy"]["blocked_flat_indices"].as_array().unwrap() {
         occ[i.as_u64().unwrap() as usize] = 1.0;
+    }
+    // A guided model's second channel: the service's own guide must equal
+    // the one the golden outputs were computed with.
+    assert_eq!(m.info().guided, g.get("guide").is_some(), "{name}");
+    if let Some(guide) = g.get("guide") {
+        let goal: Vec<f64> = floats(&guide["goal"])
+            .iter()
+            .map(|&v| f64::from(v))
+            .collect();
+        let ours = Guide::compute(&occ, &m.info().model_size, &goal);
+        assert!(max_diff(ours.values(), &floats(&guide["values"])) < 1e-5);
+        occ.extend_from_slice(ours.values());
     }
     let f = m.encode(&occ).unwrap();
     let shape: Vec<usize> = g["features"]["shape"]
@@ -284,7 +296,7 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
         max_unproductive_calls: 0,
         ..LearnedSamplerConfig::default()
     };
-    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, &goal, config).unwrap();
     assert_eq!(s.stats().encoder_calls, 1);
     let mut rng = PlannerRng::seed_from_u64(1);
     for _ in 0..500 {
@@ -341,6 +353,7 @@ fn uniform_ratio_one_makes_no_inference_calls() {
     let mut s = LearnedSampler::new(
         model("rrtformer2d"),
         &grid,
+        &Point::<2>::new(90.0, 90.0),
         LearnedSamplerConfig {
             uniform_ratio: 1.0,
             ..LearnedSamplerConfig::default()
@@ -366,8 +379,13 @@ fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
         best_cost: Some(150.0),
         ..ctx(&bounds, tree, Point::<2>::new(90.0, 90.0))
     };
-    let mut s =
-        LearnedSampler::new(model("rrtformer2d"), &grid, LearnedSamplerConfig::default()).unwrap();
+    let mut s = LearnedSampler::new(
+        model("rrtformer2d"),
+        &grid,
+        &Point::<2>::new(90.0, 90.0),
+        LearnedSamplerConfig::default(),
+    )
+    .unwrap();
     let mut rng = PlannerRng::seed_from_u64(5);
     for _ in 0..100 {
         s.sample(&solved(&tree), &mut rng);
@@ -380,7 +398,13 @@ fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
         inference_lag: 0,
         ..LearnedSamplerConfig::default()
     };
-    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+    let mut s = LearnedSampler::new(
+        model("rrtformer2d"),
+        &grid,
+        &Point::<2>::new(90.0, 90.0),
+        config,
+    )
+    .unwrap();
     for _ in 0..100 {
         s.sample(&solved(&tree), &mut rng);
     }
@@ -401,7 +425,7 @@ fn concurrent_inference_is_used_after_its_lag_and_is_deterministic() {
             inference_lag: lag,
             ..LearnedSamplerConfig::default()
         };
-        let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+        let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, &goal, config).unwrap();
         let mut rng = PlannerRng::seed_from_u64(3);
         let mut samples = Vec::new();
         for i in 0..200u64 {
@@ -439,7 +463,7 @@ fn the_model_pauses_when_the_tree_makes_no_progress() {
         inference_lag: 0,
         ..LearnedSamplerConfig::default()
     };
-    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config.clone()).unwrap();
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, &goal, config.clone()).unwrap();
     let mut rng = PlannerRng::seed_from_u64(4);
     for _ in 0..1_000 {
         s.sample(&ctx(&bounds, &tree, goal), &mut rng);
@@ -455,7 +479,7 @@ fn the_model_pauses_when_the_tree_makes_no_progress() {
         max_unproductive_calls: 0,
         ..config
     };
-    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, off).unwrap();
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, &goal, off).unwrap();
     for _ in 0..1_000 {
         s.sample(&ctx(&bounds, &tree, goal), &mut rng);
     }
@@ -470,8 +494,14 @@ fn the_model_pauses_when_the_tree_makes_no_progress() {
 #[test]
 fn dimension_mismatch_is_an_error() {
     let grid = Grid::<3>::empty([10, 10, 10], 1.0, [0.0; 3]).unwrap();
-    let err = LearnedSampler::new(model("rrtformer2d"), &grid, LearnedSamplerConfig::default())
-        .unwrap_err();
+    let goal = Point::<3>::new(9.0, 9.0, 9.0);
+    let err = LearnedSampler::new(
+        model("rrtformer2d"),
+        &grid,
+        &goal,
+        LearnedSamplerConfig::default(),
+    )
+    .unwrap_err();
     assert!(matches!(err, LearnedError::Shape(_)), "{err:?}");
 }
 
@@ -499,7 +529,7 @@ fn learned_sampler_plans_a_valid_path_on_a_small_map() {
         inference_lag: 0,
         ..LearnedSamplerConfig::default()
     };
-    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, config).unwrap();
+    let mut s = LearnedSampler::new(model("rrtformer2d"), &grid, &problem.goal, config).unwrap();
     let out = planning::plan(
         &problem,
         &GridChecker::new(&grid),

@@ -8,6 +8,8 @@ Directory layout (format_version 1)::
     nodes.npy    float32 [M, D]  resampled optimal paths, concatenated
     offsets.npy  int64   [N+1]   path n = nodes[offsets[n]:offsets[n+1]]
     meta.json    {"format_version": 1, "dim", "model_size", "count", ...}
+    guides.npy   float32 [N, H, W] (optional, `datagen --guide`): the cost-to-go
+                 guide towards each scene's goal, a guided model's second channel
 
 Example (n, k) for k in 1..K of path p0..pK: map n, start, goal, prefix
 p0..p(k-1) (its last L nodes, left-aligned, masked) → target offsets
@@ -34,7 +36,7 @@ import numpy as np
 
 @dataclass
 class Batch:
-    maps: np.ndarray  # float32 [G, 1, *spatial]
+    maps: np.ndarray  # float32 [G, C, *spatial] (C = 2 with the guide channel)
     map_index: np.ndarray  # int64 [B] into maps
     tokens: np.ndarray  # float32 [B, L, D]
     mask: np.ndarray  # float32 [B, L]
@@ -46,7 +48,7 @@ class Batch:
 class PathDataset:
     """Memory-mapped view over one datagen directory."""
 
-    def __init__(self, root: str | Path) -> None:
+    def __init__(self, root: str | Path, use_guides: bool = True) -> None:
         self.root = Path(root)
         self.meta: dict = json.loads((self.root / "meta.json").read_text())
         if self.meta.get("format_version") != 1:
@@ -64,6 +66,9 @@ class PathDataset:
         self.goals = load("goals.npy")
         self.nodes = load("nodes.npy")
         self.offsets = np.asarray(load("offsets.npy"), dtype=np.int64)
+        self.guides = load("guides.npy") if use_guides and (self.root / "guides.npy").exists() else None
+        if self.guides is not None and self.guides.shape != self.maps.shape:
+            raise ValueError(f"guides.npy has shape {self.guides.shape}, maps.npy {self.maps.shape}")
         n = self.maps.shape[0]
         if self.maps.ndim != self.dim + 1:
             raise ValueError(f"maps.npy has shape {self.maps.shape}, expected {self.dim} spatial dims")
@@ -141,10 +146,13 @@ class PathDataset:
         goal = np.empty((total, d), np.float32)
         target = np.empty((total, horizon, d), np.float32)
         map_index = np.empty(total, np.int64)
-        maps = np.empty((len(pending), 1) + self.maps.shape[1:], np.float32)
+        channels = 1 if self.guides is None else 2
+        maps = np.empty((len(pending), channels) + self.maps.shape[1:], np.float32)
         row = 0
         for g, (m, ks) in enumerate(pending):
             maps[g, 0] = self.maps[m]
+            if self.guides is not None:
+                maps[g, 1] = self.guides[m]
             path = np.asarray(self.nodes[self.offsets[m] : self.offsets[m + 1]], dtype=np.float32)
             s, gl = np.asarray(self.starts[m]), np.asarray(self.goals[m])
             for k in ks:

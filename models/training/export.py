@@ -66,13 +66,66 @@ def median_ms(fn, warmup: int = 5, reps: int = 50) -> float:
     return statistics.median(ts)
 
 
-def random_map(rng: np.random.Generator, b: int, dim: int, size: int) -> np.ndarray:
-    m = np.zeros((b, 1) + (size,) * dim, np.float32)
+GUIDE_CLIP = 4.0  # src/learned/guide.rs
+
+
+def cost_to_go(occ: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The guide channel of `src/learned/guide.rs` (Dijkstra over the 3^D − 1
+    neighbourhood, no corner cutting, from the goal's cell; distance ÷ the
+    largest size, clipped at GUIDE_CLIP; blocked and unreachable cells hold
+    it). ``occ`` has array axes ([y, x] / [z, y, x]); ``goal`` is normalised,
+    x first. Used for the golden file only: training reads datagen's
+    guides.npy, written by the Rust function itself."""
+    import heapq
+    import itertools
+
+    shape = occ.shape
+    dim = len(shape)
+    size_xfirst = shape[::-1]
+    src = tuple(min(max(int(np.floor(goal[a] * size_xfirst[a])), 0), size_xfirst[a] - 1) for a in range(dim))[::-1]
+    free = occ < 0.5
+    dist = np.full(shape, np.inf)
+    dist[src] = 0.0
+    heap = [(0.0, src)]
+    offsets = [o for o in itertools.product((-1, 0, 1), repeat=dim) if any(o)]
+    while heap:
+        d, c = heapq.heappop(heap)
+        if d > dist[c]:
+            continue
+        for o in offsets:
+            n = tuple(ci + oi for ci, oi in zip(c, o))
+            if any(v < 0 or v >= shape[a] for a, v in enumerate(n)) or not free[n]:
+                continue
+            nz = [a for a in range(dim) if o[a]]
+            if len(nz) > 1:
+                ok = True
+                for k in range(1, (1 << len(nz)) - 1):
+                    m = list(c)
+                    for j, a in enumerate(nz):
+                        if k >> j & 1:
+                            m[a] += o[a]
+                    ok &= bool(free[tuple(m)])
+                if not ok:
+                    continue
+            nd = d + float(np.sqrt(len(nz)))
+            if nd < dist[n]:
+                dist[n] = nd
+                heapq.heappush(heap, (nd, n))
+    out = np.minimum(dist / max(shape), GUIDE_CLIP).astype(np.float32)
+    out[(~free) & (np.arange(occ.size).reshape(shape) != np.ravel_multi_index(src, shape))] = GUIDE_CLIP
+    out[~np.isfinite(dist)] = GUIDE_CLIP
+    return out
+
+
+def random_map(rng: np.random.Generator, b: int, dim: int, size: int, guided: bool = False) -> np.ndarray:
+    m = np.zeros((b, 2 if guided else 1) + (size,) * dim, np.float32)
     for i in range(b):
         for _ in range(8):
             lo = rng.integers(0, size - 4, dim)
             ext = rng.integers(3, size // 4, dim)
             m[(i, 0) + tuple(slice(l, l + e) for l, e in zip(lo, ext))] = 1.0
+        if guided:
+            m[i, 1] = rng.uniform(0.0, GUIDE_CLIP, (size,) * dim)
     return m
 
 
@@ -89,10 +142,12 @@ def random_sampler_inputs(rng: np.random.Generator, b: int, l: int, dim: int) ->
 def golden_inputs(cfg: ModelConfig) -> tuple[np.ndarray, list[int], dict[str, np.ndarray]]:
     """Deterministic, easy to rebuild in Rust: one central box, two queries."""
     s, d = cfg.model_size, cfg.dim
-    occ = np.zeros((1, 1) + (s,) * d, np.float32)
+    occ = np.zeros((1, 2 if cfg.guided else 1) + (s,) * d, np.float32)
     lo, hi = int(0.4 * s), int(0.6 * s)
     occ[(0, 0) + (slice(lo, hi),) * d] = 1.0  # same box in every axis
     blocked = np.flatnonzero(occ[0, 0].reshape(-1)).tolist()
+    if cfg.guided:  # towards the golden queries' goal
+        occ[0, 1] = cost_to_go(occ[0, 0], np.full(d, 0.9))
     L = 4
     pts = np.array([[0.1 + 0.05 * i] * d for i in range(L)], np.float32)
     tokens = np.zeros((2, L, d), np.float32)
@@ -138,7 +193,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
 
     # --- export -----------------------------------------------------------
-    occ_ex = torch.from_numpy(random_map(rng, 2, d, s))
+    occ_ex = torch.from_numpy(random_map(rng, 2, d, s, cfg.guided))
     B, L = Dim("batch", min=1, max=4096), Dim("seq", min=1, max=256)
     torch.onnx.export(
         model.encoder, (occ_ex,), str(enc_path), dynamo=True, opset_version=a.opset,
@@ -160,7 +215,7 @@ def main() -> None:
     enc, smp = session(enc_path), session(smp_path)
     diffs: dict[str, float] = {}
     for b, l in ((1, 1), (3, 8), (5, 16), (2, 40)):
-        occ = random_map(rng, b, d, s)
+        occ = random_map(rng, b, d, s, cfg.guided)
         si = random_sampler_inputs(rng, b, l, d)
         with torch.no_grad():
             f_pt = model.encoder(torch.from_numpy(occ))
@@ -175,7 +230,7 @@ def main() -> None:
         raise SystemExit("ONNX outputs disagree with PyTorch")
 
     # --- latency (1 intra-op thread) ---------------------------------------
-    occ1 = random_map(rng, 1, d, s)
+    occ1 = random_map(rng, 1, d, s, cfg.guided)
     f1 = enc.run(None, {"occupancy": occ1})[0]
     lat = {"encoder_b1_ms": median_ms(lambda: enc.run(None, {"occupancy": occ1}), reps=30)}
     for l in (8, 16):
@@ -200,6 +255,8 @@ def main() -> None:
         "tolerance": 1e-4,
         "occupancy": {"shape": list(g_occ.shape), "blocked_flat_indices": blocked,
                       "note": "row-major over the spatial dims ([y, x] or [z, y, x]); 1.0 at these, 0.0 elsewhere"},
+        **({"guide": {"goal": [0.9] * d, "values": g_occ[0, 1].reshape(-1).tolist(),
+                      "note": "channel 1: the cost-to-go guide towards `goal` (src/learned/guide.rs)"}} if cfg.guided else {}),
         "features": {"shape": list(g_f.shape), "first_32": fl[:32].tolist(), "sum": float(fl.astype(np.float64).sum()),
                      "abs_sum": float(np.abs(fl).astype(np.float64).sum())},
         "sampler_inputs": {k: v.tolist() for k, v in g_in.items()},
@@ -225,7 +282,9 @@ def main() -> None:
         },
         "opset": a.opset,
         "encoder": {
-            "inputs": {"occupancy": {"dtype": "float32", "shape": ["B", 1] + [s] * d, "axes": ["B", "1"] + spatial}},
+            "inputs": {"occupancy": {"dtype": "float32", "shape": ["B", 2 if cfg.guided else 1] + [s] * d,
+                                     "axes": ["B", "C"] + spatial,
+                                     "channels": ["occupancy", "cost_to_go_guide"] if cfg.guided else ["occupancy"]}},
             "outputs": {"features": {"dtype": "float32", "shape": ["B"] + fshape}},
         },
         "sampler": {

@@ -76,6 +76,10 @@ class ModelConfig:
     horizon: int = 1
     # Region tokens per axis (0 = none); must divide the feature grid.
     region_grid: int = 0
+    # A second encoder channel: the cost-to-go guide (the geodesic distance
+    # to the goal on the model grid, `src/learned/guide.rs`, datagen's
+    # guides.npy). The encoder input is then [B, 2, ...].
+    guided: bool = False
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -120,7 +124,7 @@ class MapEncoder(nn.Module):
         c1, c2 = cfg.enc_channels
         k1 = cfg.enc_first_kernel or (5 if cfg.dim == 2 else 3)
         self.net = nn.Sequential(
-            conv(1, c1, kernel_size=k1, stride=2, padding=(k1 - 1) // 2),
+            conv(2 if cfg.guided else 1, c1, kernel_size=k1, stride=2, padding=(k1 - 1) // 2),
             nn.ReLU(),
             conv(c1, c2, kernel_size=3, stride=2, padding=1),
             nn.ReLU(),
@@ -129,7 +133,8 @@ class MapEncoder(nn.Module):
 
     def forward(self, occupancy: Tensor) -> Tensor:
         # Centre the input (free = -0.5, blocked = +0.5) so zero padding at
-        # the border reads as "half blocked" rather than "free".
+        # the border reads as "half blocked" rather than "free". The guide
+        # channel (0 at the goal … 4 = blocked/unreachable) is shifted alike.
         return self.net(occupancy - 0.5)
 
 

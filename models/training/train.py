@@ -91,6 +91,7 @@ def main() -> None:
     ap.add_argument("--val-fraction", type=float, default=0.05)
     ap.add_argument("--val-batches", type=int, default=50, help="cap on validation batches per epoch")
     ap.add_argument("--no-augment", action="store_true")
+    ap.add_argument("--no-guide", action="store_true", help="ignore the dataset's guides.npy (an unguided model)")
     ap.add_argument(
         "--prefix-noise-cells",
         type=float,
@@ -105,7 +106,7 @@ def main() -> None:
         torch.set_num_threads(a.threads)
     torch.manual_seed(a.seed)
     rng = np.random.default_rng(a.seed)
-    ds = PathDataset(a.data)
+    ds = PathDataset(a.data, use_guides=not a.no_guide)
     if ds.dim != a.dim:
         raise SystemExit(f"--dim {a.dim} but dataset has dim {ds.dim}")
     train_ids, val_ids = ds.split(a.val_fraction, a.seed)
@@ -113,6 +114,7 @@ def main() -> None:
     cfg.d_model, cfg.n_layers, cfg.n_heads, cfg.n_components = a.d_model, a.layers, a.heads, a.components
     cfg.d_ff, cfg.max_nodes = 2 * a.d_model, a.seq_len
     cfg.horizon, cfg.region_grid = a.horizon, a.region_grid
+    cfg.guided = ds.guides is not None
     model = RRTformer(cfg)
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     n_train = ds.n_examples(train_ids)

@@ -54,7 +54,9 @@
 //! 1 = variety, 2 + i = the i-th hard kind; `meta.json`'s `family_codes`
 //! names them), `source_sizes.npy` int32 `[N, D]`, `steps.npy` float32
 //! `[N, D]` (the step in normalised units per axis, step cells / source
-//! size), and `meta.json`.
+//! size), and `meta.json`; with `--guide`, `guides.npy` float32
+//! `[N, H, W]` / `[N, Z, Y, X]` too (each scene's cost-to-go channel,
+//! [`crate::learned::Guide`], towards its goal on the model grid).
 
 mod meta;
 pub mod npy;
@@ -64,6 +66,7 @@ pub mod variety;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::learned::Guide;
 use crate::map::Grid;
 use crate::scenes::generate::{paper2d, paper3d};
 use crate::scenes::reference::theta_star;
@@ -112,6 +115,10 @@ pub struct DatagenConfig {
     pub threads: usize,
     /// Print progress to stderr.
     pub progress: bool,
+    /// Also write `guides.npy`: each scene's cost-to-go guide towards its
+    /// goal on the model grid ([`Guide`]), the second encoder channel of a
+    /// guided model.
+    pub guide: bool,
 }
 
 /// Why `datagen` refused or failed.
@@ -503,6 +510,12 @@ fn run_dim<const D: usize, K: Dim<D>>(
         NpyWriter::create(&maps_path, Dtype::U8, &reverse(K::MODEL)).map_err(io_err(&maps_path))?;
     let mut nodes =
         NpyWriter::create(&nodes_path, Dtype::F32, &[D]).map_err(io_err(&nodes_path))?;
+    let guides_path = p("guides.npy");
+    let mut guides = config
+        .guide
+        .then(|| NpyWriter::create(&guides_path, Dtype::F32, &reverse(K::MODEL)))
+        .transpose()
+        .map_err(io_err(&guides_path))?;
     let (mut starts, mut goals, mut steps) = (Vec::new(), Vec::new(), Vec::new());
     let (mut seeds, mut fams, mut sizes) = (Vec::new(), Vec::new(), Vec::new());
     let mut offsets: Vec<i64> = vec![0];
@@ -547,7 +560,15 @@ fn run_dim<const D: usize, K: Dim<D>>(
                         .write(&npy::f32_bytes(&flat))
                         .map_err(io_err(&nodes_path))?;
                     starts.extend_from_slice(&s.path[0]);
-                    goals.extend_from_slice(&s.path[s.path.len() - 1]);
+                    let goal = s.path[s.path.len() - 1];
+                    goals.extend_from_slice(&goal);
+                    if let Some(w) = guides.as_mut() {
+                        let occ: Vec<f32> = s.map.iter().map(|&b| f32::from(b)).collect();
+                        let g = goal.map(f64::from);
+                        let guide = Guide::compute(&occ, &K::MODEL, &g);
+                        w.write(&npy::f32_bytes(guide.values()))
+                            .map_err(io_err(&guides_path))?;
+                    }
                     let step = step_cells(s.source_size, K::MODEL);
                     for a in 0..D {
                         steps.push((step / s.source_size[a] as f64) as f32);
@@ -576,6 +597,9 @@ fn run_dim<const D: usize, K: Dim<D>>(
     }
     let count = maps.finish().map_err(io_err(&maps_path))?;
     let m = nodes.finish().map_err(io_err(&nodes_path))?;
+    if let Some(w) = guides {
+        w.finish().map_err(io_err(&guides_path))?;
+    }
     let small: [(&str, Dtype, Vec<usize>, Vec<u8>); 7] = [
         (
             "starts.npy",

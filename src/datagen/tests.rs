@@ -18,6 +18,7 @@ fn config(dim: usize, scenes: u64, out: PathBuf) -> DatagenConfig {
         out,
         threads: 2,
         progress: false,
+        guide: false,
     }
 }
 

@@ -161,6 +161,7 @@ fn solve_learned<const D: usize>(
             registry.manifest().display()
         ))
     })?;
+    let goal = Point::<D>::from(job.goal());
     let build = || -> Result<Engaged<D>, EngineError> {
         let t0 = Instant::now();
         let config = LearnedSamplerConfig {
@@ -180,25 +181,35 @@ fn solve_learned<const D: usize>(
             (s.map_err(unavailable)?, Duration::ZERO, false)
         } else if params.inference_lag == 0 {
             let f = registry
-                .features(model, grid, ctx.cache_features)
+                .features(model, grid, &goal, ctx.cache_features)
                 .map_err(|e| EngineError::ModelUnavailable(format!("encoder failed: {e}")))?;
             let s = LearnedSampler::with_features(model.clone(), f.features, grid, config);
-            (s.map_err(unavailable)?, f.encoder_time, f.cache_hit)
+            let s = s.map_err(unavailable)?.with_guide(f.guide);
+            (s, f.encoder_time, f.cache_hit)
         } else {
             // Concurrent inference: a map not in the cache is encoded on
             // the inference thread, and the planner samples uniformly
             // meanwhile instead of waiting for the encoder.
-            match registry.prepare(model, grid, ctx.cache_features) {
+            let (prepared, guide) = registry.prepare(model, grid, &goal, ctx.cache_features);
+            match prepared {
                 Prepared::Cached(f) => {
                     let s = LearnedSampler::with_features(model.clone(), f, grid, config);
-                    (s.map_err(unavailable)?, Duration::ZERO, true)
+                    (
+                        s.map_err(unavailable)?.with_guide(guide),
+                        Duration::ZERO,
+                        true,
+                    )
                 }
                 Prepared::Encode(job) => {
                     let (registry, m) = (registry.clone(), model.clone());
                     let encode = move || registry.encode(&m, job);
                     let s =
                         LearnedSampler::with_deferred_features(model.clone(), encode, grid, config);
-                    (s.map_err(unavailable)?, Duration::ZERO, false)
+                    (
+                        s.map_err(unavailable)?.with_guide(guide),
+                        Duration::ZERO,
+                        false,
+                    )
                 }
             }
         };

@@ -8,6 +8,8 @@
 //!   Gaussian mixture over the next offset`), batch 1.
 //! - [`sampler`]: [`LearnedSampler`] — branch selection, resampling,
 //!   prediction caching, mixture draws, uniform mixing and statistics.
+//! - [`guide`]: [`Guide`] — the cost-to-go field over the model grid that a
+//!   guided model reads as a second channel and the sampler ranks nodes by.
 //! - [`manifest`]: `models/manifest.json`, typed (files and sha256, step,
 //!   trained branch length).
 //! - [`registry`]: [`ModelRegistry`] — the models a process serves (one per
@@ -19,6 +21,7 @@
 //! documents. Nothing here knows about HTTP; errors are [`LearnedError`]s,
 //! never panics.
 
+pub mod guide;
 pub mod manifest;
 pub mod model;
 pub mod registry;
@@ -29,6 +32,7 @@ mod worker;
 
 use std::path::PathBuf;
 
+pub use guide::{Guide, GUIDE_CLIP};
 pub use model::{Features, LearnedModel, Mixture, ModelInfo};
 pub use registry::{EncodeJob, MapFeatures, ModelRegistry, Prepared, DEFAULT_FEATURE_CACHE};
 pub use resample::resample_occupancy;

@@ -52,6 +52,9 @@ pub struct ModelInfo {
     pub n_components: usize,
     /// Future nodes predicted per call, `T` (1 = the next node only).
     pub horizon: usize,
+    /// Whether the encoder takes the cost-to-go guide as a second channel
+    /// ([`super::guide`]): its input is `[1, 2, ...]` instead of `[1, 1, ...]`.
+    pub guided: bool,
     /// SHA-256 of the encoder graph file, hex.
     pub encoder_sha256: String,
     /// SHA-256 of the sampler graph file, hex.
@@ -272,11 +275,16 @@ impl LearnedModel {
         }
 
         let occ = input_shape(&encoders[0], "occupancy", &enc_path)?;
-        if !(occ.len() == 4 || occ.len() == 5) || occ[2..].iter().any(|&s| s <= 0) {
+        if !(occ.len() == 4 || occ.len() == 5)
+            || occ[2..].iter().any(|&s| s <= 0)
+            || !(occ[1] == 1 || occ[1] == 2)
+        {
             return Err(LearnedError::Shape(format!(
-                "encoder input `occupancy` has shape {occ:?}; expected [B, 1, H, W] or [B, 1, Z, Y, X] with fixed sizes"
+                "encoder input `occupancy` has shape {occ:?}; expected [B, C, H, W] or [B, C, Z, Y, X] \
+                 with C = 1 (occupancy) or 2 (occupancy and the cost-to-go guide) and fixed sizes"
             )));
         }
+        let guided = occ[1] == 2;
         let dim = occ.len() - 2;
         // Array axes are [y, x] / [z, y, x]; model_size is x first.
         let model_size: Vec<usize> = occ[2..].iter().rev().map(|&s| s as usize).collect();
@@ -320,6 +328,7 @@ impl LearnedModel {
                 max_nodes,
                 n_components,
                 horizon,
+                guided,
                 encoder_sha256,
                 sampler_sha256,
             },
@@ -340,21 +349,24 @@ impl LearnedModel {
     }
 
     /// Runs the encoder on one occupancy map at the model's size, row-major
-    /// `[y, x]` (`[z, y, x]`), x fastest, 1.0 = blocked.
+    /// `[y, x]` (`[z, y, x]`), x fastest, 1.0 = blocked; for a
+    /// [guided](ModelInfo::guided) model followed by the guide's channel
+    /// ([`super::guide::Guide::values`]), twice as many values.
     ///
     /// # Errors
     /// [`LearnedError::Shape`] for a wrong length, [`LearnedError::Inference`]
     /// when ONNX Runtime fails.
     pub fn encode(&self, map: &[f32]) -> Result<Features, LearnedError> {
-        let cells: usize = self.info.model_size.iter().product();
+        let channels = if self.info.guided { 2 } else { 1 };
+        let cells: usize = self.info.model_size.iter().product::<usize>() * channels;
         if map.len() != cells {
             return Err(LearnedError::Shape(format!(
-                "occupancy has {} values, the model takes {cells} ({:?}, x first)",
+                "encoder input has {} values, the model takes {cells} ({channels} × {:?}, x first)",
                 map.len(),
                 self.info.model_size
             )));
         }
-        let mut shape = vec![1usize, 1];
+        let mut shape = vec![1usize, channels];
         shape.extend(self.info.model_size.iter().rev());
         let input = TensorRef::from_array_view((shape, map)).map_err(inference)?;
         let mut session = self.encoder.get();

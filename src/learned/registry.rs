@@ -13,11 +13,13 @@ use std::time::{Duration, Instant};
 
 use sha2::{Digest, Sha256};
 
+use super::guide::Guide;
 use super::manifest::Manifest;
 use super::model::{Features, LearnedModel};
 use super::resample::resample_occupancy;
 use super::LearnedError;
 use crate::map::Grid;
+use crate::planning::Point;
 
 /// Default number of cached feature maps (2D features are 80 KB, 3D 280 KB).
 pub const DEFAULT_FEATURE_CACHE: usize = 64;
@@ -54,6 +56,8 @@ pub struct MapFeatures {
     pub encoder_time: Duration,
     /// Whether the features came from the cache.
     pub cache_hit: bool,
+    /// The cost-to-go guide, for a [guided](super::ModelInfo::guided) model.
+    pub guide: Option<Arc<Guide>>,
 }
 
 /// What [`ModelRegistry::prepare`] found for a map.
@@ -65,10 +69,11 @@ pub enum Prepared {
     Encode(EncodeJob),
 }
 
-/// A map resampled to a model's size, waiting for the encoder.
+/// A map resampled to a model's size (and, for a guided model, its guide
+/// channel after it), waiting for the encoder.
 #[derive(Debug)]
 pub struct EncodeJob {
-    occupancy: Vec<f32>,
+    input: Vec<f32>,
     key: Option<[u8; 32]>,
 }
 
@@ -142,13 +147,16 @@ impl ModelRegistry {
         &self,
         model: &LearnedModel,
         grid: &Grid<D>,
+        goal: &Point<D>,
         use_cache: bool,
     ) -> Result<MapFeatures, LearnedError> {
-        match self.prepare(model, grid, use_cache) {
+        let (prepared, guide) = self.prepare(model, grid, goal, use_cache);
+        match prepared {
             Prepared::Cached(features) => Ok(MapFeatures {
                 features,
                 encoder_time: Duration::ZERO,
                 cache_hit: true,
+                guide,
             }),
             Prepared::Encode(job) => {
                 let t = Instant::now();
@@ -157,6 +165,7 @@ impl ModelRegistry {
                     features,
                     encoder_time: t.elapsed(),
                     cache_hit: false,
+                    guide,
                 })
             }
         }
@@ -164,19 +173,32 @@ impl ModelRegistry {
 
     /// The cheap half of [`ModelRegistry::features`], for a caller that
     /// runs the encoder elsewhere (the learned sampler's inference thread):
-    /// resamples `grid` to the model's size and looks it up in the cache.
+    /// resamples `grid` to the model's size, computes the cost-to-go guide
+    /// towards `goal` when the model is guided, and looks the input up in
+    /// the cache (a guided model's features depend on the goal's model
+    /// cell too, so they are cached per map and goal cell).
     pub fn prepare<const D: usize>(
         &self,
         model: &LearnedModel,
         grid: &Grid<D>,
+        goal: &Point<D>,
         use_cache: bool,
-    ) -> Prepared {
-        let occupancy = resample_occupancy(grid, &model.info().model_size);
-        let key = use_cache.then(|| content_key(&model.info().sampler_sha256, &occupancy));
-        match key.as_ref().and_then(|k| self.cache.get(k)) {
-            Some(features) => Prepared::Cached(features),
-            None => Prepared::Encode(EncodeJob { occupancy, key }),
+    ) -> (Prepared, Option<Arc<Guide>>) {
+        let (mut input, guide) = model_input(model, grid, goal);
+        let key = use_cache.then(|| {
+            let goal_cell = guide
+                .as_ref()
+                .map(|g| g.cell_index(&normalised(grid, goal)));
+            content_key(&model.info().sampler_sha256, &input, goal_cell)
+        });
+        if let Some(g) = &guide {
+            input.extend_from_slice(g.values());
         }
+        let prepared = match key.as_ref().and_then(|k| self.cache.get(k)) {
+            Some(features) => Prepared::Cached(features),
+            None => Prepared::Encode(EncodeJob { input, key }),
+        };
+        (prepared, guide)
     }
 
     /// The expensive half: runs the encoder on a [`Prepared::Encode`] job
@@ -189,7 +211,7 @@ impl ModelRegistry {
         model: &LearnedModel,
         job: EncodeJob,
     ) -> Result<Arc<Features>, LearnedError> {
-        let features = Arc::new(model.encode(&job.occupancy)?);
+        let features = Arc::new(model.encode(&job.input)?);
         if let Some(k) = job.key {
             self.cache.put(k, features.clone());
         }
@@ -202,10 +224,38 @@ impl ModelRegistry {
     }
 }
 
-/// SHA-256 over the model id and the resampled occupancy bits.
-fn content_key(model_id: &str, occupancy: &[f32]) -> [u8; 32] {
+/// `p` in the model's normalised coordinates over `grid` (the whole grid
+/// onto `[0, 1]^D` per axis).
+pub(crate) fn normalised<const D: usize>(grid: &Grid<D>, p: &Point<D>) -> [f64; D] {
+    let (size, origin) = (grid.size(), grid.origin());
+    std::array::from_fn(|a| (p[a] - origin[a]) / (size[a] as f64 * grid.resolution()))
+}
+
+/// The resampled occupancy of `grid` at `model`'s size and, for a guided
+/// model, the cost-to-go guide towards `goal` on it.
+pub(crate) fn model_input<const D: usize>(
+    model: &LearnedModel,
+    grid: &Grid<D>,
+    goal: &Point<D>,
+) -> (Vec<f32>, Option<Arc<Guide>>) {
+    let size = &model.info().model_size;
+    let occupancy = resample_occupancy(grid, size);
+    let guide = model
+        .info()
+        .guided
+        .then(|| Arc::new(Guide::compute(&occupancy, size, &normalised(grid, goal))));
+    (occupancy, guide)
+}
+
+/// SHA-256 over the model id, the resampled occupancy bits and, for a
+/// guided model, the goal's model cell.
+fn content_key(model_id: &str, occupancy: &[f32], goal_cell: Option<usize>) -> [u8; 32] {
     let mut h = Sha256::new();
     h.update(model_id.as_bytes());
+    if let Some(cell) = goal_cell {
+        h.update(b"goal");
+        h.update((cell as u64).to_le_bytes());
+    }
     h.update((occupancy.len() as u64).to_le_bytes());
     let mut byte = 0u8;
     for (i, &v) in occupancy.iter().enumerate() {
@@ -303,12 +353,21 @@ mod tests {
     #[test]
     fn content_key_depends_on_every_cell_and_the_model() {
         let mut occ = vec![0.0f32; 17];
-        let a = content_key("m", &occ);
+        let a = content_key("m", &occ, None);
         occ[16] = 1.0;
-        let b = content_key("m", &occ);
+        let b = content_key("m", &occ, None);
         assert_ne!(a, b);
-        assert_ne!(content_key("n", &occ), b);
+        assert_ne!(content_key("n", &occ, None), b);
         // Length is part of the key: trailing free cells are not ignored.
-        assert_ne!(content_key("m", &[0.0; 8]), content_key("m", &[0.0; 9]));
+        assert_ne!(
+            content_key("m", &[0.0; 8], None),
+            content_key("m", &[0.0; 9], None)
+        );
+        // A guided model's features depend on the goal's cell.
+        assert_ne!(
+            content_key("m", &occ, Some(3)),
+            content_key("m", &occ, Some(4))
+        );
+        assert_ne!(content_key("m", &occ, Some(0)), b);
     }
 }

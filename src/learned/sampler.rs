@@ -70,6 +70,7 @@ use std::time::{Duration, Instant};
 
 use rand::Rng;
 
+use super::guide::Guide;
 use super::model::{Features, LearnedModel, Mixture};
 use super::worker::{FeatureSource, InferenceWorker};
 use pipeline::{Pending, Take};
@@ -78,7 +79,8 @@ mod backoff;
 mod config;
 mod draws;
 mod pipeline;
-use super::resample::{resample_occupancy, resample_polyline};
+use super::registry::model_input;
+use super::resample::resample_polyline;
 use super::LearnedError;
 use crate::map::Grid;
 use crate::planning::{PlannerRng, Point, SampleContext, Sampler, Tree};
@@ -138,6 +140,9 @@ pub struct LearnedSampler<const D: usize> {
     config: LearnedSamplerConfig,
     origin: [f64; D],
     extent: [f64; D],
+    /// The cost-to-go guide (a guided model's): nodes rank by it instead
+    /// of by straight-line distance to the goal.
+    guide: Option<Arc<Guide>>,
     stats: LearnedStats,
     // Nearest-to-goal search, incremental over node ids: a min-heap of
     // (squared distance to the goal, id) holding every node scanned so far
@@ -185,8 +190,9 @@ impl<const D: usize> std::fmt::Debug for LearnedSampler<D> {
 }
 
 impl<const D: usize> LearnedSampler<D> {
-    /// Builds a sampler for `grid`: resamples the map to the model's size and
-    /// runs the encoder once.
+    /// Builds a sampler for `grid` and queries towards `goal`: resamples the
+    /// map to the model's size (and computes the guide, for a guided model)
+    /// and runs the encoder once.
     ///
     /// # Errors
     /// [`LearnedError::Shape`] when the model's dimension is not `D`;
@@ -194,12 +200,25 @@ impl<const D: usize> LearnedSampler<D> {
     pub fn new(
         model: Arc<LearnedModel>,
         grid: &Grid<D>,
+        goal: &Point<D>,
         config: LearnedSamplerConfig,
     ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
-        let occ = resample_occupancy(grid, &model.info().model_size);
+        let (mut input, guide) = model_input(&model, grid, goal);
+        if let Some(g) = &guide {
+            input.extend_from_slice(g.values());
+        }
         let m = model.clone();
-        Self::encoded_here(model, move || m.encode(&occ).map(Arc::new), grid, config)
+        let s = Self::encoded_here(model, move || m.encode(&input).map(Arc::new), grid, config)?;
+        Ok(s.with_guide(guide))
+    }
+
+    /// Ranks nodes by `guide` (see [`Guide`]) instead of by straight-line
+    /// distance to the goal; a guided model's sampler needs the guide its
+    /// features were computed with.
+    pub fn with_guide(mut self, guide: Option<Arc<Guide>>) -> Self {
+        self.guide = guide;
+        self
     }
 
     /// Builds a sampler from features already computed for `grid` (by
@@ -282,6 +301,7 @@ impl<const D: usize> LearnedSampler<D> {
             config,
             origin: grid.origin(),
             extent,
+            guide: None,
             stats: LearnedStats::default(),
             scanned: 0,
             candidates: BinaryHeap::new(),
@@ -324,6 +344,18 @@ impl<const D: usize> LearnedSampler<D> {
         p
     }
 
+    /// How far `p` is from the goal, normalised units: the guide's cost to
+    /// go (ties broken by straight-line distance) when there is one, the
+    /// straight-line distance otherwise.
+    pub(super) fn goal_distance(&self, p: &Point<D>, goal: &Point<D>) -> f64 {
+        let (u, g) = (self.to_norm(p), self.to_norm(goal));
+        let straight = (0..D).map(|a| (u[a] - g[a]).powi(2)).sum::<f64>().sqrt();
+        match &self.guide {
+            Some(guide) => f64::from(guide.at(&u)) + 1e-3 * straight,
+            None => straight,
+        }
+    }
+
     /// The alive node nearest the goal that is not a dead end (incremental
     /// over new node ids; the root is never a dead end).
     fn nearest_to_goal(&mut self, tree: &Tree<D>, goal: &Point<D>) -> u32 {
@@ -336,7 +368,7 @@ impl<const D: usize> LearnedSampler<D> {
             self.goal_seen = Some(*goal);
         }
         for id in self.scanned..ids {
-            let d = (tree.node(id as u32).pos - goal).norm_squared();
+            let d = self.goal_distance(&tree.node(id as u32).pos, goal);
             self.candidates.push(Reverse((OrdF64(d), id as u32)));
         }
         self.scanned = ids;

@@ -218,6 +218,10 @@ pub struct DatagenArgs {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// Also write guides.npy (each scene's cost-to-go channel, for a guided
+    /// model).
+    #[arg(long)]
+    pub guide: bool,
 }
 
 impl From<DatagenArgs> for DatagenConfig {
@@ -231,6 +235,7 @@ impl From<DatagenArgs> for DatagenConfig {
             out: a.out,
             threads: a.threads,
             progress: true,
+            guide: a.guide,
         }
     }
 }

@@ -2,7 +2,6 @@
 //! [`super`]): progress checks, pauses that double.
 
 use super::{LearnedSampler, LearnedSamplerConfig};
-use crate::learned::resample::dist;
 use crate::planning::SampleContext;
 
 /// Learned draws between progress checks when no model call comes (see
@@ -23,11 +22,7 @@ impl<const D: usize> LearnedSampler<D> {
             return false;
         }
         let nearest = self.nearest_to_goal(ctx.tree, &ctx.goal);
-        let (a, b) = (
-            self.to_norm(&ctx.tree.node(nearest).pos),
-            self.to_norm(&ctx.goal),
-        );
-        let d = dist(&a, &b);
+        let d = self.goal_distance(&ctx.tree.node(nearest).pos, &ctx.goal);
         if let Some(mark) = self.progress_mark {
             if mark - d >= 0.5 * self.model.info().step {
                 self.unproductive = 0;
