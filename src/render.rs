@@ -1,6 +1,7 @@
 //! SVG drawings of a plan: obstacles (and, on 2D maps, the cells sent as
 //! unknown, in their own colour), tree, path, start and goal, with a
-//! legend, a scale bar and world coordinates at the corners.
+//! legend, a scale bar and x and y axes in world units (metres on ROS
+//! maps), ticked at round steps (1, 2 or 5 × 10^k) outside the map area.
 //!
 //! 3D maps are drawn as their top view (a column is dark when any cell in
 //! it is blocked, shaded by how many are). World y points up, as in ROS. The
@@ -12,8 +13,18 @@ use std::fmt::Write;
 
 use crate::map::{AnyGrid, Grid};
 
-/// Longest side of the drawing, in pixels.
+/// Longest side of the map area, in pixels.
 const CANVAS: f64 = 800.0;
+
+/// Margins around the map area, pixels: the y axis's labels and title on
+/// the left, the x axis's below.
+const LEFT: f64 = 58.0;
+const BOTTOM: f64 = 38.0;
+const TOP: f64 = 8.0;
+const RIGHT: f64 = 14.0;
+
+/// Least distance between two ticks, pixels (so labels never overlap).
+const MIN_TICK_GAP: f64 = 70.0;
 
 /// What to draw, world coordinates (the first two coordinates are used).
 pub struct Drawing<'a> {
@@ -105,11 +116,14 @@ fn render(
         (cx * scale, ph - cy * scale)
     };
     let mut s = String::new();
+    let (tw, th) = (LEFT + pw + RIGHT, TOP + ph + BOTTOM);
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{pw:.0}" height="{ph:.0}" viewBox="0 0 {pw:.1} {ph:.1}">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{tw:.0}" height="{th:.0}" viewBox="0 0 {tw:.1} {th:.1}">"#
     );
     let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
+    // Everything of the map in map-area pixels, moved clear of the axes.
+    let _ = writeln!(s, r#"<g transform="translate({LEFT},{TOP})">"#);
     // Obstacles: one path per shade made of horizontal runs, so no seams
     // appear between neighbouring cells.
     let mut shades: std::collections::BTreeMap<u8, String> = Default::default();
@@ -189,30 +203,98 @@ fn render(
         }
     }
     let world = |cx: usize, cy: usize| (origin[0] + cx as f64 * res, origin[1] + cy as f64 * res);
-    annotate(
-        &mut s,
-        pw,
-        ph,
-        scale / res,
-        world(x0, y0),
-        world(x1, y1),
-        has_unknown,
-    );
+    annotate(&mut s, pw, ph, scale / res, has_unknown);
+    s.push_str("</g>\n");
+    axes(&mut s, pw, ph, scale / res, world(x0, y0), world(x1, y1));
     s.push_str("</svg>\n");
     s
 }
 
-/// The legend, a scale bar (`px_per_unit` pixels per world unit) and the
-/// world coordinates of the view's corners `lo`, `hi`.
-fn annotate(
-    s: &mut String,
-    pw: f64,
-    ph: f64,
-    px_per_unit: f64,
-    lo: (f64, f64),
-    hi: (f64, f64),
-    has_unknown: bool,
-) {
+/// The least of 1, 2, 5 × 10^k that is at least `raw` (`raw` > 0).
+fn nice_step(raw: f64) -> f64 {
+    let magnitude = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|&step| step >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * magnitude)
+}
+
+/// The ticks of an axis over `lo..=hi` at `step`: multiples of the step,
+/// as values and their labels (with the decimals the step needs). None on
+/// a degenerate range, and at most 100 (a bad scale must not make a huge
+/// file).
+fn ticks(lo: f64, hi: f64, step: f64) -> Vec<(f64, String)> {
+    if !(step.is_finite() && step > 0.0 && lo.is_finite() && hi.is_finite()) {
+        return Vec::new();
+    }
+    let decimals = (-step.log10()).ceil().max(0.0) as usize;
+    let (first, last) = ((lo / step - 1e-9).ceil(), (hi / step + 1e-9).floor());
+    if last < first || last - first > 100.0 {
+        return Vec::new();
+    }
+    (first as i64..=last as i64)
+        .map(|n| {
+            // An integer multiple: no drift from adding steps up, no "-0".
+            let v = n as f64 * step;
+            let v = if n == 0 { 0.0 } else { v };
+            (v, format!("{v:.decimals$}"))
+        })
+        .collect()
+}
+
+/// The x and y axes around the map area (`pw` × `ph` pixels at
+/// `px_per_unit` pixels per world unit, world corners `lo` and `hi`): a
+/// frame, tick marks (one path per axis) and labels outside the area, y up.
+fn axes(s: &mut String, pw: f64, ph: f64, px_per_unit: f64, lo: (f64, f64), hi: (f64, f64)) {
+    let step = nice_step(MIN_TICK_GAP / px_per_unit);
+    let (bottom, font) = (
+        TOP + ph,
+        r##"font-family="sans-serif" font-size="12" fill="#000""##,
+    );
+    let _ = writeln!(
+        s,
+        r##"<rect x="{LEFT}" y="{TOP}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#666"/>"##
+    );
+    let mut marks = String::new();
+    let mut labels = String::new();
+    for (v, label) in ticks(lo.0, hi.0, step) {
+        let x = LEFT + (v - lo.0) * px_per_unit;
+        let _ = write!(marks, "M{x:.1} {bottom:.1}v5");
+        let _ = write!(
+            labels,
+            r#"<text x="{x:.1}" y="{:.1}">{label}</text>"#,
+            bottom + 18.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<g id="x-axis" {font} text-anchor="middle"><path stroke="#000" d="{marks}"/>{labels}<text x="{:.1}" y="{:.1}">x [m]</text></g>"##,
+        LEFT + pw / 2.0,
+        bottom + 34.0
+    );
+    marks.clear();
+    labels.clear();
+    for (v, label) in ticks(lo.1, hi.1, step) {
+        let y = bottom - (v - lo.1) * px_per_unit;
+        let _ = write!(marks, "M{LEFT} {y:.1}h-5");
+        let _ = write!(
+            labels,
+            r#"<text x="{:.1}" y="{:.1}">{label}</text>"#,
+            LEFT - 8.0,
+            y + 4.0
+        );
+    }
+    let mid = TOP + ph / 2.0;
+    let _ = writeln!(
+        s,
+        r##"<g id="y-axis" {font} text-anchor="end"><path stroke="#000" d="{marks}"/>{labels}<text transform="translate(14 {mid:.1}) rotate(-90)" text-anchor="middle">y [m]</text></g>"##
+    );
+}
+
+/// The legend and a scale bar (`px_per_unit` pixels per world unit), in
+/// map-area pixels.
+fn annotate(s: &mut String, pw: f64, ph: f64, px_per_unit: f64, has_unknown: bool) {
     let text = r##"font-family="sans-serif" font-size="12" fill="#000""##;
     let height = if has_unknown { 109 } else { 92 };
     let _ = writeln!(
@@ -266,23 +348,12 @@ fn annotate(
     let (bx, by) = (pw - bar - 12.0, ph - 14.0);
     let _ = writeln!(
         s,
-        r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="18" fill="#ffffff" fill-opacity="0.85"/><line x1="{bx:.1}" y1="{by:.1}" x2="{:.1}" y2="{by:.1}" stroke="#000" stroke-width="3"/><text x="{bx:.1}" y="{:.1}">{length} m</text>"##,
+        r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="18" fill="#ffffff" fill-opacity="0.85"/><line x1="{bx:.1}" y1="{by:.1}" x2="{:.1}" y2="{by:.1}" stroke="#000" stroke-width="3"/><text x="{bx:.1}" y="{:.1}">{length} m</text></g>"##,
         bx - 4.0,
         by - 16.0,
         bar + 8.0,
         bx + bar,
         by - 4.0
-    );
-    let _ = writeln!(
-        s,
-        r#"<text x="4" y="{:.1}">({:.2}, {:.2})</text><text x="{:.1}" y="{:.1}" text-anchor="end">({:.2}, {:.2})</text></g>"#,
-        ph - 4.0,
-        lo.0,
-        lo.1,
-        pw - 4.0,
-        if ph > 130.0 { 118.0 } else { ph - 30.0 },
-        hi.0,
-        hi.1
     );
 }
 
@@ -311,14 +382,7 @@ mod tests {
         // Start and goal, and their two legend marks.
         assert_eq!(s.matches("<circle").count(), 4);
         for label in [
-            "obstacle",
-            "tree",
-            "path",
-            "start",
-            "goal",
-            "2 m",
-            "(0.00, 0.00)",
-            "(10.00, 10.00)",
+            "obstacle", "tree", "path", "start", "goal", "2 m", "x [m]", "y [m]",
         ] {
             assert!(s.contains(label), "{label}: {s}");
         }
@@ -366,5 +430,108 @@ mod tests {
         });
         assert_eq!(s.matches("<line").count(), 3, "only the legend's lines");
         assert_eq!(s.matches("M80.0 720.0L").count(), 50);
+    }
+
+    /// The tick labels of the axis `id` (`x-axis`, `y-axis`) as (x, y,
+    /// label), the axis title left out.
+    fn tick_labels(svg: &str, id: &str) -> Vec<(f64, f64, String)> {
+        let start = svg
+            .find(&format!(r#"<g id="{id}""#))
+            .expect("the axis group");
+        let group = &svg[start..start + svg[start..].find("</g>").expect("its end")];
+        group
+            .split("<text ")
+            .skip(1)
+            .filter(|t| t.starts_with("x="))
+            .map(|t| {
+                let attr = |name: &str| -> f64 {
+                    let a = &t[t.find(&format!(r#"{name}=""#)).unwrap() + name.len() + 2..];
+                    a[..a.find('"').unwrap()].parse().unwrap()
+                };
+                let label = &t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()];
+                (attr("x"), attr("y"), label.to_string())
+            })
+            .filter(|(.., l)| !l.contains('['))
+            .collect()
+    }
+
+    fn empty_drawing(grid: &AnyGrid, path: &[Vec<f64>]) -> String {
+        svg(&Drawing {
+            grid,
+            tree_edges: &[],
+            path,
+            start: &path[0],
+            goal: &path[1],
+            unknown: None,
+        })
+    }
+
+    #[test]
+    fn axes_tick_every_unit_outside_the_map_with_y_up() {
+        // 10 × 10 cells of 1 unit: 80 px per unit, so the step is 1.
+        let grid = AnyGrid::D2(Grid::<2>::empty([10, 10], 1.0, [0.0, 0.0]).unwrap());
+        let s = empty_drawing(&grid, &[vec![1.5, 1.5], vec![8.5, 8.5]]);
+        let x = tick_labels(&s, "x-axis");
+        let y = tick_labels(&s, "y-axis");
+        let names = |t: &[(f64, f64, String)]| t.iter().map(|l| l.2.clone()).collect::<Vec<_>>();
+        let want: Vec<String> = (0..=10).map(|v| v.to_string()).collect();
+        assert_eq!(names(&x), want);
+        assert_eq!(names(&y), want);
+        // x = 5 is 400 px right of the map's left edge, below the map.
+        let five = x.iter().find(|l| l.2 == "5").unwrap();
+        assert_eq!(five.0, LEFT + 400.0);
+        assert!(five.1 > TOP + 800.0, "below the map area");
+        // y = 5 is 400 px up from the bottom edge; y = 10 at the top.
+        let five = y.iter().find(|l| l.2 == "5").unwrap();
+        assert_eq!(five.1, TOP + 800.0 - 400.0 + 4.0);
+        assert!(five.0 < LEFT, "left of the map area");
+        let ten = y.iter().find(|l| l.2 == "10").unwrap();
+        assert!(ten.1 < five.1, "y points up");
+        // One path of tick marks per axis, the map moved clear of them.
+        assert_eq!(s.matches("v5").count(), 11);
+        assert_eq!(s.matches("h-5").count(), 11);
+        assert!(s.contains(&format!(r#"<g transform="translate({LEFT},{TOP})">"#)));
+        assert!(s.contains(r#"width="872" height="846""#), "{}", &s[..200]);
+    }
+
+    #[test]
+    fn ticks_take_round_steps_on_a_ros_map_with_a_negative_origin() {
+        // 5 m × 2 m at 0.05 m from (−1.25, −0.5): 160 px per metre, so the
+        // step is 0.5 m (70 px would be 0.44 m).
+        let grid = AnyGrid::D2(Grid::<2>::empty([100, 40], 0.05, [-1.25, -0.5]).unwrap());
+        let s = empty_drawing(&grid, &[vec![0.0, 0.0], vec![3.0, 1.0]]);
+        let x: Vec<String> = tick_labels(&s, "x-axis").into_iter().map(|l| l.2).collect();
+        let y = tick_labels(&s, "y-axis");
+        assert_eq!(
+            x,
+            ["-1.0", "-0.5", "0.0", "0.5", "1.0", "1.5", "2.0", "2.5", "3.0", "3.5"]
+        );
+        let ys: Vec<&str> = y.iter().map(|l| l.2.as_str()).collect();
+        assert_eq!(ys, ["-0.5", "0.0", "0.5", "1.0", "1.5"]);
+        // y = 0 lies 0.5 m (80 px) above the bottom edge of the 320 px map.
+        let zero = y.iter().find(|l| l.2 == "0.0").unwrap();
+        assert!((zero.1 - (TOP + 320.0 - 80.0 + 4.0)).abs() < 0.05);
+    }
+
+    #[test]
+    fn nice_steps_are_one_two_or_five_times_a_power_of_ten() {
+        for (raw, step) in [
+            (0.875, 1.0),
+            (0.4375, 0.5),
+            (1.2, 2.0),
+            (3.0, 5.0),
+            (7.0, 10.0),
+            (0.05, 0.05),
+            (0.011, 0.02),
+            (250.0, 500.0),
+        ] {
+            assert!(
+                (nice_step(raw) - step).abs() < 1e-12,
+                "{raw} → {}",
+                nice_step(raw)
+            );
+        }
+        assert!(ticks(0.0, 1.0, f64::NAN).is_empty());
+        assert!(ticks(0.0, 1e9, 1.0).is_empty(), "too many ticks");
     }
 }
