@@ -1,8 +1,8 @@
 //! Criterion benches of the planner's kernels, so that every change to them
 //! is measured: nearest neighbour, segment check, the no-valid-path
 //! connectivity check, one RRT* iteration (as a
-//! 1000-iteration run), the map resampling for the model, the encoder and
-//! one sampler call (2D and 3D).
+//! 1000-iteration run), the map resampling for the model, the cost-to-go
+//! guide, the encoder and one sampler call (2D and 3D).
 //!
 //! `cargo bench --bench kernels` (the learned kernels need the ONNX Runtime
 //! library: `bash scripts/fetch_onnxruntime.sh`; they are skipped without it).
@@ -15,7 +15,7 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use rand::{Rng, SeedableRng};
 use rrtformer::engine::free_volume;
-use rrtformer::learned::{resample_occupancy, LearnedModel};
+use rrtformer::learned::{resample_occupancy, Guide, LearnedModel};
 use rrtformer::map::{connectivity, WorkBudget};
 use rrtformer::planning::nn::GridIndex;
 use rrtformer::planning::{
@@ -105,6 +105,16 @@ fn learned_kernels(c: &mut Criterion) {
     c.bench_function("resample 1200x1200 to 100x100", |b| {
         b.iter(|| resample_occupancy(&large.grid, &[100, 100]))
     });
+    for (name, scene) in [("gaps2d seed 0", gaps2d(0)), ("large2d seed 0", large)] {
+        let occupancy = resample_occupancy(&scene.grid, &[100, 100]);
+        let (lo, hi) = scene.grid.world_bounds();
+        let goal: Vec<f64> = (0..2)
+            .map(|a| (scene.goal[a] - lo[a]) / (hi[a] - lo[a]))
+            .collect();
+        c.bench_function(&format!("cost-to-go guide 100x100 ({name})"), |b| {
+            b.iter(|| Guide::compute(&occupancy, &[100, 100], &goal))
+        });
+    }
     if onnxruntime::load_or_fetch().is_err() {
         eprintln!("ONNX Runtime not available: skipping the encoder and sampler benches");
         return;
@@ -112,7 +122,9 @@ fn learned_kernels(c: &mut Criterion) {
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     for (name, side, d) in [("rrtformer2d", 100usize, 2usize), ("rrtformer3d", 50, 3)] {
         let model = LearnedModel::load(&models, name).expect("bundled model");
-        let occupancy = vec![0.0f32; side.pow(d as u32)];
+        // A guided model takes the guide as a second channel.
+        let channels = if model.info().guided { 2 } else { 1 };
+        let occupancy = vec![0.0f32; channels * side.pow(d as u32)];
         c.bench_function(&format!("encoder ({name})"), |b| {
             b.iter(|| model.encode(&occupancy).unwrap())
         });

@@ -8,10 +8,12 @@ likely component, no planner, no collision checks) from the start of up to
 reach the goal, how many predicted segments cross an obstacle, the rollout
 length against the dataset's optimal path, and the model calls it took.
 A trajectory model (horizon T > 1) follows all T waypoints of each call.
+A guided model (encoder input with two channels) reads the dataset's
+``guides.npy`` (``rrtformer datagen --guide``) as its second channel.
 
 Use a dataset of seeds the model never saw, e.g.::
 
-    rrtformer datagen --dim 2 --scenes 600 --first-seed 5000000 --out data/2d-heldout
+    rrtformer datagen --dim 2 --scenes 600 --first-seed 5000000 --guide --out data/2d-heldout
     python -m models.training.rollout_check --models models --data data/2d-heldout --maps 40
 """
 
@@ -40,6 +42,8 @@ def main() -> None:
     enc = ort.InferenceSession(str(m_dir / "rrtformer2d.encoder.onnx"), opts)
     smp = ort.InferenceSession(str(m_dir / "rrtformer2d.sampler.onnx"), opts)
     maps = np.load(d_dir / "maps.npy", mmap_mode="r")
+    guided = enc.get_inputs()[0].shape[1] == 2
+    guides = np.load(d_dir / "guides.npy", mmap_mode="r") if guided else None
     nodes = np.load(d_dir / "nodes.npy")
     offsets = np.load(d_dir / "offsets.npy")
     families = np.load(d_dir / "families.npy")
@@ -64,7 +68,10 @@ def main() -> None:
             m = np.asarray(maps[n])
             path = nodes[offsets[n] : offsets[n + 1]]
             start, goal = path[0], path[-1]
-            feats = enc.run(None, {"occupancy": m[None, None].astype(np.float32)})[0]
+            inp = m[None, None].astype(np.float32)
+            if guides is not None:
+                inp = np.concatenate([inp, np.asarray(guides[n], np.float32)[None, None]], axis=1)
+            feats = enc.run(None, {"occupancy": inp})[0]
             toks, n_calls, done = [start.copy()], 0, False
             while len(toks) <= a.max_steps and not done:
                 t = np.array([toks[-a.seq_len :]], np.float32)

@@ -22,8 +22,7 @@
 //! Training (`rrtformer datagen`, `guides.npy`) and inference compute it
 //! with this one function, so the model sees exactly what it was trained on.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::VecDeque;
 
 /// The channel's value on blocked and unreachable cells, and its ceiling
 /// (a geodesic of four map widths is far longer than any benchmark's).
@@ -49,67 +48,29 @@ impl Guide {
         assert_eq!(occupancy.len(), cells, "occupancy matches the size");
         assert_eq!(goal.len(), size.len(), "goal matches the dimension");
         let dim = size.len();
-        let mut strides = vec![1usize; dim];
-        for a in 1..dim {
-            strides[a] = strides[a - 1] * size[a - 1];
+        let mut strides = [0usize; 3];
+        let mut sizes = [1i64; 3];
+        let mut stride = 1usize;
+        for a in 0..dim {
+            strides[a] = stride;
+            sizes[a] = size[a] as i64;
+            stride *= size[a];
         }
-        let free = |i: usize| occupancy[i] < 0.5;
-        let offsets = neighbour_offsets(dim);
-        let mut dist = vec![f64::INFINITY; cells];
+        let free: Vec<bool> = occupancy.iter().map(|&v| v < 0.5).collect();
         let source: usize = (0..dim)
             .map(|a| cell_of(goal[a], size[a]) * strides[a])
             .sum();
-        dist[source] = 0.0;
-        let mut heap = BinaryHeap::new();
-        heap.push(Reverse((Ord64(0.0), source)));
-        let mut coord = vec![0usize; dim];
-        while let Some(Reverse((Ord64(d), i))) = heap.pop() {
-            if d > dist[i] {
-                continue;
-            }
-            let mut rest = i;
-            for a in 0..dim {
-                coord[a] = rest % size[a];
-                rest /= size[a];
-            }
-            'next: for (delta, len) in &offsets {
-                let mut j = 0usize;
-                for a in 0..dim {
-                    let c = coord[a] as i64 + delta[a];
-                    if c < 0 || c >= size[a] as i64 {
-                        continue 'next;
-                    }
-                    j += c as usize * strides[a];
-                }
-                if !free(j) {
-                    continue;
-                }
-                // No corner cutting: every cell the move's box touches.
-                if delta.iter().filter(|&&v| v != 0).count() > 1 {
-                    for mask in 1..(1usize << dim) - 1 {
-                        let mut k = 0usize;
-                        for a in 0..dim {
-                            let step = if mask >> a & 1 == 1 { delta[a] } else { 0 };
-                            k += ((coord[a] as i64 + step) as usize) * strides[a];
-                        }
-                        if !free(k) {
-                            continue 'next;
-                        }
-                    }
-                }
-                let nd = d + len;
-                if nd < dist[j] {
-                    dist[j] = nd;
-                    heap.push(Reverse((Ord64(nd), j)));
-                }
-            }
-        }
+        let dist = if dim == 2 {
+            distances_2d(&free, size[0], size[1], source)
+        } else {
+            distances(&free, size, &strides, &sizes, source)
+        };
         let scale = *size.iter().max().expect("at least one axis") as f64;
         let values = dist
             .iter()
             .enumerate()
             .map(|(i, &d)| {
-                if !free(i) && i != source || !d.is_finite() {
+                if !free[i] && i != source || !d.is_finite() {
                     GUIDE_CLIP
                 } else {
                     ((d / scale) as f32).min(GUIDE_CLIP)
@@ -121,7 +82,128 @@ impl Guide {
             values,
         }
     }
+}
 
+/// The smallest of the queues' fronts (see [`distances`]).
+fn smallest_front(queues: &[VecDeque<(f64, u32)>]) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for (q, queue) in queues.iter().enumerate() {
+        if let Some(&(d, _)) = queue.front() {
+            if best.is_none_or(|(_, b)| d < b) {
+                best = Some((q, d));
+            }
+        }
+    }
+    best.map(|(q, _)| q)
+}
+
+/// Geodesic distances (cells) from `source` over the free cells, any
+/// dimension ≤ 3.
+fn distances(
+    free: &[bool],
+    size: &[usize],
+    strides: &[usize; 3],
+    sizes: &[i64; 3],
+    source: usize,
+) -> Vec<f64> {
+    let dim = size.len();
+    let moves = moves(dim, strides);
+    let mut dist = vec![f64::INFINITY; free.len()];
+    dist[source] = 0.0;
+    // Dijkstra with one FIFO queue per edge length (1, √2, √3): pops
+    // come in non-decreasing distance, so each queue, fed with a
+    // constant length, stays sorted, and the smallest front is the
+    // heap's minimum. Same distances as a binary heap (each is the
+    // minimum over the same relaxations), in linear time: a heap made
+    // this 4 ms on 100 × 100.
+    let mut queues: Vec<VecDeque<(f64, u32)>> = vec![VecDeque::new(); dim];
+    queues[0].push_back((0.0, source as u32));
+    while let Some(q) = smallest_front(&queues) {
+        let (d, i) = queues[q].pop_front().expect("the queue is not empty");
+        let i = i as usize;
+        if d > dist[i] {
+            continue;
+        }
+        let mut coord = [0i64; 3];
+        let mut rest = i;
+        for a in 0..dim {
+            coord[a] = (rest % size[a]) as i64;
+            rest /= size[a];
+        }
+        for m in &moves {
+            if (0..dim).any(|a| {
+                let c = coord[a] + m.delta[a];
+                c < 0 || c >= sizes[a]
+            }) {
+                continue;
+            }
+            let j = (i as isize + m.offset) as usize;
+            // No corner cutting: every cell the move's box touches.
+            if !free[j] || m.corners.iter().any(|&c| !free[(i as isize + c) as usize]) {
+                continue;
+            }
+            let nd = d + m.length;
+            if nd < dist[j] {
+                dist[j] = nd;
+                queues[m.class].push_back((nd, j as u32));
+            }
+        }
+    }
+    dist
+}
+
+/// [`distances`] for 2D, on a copy of the grid with a blocked border (no
+/// bounds checks) and the eight moves unrolled: the same relaxations, so
+/// the same distances, bit for bit.
+fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
+    let pw = w + 2;
+    let mut pfree = vec![false; pw * (h + 2)];
+    for y in 0..h {
+        pfree[(y + 1) * pw + 1..][..w].copy_from_slice(&free[y * w..][..w]);
+    }
+    let pad = |i: usize| (i / w + 1) * pw + i % w + 1;
+    let mut dist = vec![f64::INFINITY; pfree.len()];
+    let ps = pad(source);
+    dist[ps] = 0.0;
+    let row = pw as isize;
+    let straight = [1isize, -1, row, -row];
+    // A diagonal and the two straight moves it passes between.
+    let diagonal = [
+        (1 + row, 1, row),
+        (1 - row, 1, -row),
+        (row - 1, -1, row),
+        (-1 - row, -1, -row),
+    ];
+    let mut queues = [VecDeque::new(), VecDeque::new()];
+    queues[0].push_back((0.0f64, ps as u32));
+    while let Some(q) = smallest_front(&queues) {
+        let (d, i) = queues[q].pop_front().expect("the queue is not empty");
+        let i = i as usize;
+        if d > dist[i] {
+            continue;
+        }
+        let at = |o: isize| (i as isize + o) as usize;
+        let nd = d + 1.0;
+        for o in straight {
+            let j = at(o);
+            if pfree[j] && nd < dist[j] {
+                dist[j] = nd;
+                queues[0].push_back((nd, j as u32));
+            }
+        }
+        let nd = d + std::f64::consts::SQRT_2;
+        for (o, a, b) in diagonal {
+            let j = at(o);
+            if pfree[j] && pfree[at(a)] && pfree[at(b)] && nd < dist[j] {
+                dist[j] = nd;
+                queues[1].push_back((nd, j as u32));
+            }
+        }
+    }
+    (0..w * h).map(|i| dist[pad(i)]).collect()
+}
+
+impl Guide {
     /// The channel values, row-major, x fastest.
     pub fn values(&self) -> &[f32] {
         &self.values
@@ -177,6 +259,49 @@ fn cell_of(u: f64, n: usize) -> usize {
     ((u * n as f64).floor().max(0.0) as usize).min(n - 1)
 }
 
+/// One move of the 3^D − 1 neighbourhood.
+struct Move {
+    delta: [i64; 3],
+    /// The row-major index offset of the move.
+    offset: isize,
+    /// The index offsets of the cells between (a diagonal move's box
+    /// without its two ends), which must be free.
+    corners: Vec<isize>,
+    length: f64,
+    /// Non-zero components − 1: the queue of this length.
+    class: usize,
+}
+
+/// Every move of the 3^D − 1 neighbourhood on a grid of `strides`.
+fn moves(dim: usize, strides: &[usize; 3]) -> Vec<Move> {
+    let lin =
+        |d: &[i64; 3]| -> isize { (0..dim).map(|a| d[a] as isize * strides[a] as isize).sum() };
+    neighbour_offsets(dim)
+        .into_iter()
+        .map(|(delta, length)| {
+            let axes: Vec<usize> = (0..dim).filter(|&a| delta[a] != 0).collect();
+            let corners = (1..(1usize << axes.len()) - 1)
+                .map(|mask| {
+                    let mut part = [0i64; 3];
+                    for (k, &a) in axes.iter().enumerate() {
+                        if mask >> k & 1 == 1 {
+                            part[a] = delta[a];
+                        }
+                    }
+                    lin(&part)
+                })
+                .collect();
+            Move {
+                delta,
+                offset: lin(&delta),
+                corners,
+                length,
+                class: axes.len() - 1,
+            }
+        })
+        .collect()
+}
+
 /// Every offset of the 3^D − 1 neighbourhood (D ≤ 3) with its length.
 fn neighbour_offsets(dim: usize) -> Vec<([i64; 3], f64)> {
     let mut out = Vec::new();
@@ -195,24 +320,6 @@ fn neighbour_offsets(dim: usize) -> Vec<([i64; 3], f64)> {
         out.push((delta, len));
     }
     out
-}
-
-/// A total order on the (finite, non-negative) distances of the heap.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Ord64(f64);
-
-impl Eq for Ord64 {}
-
-impl PartialOrd for Ord64 {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Ord64 {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
 }
 
 #[cfg(test)]
@@ -256,6 +363,21 @@ mod tests {
         let g = Guide::compute(&grid(4, 4, &ring), &[4, 4], &[0.9, 0.9]);
         assert_eq!(g.values()[4 + 1], GUIDE_CLIP);
         assert!(g.values()[3 * 4 + 3] < 0.01);
+    }
+
+    #[test]
+    fn the_2d_fast_path_equals_the_general_one_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..20 {
+            let (w, h) = (rng.random_range(1..40usize), rng.random_range(1..40usize));
+            let free: Vec<bool> = (0..w * h).map(|_| rng.random::<f64>() > 0.3).collect();
+            let source = rng.random_range(0..w * h);
+            let general = distances(&free, &[w, h], &[1, w, 0], &[w as i64, h as i64, 1], source);
+            let fast = distances_2d(&free, w, h, source);
+            let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&general), bits(&fast), "{w}x{h} from {source}");
+        }
     }
 
     #[test]
