@@ -384,3 +384,117 @@ async fn updates_beyond_the_rate_limit_are_refused_and_change_nothing() {
     let (status, _) = send(&app, request(Method::POST, &uri, Some(&wall), None)).await;
     assert_eq!(status, StatusCode::OK);
 }
+
+/// The cells of a `grid` map with `cells_base64`, as ROS values.
+fn cells_of(map: &Value) -> Vec<i8> {
+    use base64::Engine;
+    let b64 = map["cells_base64"].as_str().expect("cells_base64");
+    base64::engine::general_purpose::STANDARD
+        .decode(b64)
+        .unwrap()
+        .into_iter()
+        .map(|b| b as i8)
+        .collect()
+}
+
+#[tokio::test]
+async fn get_with_include_map_returns_the_current_map_with_its_version() {
+    let app = router(config());
+    let (id, _) = create(&app, None).await;
+    let uri = format!("/v1/sessions/{id}");
+    // Without ?include=map there is no map.
+    let (status, plain) = send(&app, request(Method::GET, &uri, None, None)).await;
+    assert_eq!(status, StatusCode::OK);
+    assert!(plain.get("map").is_none(), "{plain}");
+    // The wall, and a costly cell (ROS 50) away from it, from another client.
+    let costly =
+        json!({"type": "map_patch", "x": 3, "y": 2, "width": 1, "height": 1, "data": [50]});
+    let updates = format!("{uri}/updates");
+    let (status, v) = send(
+        &app,
+        request(Method::POST, &updates, Some(&json!([wall(), costly])), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "{v}");
+    let (status, info) = send(
+        &app,
+        request(Method::GET, &format!("{uri}?include=map"), None, None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "{info}");
+    assert_eq!(info["map_version"], 1);
+    assert_eq!(info["plan"], v["plan"], "map and plan are one state");
+    let map = &info["map"];
+    assert_eq!(map["format"], "grid");
+    assert_eq!(map["size"], json!([W, H]));
+    assert_eq!(map["resolution"], 1.0);
+    assert_eq!(map["origin"], json!([0.0, 0.0]));
+    let cells = cells_of(map);
+    assert_eq!(cells.len(), W * H);
+    for y in 0..H {
+        for x in 0..W {
+            let want = if x == 15 && y < 18 {
+                100
+            } else if (x, y) == (3, 2) {
+                50 // a cost comes back as the least value that costs as much
+            } else {
+                0
+            };
+            assert_eq!(cells[y * W + x], want, "cell ({x}, {y})");
+        }
+    }
+    // The map as returned is a map the service plans on: the same wall.
+    let plan = json!({
+        "map": map, "start": [2.5, 10.5], "goal": [27.5, 10.5], "planner": "rrt_star",
+        "params": {"seed": 5, "max_time_ms": 200, "occupied_threshold": 99}
+    });
+    let (status, planned) = send(&app, request(Method::POST, "/v1/plan", Some(&plan), None)).await;
+    assert_eq!(status, StatusCode::OK, "{planned}");
+    assert_eq!(planned["status"], "solved");
+    assert!(
+        path_of(&planned).iter().any(|p| p[1] > 18.0),
+        "around the wall"
+    );
+    // Another value is refused with its code.
+    let (status, bad) = send(
+        &app,
+        request(Method::GET, &format!("{uri}?include=tree"), None, None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(bad["code"], "INVALID_REQUEST");
+}
+
+#[tokio::test]
+async fn the_returned_map_is_the_inflated_one_the_planner_checks() {
+    let app = router(config());
+    let mut b = body();
+    b["map"]["cells"][15 + 10 * W] = json!(100); // one obstacle cell at (15, 10)
+    b["start"] = json!([2.5, 2.5]);
+    b["params"]["robot_radius"] = json!(1.0);
+    let (status, created) = send(&app, request(Method::POST, "/v1/sessions", Some(&b), None)).await;
+    assert_eq!(status, StatusCode::CREATED, "{created}");
+    let id = created["id"].as_str().unwrap();
+    let (status, info) = send(
+        &app,
+        request(
+            Method::GET,
+            &format!("/v1/sessions/{id}?include=map"),
+            None,
+            None,
+        ),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "{info}");
+    let cells = cells_of(&info["map"]);
+    // The cell and its four neighbours (centres 1 m away) are blocked.
+    for (x, y) in [(15, 10), (14, 10), (16, 10), (15, 9), (15, 11)] {
+        assert_eq!(cells[y * W + x], 100, "({x}, {y})");
+    }
+    assert_ne!(
+        cells[11 * W + 16],
+        100,
+        "a diagonal neighbour is √2 m away: free"
+    );
+    assert_eq!(cells[10 * W + 12], 0, "far cells stay free");
+}

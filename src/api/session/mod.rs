@@ -145,6 +145,15 @@ pub struct SessionInfo {
     pub replans: u64,
     /// Improved plans installed after re-plans.
     pub improvements: u64,
+    /// Only with `?include=map`: the map the session plans on now (at
+    /// `map_version`), always a `grid` with `cells_base64` — obstacles
+    /// inflated by the session's `robot_radius` (what the planner avoids),
+    /// 100 for a blocked cell, 0 for a free one, a free cell's cost (the
+    /// inflation layer's included) as the least ROS value 1–98 whose cost is
+    /// at least it; no −1 (unknown cells were resolved at creation). Read it
+    /// with `occupied_threshold` 99 or 100 to keep the costs as costs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map: Option<super::map_spec::MapSpec>,
 }
 
 // `Deserialize` is in `de` (one pass, and errors that keep their reason).

@@ -1,13 +1,20 @@
 //! The edge between sessions and the wire: a session's domain plan and
 //! state to the DTOs of [`crate::api::session`] (the plan of a run through
-//! [`engine::plan_response`], like `POST /v1/plan`), the reason of a
-//! change, and [`SessionError`] to a problem code. Nothing else in the
-//! service builds these bodies.
+//! [`engine::plan_response`], like `POST /v1/plan`), its map as a `grid`
+//! map ([`map_of`]), the reason of a change, and [`SessionError`] to a
+//! problem code. Nothing else in the service builds these bodies.
 
+use std::sync::LazyLock;
+
+use base64::Engine;
+
+use crate::api::map_spec::{GridSpec, MapSpec};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::response::{PlanResponse, PlanStatus, ResponseStats};
 use crate::api::session::{ReplanReason as WireReason, SessionInfo};
 use crate::engine;
+use crate::map::values::occupancy_to_cost;
+use crate::map::{Grid, MAX_CELL_COST};
 use crate::session::{AnySession, PlanStop, ReplanReason, Session, SessionError, SessionPlan};
 
 /// The response body of a session's current plan.
@@ -92,12 +99,68 @@ pub fn info_of(id: String, s: &AnySession, plan: PlanResponse) -> SessionInfo {
             updates_applied: s.updates_applied(),
             replans: s.replans(),
             improvements: s.improvements(),
+            map: None,
         }
     }
     match s {
         AnySession::D2(s) => of(id, s, plan),
         AnySession::D3(s) => of(id, s, plan),
     }
+}
+
+/// The ROS value of a blocked cell in [`map_of`].
+pub const MAP_BLOCKED: i8 = 100;
+
+/// Per cell cost 0–[`MAX_CELL_COST`], the least ROS value (0–98) whose cost
+/// ([`occupancy_to_cost`]) is at least it: read back, a cell never costs
+/// less than it does in the session (values 1–98 are how ROS grids carry
+/// costs; the exact cost is lost only where two costs share a value).
+static ROS_VALUE_OF_COST: LazyLock<[i8; MAX_CELL_COST as usize + 1]> = LazyLock::new(|| {
+    let mut table = [98; MAX_CELL_COST as usize + 1];
+    for v in (0..=98i8).rev() {
+        let c = usize::from(occupancy_to_cost(v));
+        for slot in &mut table[..=c] {
+            *slot = v;
+        }
+    }
+    table
+});
+
+/// The map `s` plans on now, as a `grid` map (`cells_base64`): the map
+/// after its updates, with its obstacles inflated by the session's
+/// `robot_radius` — what the planner and the validator check against —
+/// blocked cells [`MAP_BLOCKED`], free cells their cost as a ROS value
+/// ([`ROS_VALUE_OF_COST`], the inflation layer's costs included). Unknown
+/// cells were resolved when the session was created (blocked, or free with
+/// `allow_unknown`), so none is −1.
+pub fn map_of(s: &AnySession) -> MapSpec {
+    fn grid<const D: usize>(g: &Grid<D>) -> GridSpec {
+        let table = &*ROS_VALUE_OF_COST;
+        let bytes: Vec<u8> = g
+            .blocked_cells()
+            .iter()
+            .enumerate()
+            .map(|(i, &blocked)| {
+                let v = if blocked {
+                    MAP_BLOCKED
+                } else {
+                    table[usize::from(g.cost_at(i).min(MAX_CELL_COST))]
+                };
+                v as u8
+            })
+            .collect();
+        GridSpec {
+            size: g.size().iter().map(|&n| n as u64).collect(),
+            resolution: g.resolution(),
+            origin: Some(g.origin().to_vec()),
+            cells: None,
+            cells_base64: Some(base64::engine::general_purpose::STANDARD.encode(bytes)),
+        }
+    }
+    MapSpec::Grid(match s {
+        AnySession::D2(s) => grid(s.grid()),
+        AnySession::D3(s) => grid(s.grid()),
+    })
 }
 
 impl From<ReplanReason> for WireReason {
@@ -176,6 +239,26 @@ mod tests {
         );
         let info = info_of("x".into(), &s, plan_of(&s));
         assert_eq!((info.robot, info.goal), (vec![1.5, 5.5], vec![18.5, 5.5]));
+    }
+
+    #[test]
+    fn a_cost_becomes_the_least_ros_value_that_costs_at_least_as_much() {
+        let table = &*ROS_VALUE_OF_COST;
+        assert_eq!(table[0], 0);
+        for v in 0..=98i8 {
+            // Every ROS value's own cost comes back as that value or one as dear.
+            let c = occupancy_to_cost(v);
+            assert_eq!(occupancy_to_cost(table[usize::from(c)]), c, "value {v}");
+        }
+        for c in 0..=MAX_CELL_COST {
+            let v = table[usize::from(c)];
+            assert!(occupancy_to_cost(v) >= c, "cost {c} → {v}");
+            assert!(
+                v == 0 || occupancy_to_cost(v - 1) < c,
+                "cost {c} → {v} is the least"
+            );
+            assert!((0..=98).contains(&v), "a cost, never {MAP_BLOCKED}");
+        }
     }
 
     #[test]

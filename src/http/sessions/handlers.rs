@@ -5,10 +5,11 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use axum::extract::{Path, State};
+use axum::extract::{Path, Query, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
+use serde::Deserialize;
 
 use super::dto;
 use super::improve::spawn_improvement;
@@ -87,18 +88,33 @@ pub async fn create(
     Ok((StatusCode::CREATED, Json(body)).into_response())
 }
 
+/// `GET /v1/sessions/{id}` query.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct GetSessionQuery {
+    /// `map`: also return the session's current map (`map`).
+    pub include: Option<String>,
+}
+
 /// `GET /v1/sessions/{id}`.
 #[utoipa::path(
     get,
     path = "/v1/sessions/{id}",
     tag = "sessions",
     operation_id = "get_session",
-    summary = "A session's state",
-    params(("id" = String, Path, description = "The session id")),
+    summary = "A session's state (and its map)",
+    description = "Map version, robot, goal, the latest plan and counters. With \
+                   `?include=map` also `map`: the map the session plans on now, after every \
+                   update, as a `grid` with `cells_base64` (obstacles inflated by the \
+                   session's `robot_radius`; 100 blocked, 0 free, 1–98 costs), read together \
+                   with `map_version` and the plan (one consistent state).",
+    params(("id" = String, Path, description = "The session id"), GetSessionQuery),
     responses(
-        (status = 200, description = "The session.", body = SessionInfo),
+        (status = 200, description = "The session (`?include=map`: with `map`).", body = SessionInfo),
+        (status = 400, response = BadRequest),
         (status = 401, response = Unauthorized),
         (status = 404, response = NotFound),
+        (status = 503, response = Overloaded),
     ),
     security((), ("api_key" = [])),
 )]
@@ -106,9 +122,34 @@ pub async fn get(
     State(state): State<AppState>,
     headers: HeaderMap,
     Path(id): Path<String>,
+    Query(query): Query<GetSessionQuery>,
 ) -> Result<Json<SessionInfo>, ApiError> {
+    let with_map = match query.include.as_deref() {
+        None => false,
+        Some("map") => true,
+        Some(other) => {
+            return Err(ApiError::new(
+                ErrorCode::InvalidRequest,
+                format!("include={other:?}: the only value is `map`"),
+            ))
+        }
+    };
     let handle = state.sessions.get(&id, &state.owner_of(&headers))?;
-    Ok(Json((*handle.info()).clone()))
+    if !with_map {
+        return Ok(Json((*handle.info()).clone()));
+    }
+    // The map is read under the session's lock, which a re-plan may hold
+    // for `replan_time_ms`: on a worker, never on the async runtime. The
+    // cached view is replaced under the same lock, so the two agree.
+    let info = state
+        .on_worker(move || {
+            let s = handle.lock();
+            let mut info = (*handle.info()).clone();
+            info.map = Some(dto::map_of(&s));
+            Ok(info)
+        })
+        .await?;
+    Ok(Json(info))
 }
 
 /// `DELETE /v1/sessions/{id}`.

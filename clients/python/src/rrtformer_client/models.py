@@ -496,7 +496,11 @@ class SessionCreated(TypedDict):
 
 
 class SessionInfo(TypedDict):
-    """``GET /v1/sessions/{id}`` answer."""
+    """``GET /v1/sessions/{id}`` answer.
+
+    With ``?include=map`` it also has ``map``: the map the session plans on now
+    (a ``grid`` with ``cells_base64``, obstacles inflated by its ``robot_radius``).
+    """
 
     id: str
     map_version: int
@@ -506,6 +510,7 @@ class SessionInfo(TypedDict):
     updates_applied: int
     replans: int
     improvements: int
+    map: NotRequired[Optional[MapSpec]]
 
 
 class UpdateResult(TypedDict):
