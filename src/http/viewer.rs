@@ -1,8 +1,11 @@
 //! The browser viewer at `/viewer`: a page, its script and stylesheet
 //! (`viewer/*`, plain files embedded in the binary like `/docs`, so the page
 //! needs no internet access), and the example plan requests it offers: the
-//! repository's `examples/*.json` and the bundled nav2 maps as `image`
-//! requests.
+//! repository's `examples/*.json`, the bundled nav2 maps as `image`
+//! requests, and `turtlebot`, the session `rrtformer sim --scenario
+//! turtlebot` opens (built by the sim's own scenario code, so the page's
+//! TurtleBot button and the sim cannot drift apart), with the scenario's
+//! moving box, speed and tick in its list entry.
 
 use std::sync::LazyLock;
 
@@ -25,6 +28,96 @@ pub const APP_CSS: &[u8] = include_bytes!("viewer/app.css");
 
 /// An example plan request (`name`, summary, request JSON text).
 type Example = (&'static str, &'static str, String);
+
+/// The seed of the `turtlebot` example: the first episode of `rrtformer
+/// sim --scenario turtlebot`.
+pub const TURTLEBOT_SEED: u64 = 0;
+
+/// The `turtlebot` example: the sim's session body for its scenario of
+/// [`TURTLEBOT_SEED`] (map with the box at tick 0, start, goal, the sim's
+/// planner and budgets) and the scenario's motion. `None` if the sim could
+/// not build it (it always can: the scenario needs no file).
+fn turtlebot_example() -> Option<(String, ScenarioInfo)> {
+    use crate::sim::episode::{session_body, SessionOptions};
+    use crate::sim::scenarios::{Scenario, ScenarioKind};
+    use crate::sim::world::Shape;
+    let kind = ScenarioKind::Turtlebot;
+    let s = Scenario::build(kind, TURTLEBOT_SEED, std::path::Path::new(".")).ok()?;
+    let body = session_body(
+        &s.world,
+        s.start,
+        s.goal,
+        s.seed,
+        &SessionOptions::default(),
+    );
+    let movers = s
+        .world
+        .movers()
+        .iter()
+        .map(|m| {
+            let (shape, half, radius) = match m.shape {
+                Shape::Box { half } => ("box", Some(half), None),
+                Shape::Circle { radius } => ("circle", None, Some(radius)),
+            };
+            MoverInfo {
+                shape,
+                half,
+                radius,
+                centre: m.centre,
+                velocity: m.velocity,
+            }
+        })
+        .collect();
+    let info = ScenarioInfo {
+        name: kind.name(),
+        seed: s.seed,
+        speed: s.speed,
+        dt: s.dt,
+        max_ticks: s.max_ticks,
+        robot_radius: s.world.robot_radius(),
+        movers,
+    };
+    Some((body.to_string(), info))
+}
+
+/// A moving-obstacle scenario of `rrtformer sim`: what the page needs to
+/// run it as the sim does (`src/sim`).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct ScenarioInfo {
+    /// The sim's name for it (`rrtformer sim --scenario`).
+    pub name: &'static str,
+    /// Its seed.
+    pub seed: u64,
+    /// Robot speed, world units per second.
+    pub speed: f64,
+    /// Simulated seconds per tick.
+    pub dt: f64,
+    /// Ticks after which the sim gives up.
+    pub max_ticks: u64,
+    /// Robot radius (the true map's obstacles are inflated by it).
+    pub robot_radius: f64,
+    /// The moving obstacles at tick 0 (their cells are blocked in the
+    /// example's map).
+    pub movers: Vec<MoverInfo>,
+}
+
+/// A moving obstacle: it moves at `velocity`, bounces off the static map
+/// and the border, and waits for the robot (`src/sim/world.rs`).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct MoverInfo {
+    /// `box` or `circle`.
+    pub shape: &'static str,
+    /// A box's half width and half height.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub half: Option<[f64; 2]>,
+    /// A circle's radius.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Its centre at tick 0.
+    pub centre: [f64; 2],
+    /// World units per second.
+    pub velocity: [f64; 2],
+}
 
 /// A nav2 map (PGM + YAML, `assets/maps/nav2/`) as an `image` plan
 /// request, with the start and goal of its first `nav2-real` scene.
@@ -59,7 +152,7 @@ fn nav2_request(pgm: &[u8], yaml: &str) -> String {
 /// Every example, built once, with its list entry (the body is shared,
 /// not copied, by every answer).
 static EXAMPLES: LazyLock<Vec<(ExampleInfo, Bytes)>> = LazyLock::new(|| {
-    examples_text()
+    let mut all: Vec<(ExampleInfo, Bytes)> = examples_text()
         .into_iter()
         .map(|(name, summary, text)| {
             let dimension = dimension_of(&text);
@@ -67,10 +160,21 @@ static EXAMPLES: LazyLock<Vec<(ExampleInfo, Bytes)>> = LazyLock::new(|| {
                 name,
                 summary,
                 dimension,
+                scenario: None,
             };
             (info, Bytes::from(text))
         })
-        .collect()
+        .collect();
+    if let Some((text, scenario)) = turtlebot_example() {
+        let info = ExampleInfo {
+            name: "turtlebot",
+            summary: "the paper's TurtleBot world (rrtformer sim --scenario turtlebot, seed 0)",
+            dimension: 2,
+            scenario: Some(scenario),
+        };
+        all.push((info, Bytes::from(text)));
+    }
+    all
 });
 
 /// Every example's name, summary and request JSON.
@@ -155,6 +259,10 @@ pub struct ExampleInfo {
     pub summary: &'static str,
     /// 2 or 3.
     pub dimension: usize,
+    /// For a sim scenario's session (`turtlebot`): its moving obstacles,
+    /// speed and tick.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<ScenarioInfo>,
 }
 
 /// `GET /viewer/examples` body.
@@ -249,5 +357,32 @@ mod tests {
             assert_eq!(dimension_of(&text), dim, "{name}");
             assert_eq!(req.start.coords(dim).len(), dim);
         }
+    }
+
+    #[test]
+    fn the_turtlebot_example_is_the_sims_first_episode() {
+        use crate::sim::scenarios::{Scenario, ScenarioKind};
+        let (text, info) = turtlebot_example().expect("the scenario builds");
+        let req: PlanRequest = serde_json::from_str(&text).unwrap();
+        let s = Scenario::build(
+            ScenarioKind::Turtlebot,
+            TURTLEBOT_SEED,
+            std::path::Path::new("."),
+        )
+        .unwrap();
+        assert_eq!(req.start.coords(2), s.start.to_vec());
+        assert_eq!(req.goal.coords(2), s.goal.to_vec());
+        assert_eq!(req.params.replan_time_ms, Some(50.0));
+        assert_eq!((info.speed, info.dt, info.movers.len()), (0.25, 0.1, 1));
+        let m = &info.movers[0];
+        assert_eq!((m.shape, m.half), ("box", Some([0.2, 0.2])));
+        assert_eq!(m.centre, s.world.movers()[0].centre);
+        // Listed with its scenario, and served.
+        let listed = EXAMPLES
+            .iter()
+            .find(|(i, _)| i.name == "turtlebot")
+            .unwrap();
+        assert!(listed.0.scenario.is_some());
+        assert_eq!(listed.1, Bytes::from(text));
     }
 }

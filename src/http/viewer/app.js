@@ -28,6 +28,9 @@ const S = {
   session: null, // {id, ws, seq, robot, goal, mapVersion, pushed, latencies, lastSent}
   box: null, // moving box {cells:Set, timer}
   timings: {},
+  mapTransfer: null, // how the last plan sent its map (stored id or inline)
+  examples: [], // GET /viewer/examples entries
+  scenario: null, // the TurtleBot scenario while it runs, see startScenario
   errors: [],
   lastMove: 0,
   treeFull: true,
@@ -264,6 +267,8 @@ async function decodeMap(m, params) {
 function mk(map) {
   map.base = map.cls.slice();
   map.edited = false;
+  map.version = 0; // bumped by each local edit (plan mode)
+  map.wire = null; // its stored form, see mapWire
   map.image = document.createElement("canvas");
   map.image.width = map.w; map.image.height = map.h;
   return map;
@@ -376,6 +381,7 @@ function draw() {
     S.path.forEach((p, i) => { const q = w2s(p[0], p[1]); i ? ctx.lineTo(q[0], q[1]) : ctx.moveTo(q[0], q[1]); });
     ctx.strokeStyle = "#dc2626"; ctx.lineWidth = 2.5; ctx.lineJoin = "round"; ctx.stroke();
   }
+  if (S.scenario || S.lastScenario) drawScenario(S.scenario || S.lastScenario);
   if (S.box && S.box.rect) {
     const [bx, by, bw, bh] = S.box.rect, p = w2s(bx, by + bh);
     ctx.strokeStyle = "#f59e0b"; ctx.lineWidth = 2; ctx.strokeRect(p[0], p[1], bw * S.view.s, bh * S.view.s);
@@ -476,6 +482,7 @@ function chart(hist, tmax) {
 async function loadExamples() {
   try {
     const r = await api("GET", "/viewer/examples");
+    S.examples = r.examples || [];
     const sel = $("example");
     for (const e of r.examples || []) {
       const o = document.createElement("option");
@@ -514,6 +521,7 @@ async function loadRequest(req, label) {
     mapJson = stored.map;
   }
   const map = await decodeMap(mapJson, req.params);
+  S.lastScenario = null;
   S.request = req;
   S.map = map;
   S.z = 0;
@@ -584,10 +592,116 @@ function updateZ() {
   $("zVal").textContent = `k = ${S.z}, z = ${(m.oz + (S.z + 0.5) * m.res).toFixed(3)}`;
 }
 
+// ----------------------------------------------------------- stored maps
+// The page stores the map once (PUT /v1/maps/{id}, the id derived from the
+// map's JSON) and plans by {"id", "digest"}: a 2 MB map travels once, not
+// with every plan. It uploads again when the map changes (a drawn edit, another
+// file), and when the service answers MAP_NOT_FOUND (evicted, restarted) or
+// MAP_CHANGED (replaced), then retries once; a refused PUT (e.g. 413) falls back
+// to sending the map inline.
+
+const hex = (bytes) => Array.from(bytes, (b) => b.toString(16).padStart(2, "0")).join("");
+
+// The map id of a map's JSON text: SHA-256 where the page is a secure context
+// (localhost is one), else a 64-bit FNV-1a. The digest sent with each plan
+// makes even a weak id safe: a map stored over ours answers MAP_CHANGED.
+async function mapId(text) {
+  if (globalThis.crypto && crypto.subtle) {
+    const d = await crypto.subtle.digest("SHA-256", new TextEncoder().encode(text));
+    return { id: "viewer-" + hex(new Uint8Array(d).subarray(0, 16)), strong: true };
+  }
+  let a = 0x811c9dc5, b = 0x050c5d1f;
+  for (let i = 0; i < text.length; i++) {
+    const c = text.charCodeAt(i);
+    a = Math.imul(a ^ c, 0x01000193); b = Math.imul(b ^ c, 0x01000193) ^ (a >>> 15);
+  }
+  return { id: "viewer-" + (a >>> 0).toString(16).padStart(8, "0") + (b >>> 0).toString(16).padStart(8, "0"), strong: false };
+}
+
+// The wire form of the current map (recomputed only when the map changed).
+async function mapWire() {
+  const m = S.map;
+  if (m.wire && m.wire.version === m.version) return m.wire;
+  const json = m.edited ? mapAsGrid(m) : S.request.map;
+  const text = JSON.stringify(json);
+  m.wire = Object.assign({ version: m.version, json, text, digest: null, inline: false, refusal: null }, await mapId(text));
+  return m.wire;
+}
+
+// Stores the map unless it is there; returns the bytes uploaded. With a
+// SHA-256 id, a map stored under it earlier (another visit, another tab) is
+// taken as is.
+async function storeMap(w, force) {
+  if (w.strong && !force) {
+    try {
+      const info = await api("GET", "/v1/maps/" + encodeURIComponent(w.id));
+      w.digest = info.digest;
+      return 0;
+    } catch (e) { if (!e.problem || e.problem.status !== 404) throw e; }
+  }
+  const info = await api("PUT", "/v1/maps/" + encodeURIComponent(w.id), w.text);
+  w.digest = info.digest;
+  log(`stored the map as ${w.id} (${(w.text.length / 1024).toFixed(0)} KB)`);
+  return w.text.length;
+}
+
+// What goes in the request's "map", and how it went (for the statistics).
+async function mapForRequest(force) {
+  const src = S.request.map;
+  if (!S.map.edited && src && src.id && !src.format) return { map: src, how: { mode: "stored", id: src.id, from: "the request", bytes: 0 } };
+  const w = await mapWire();
+  const inline = () => ({ map: w.json, how: { mode: "inline", refusal: w.refusal, bytes: w.text.length } });
+  if (w.inline) return inline();
+  let uploaded = 0;
+  if (!w.digest || force) {
+    try { uploaded = await storeMap(w, force); } catch (e) {
+      const p = e.problem;
+      if (p && p.status === 401) throw e; // the key is wrong: an inline plan would fail the same way
+      w.inline = true;
+      w.refusal = p ? `${p.code} (${p.status})` : String(e.message || e);
+      log("PUT /v1/maps refused: " + w.refusal + "; sending the map inline");
+      return inline();
+    }
+  }
+  return { map: { id: w.id, digest: w.digest }, how: { mode: "stored", id: w.id, uploaded: uploaded > 0, bytes: uploaded } };
+}
+
+// POSTs req (to /v1/plan or /v1/sessions) with the map by id where it can.
+async function sendWithMap(req, path) {
+  let sent = await mapForRequest(false);
+  const post = async () => {
+    req.map = sent.map;
+    const body = JSON.stringify(req);
+    return { resp: await api("POST", path, body), body, how: sent.how };
+  };
+  try { return await post(); } catch (e) {
+    const code = e.problem && e.problem.code;
+    const retry = (code === "MAP_NOT_FOUND" || code === "MAP_CHANGED") && sent.how.mode === "stored" && !sent.how.from;
+    if (!retry) throw e;
+    log(code + ": uploading the map again and retrying");
+    sent = await mapForRequest(true);
+    sent.how.retried = code;
+    return await post();
+  }
+}
+
+function describeMap(how) {
+  if (how.mode === "inline") return `inline, ${(how.bytes / 1024).toFixed(0)} KB` + (how.refusal ? ` (PUT refused: ${how.refusal})` : "");
+  if (how.from) return `stored id ${how.id} (from ${how.from})`;
+  return `stored id ${how.id}, ` + (how.uploaded ? `uploaded now (${(how.bytes / 1024).toFixed(0)} KB)` : "already stored (0 KB)") +
+    (how.retried ? `, after ${how.retried}` : "");
+}
+
+function mapRows(how) {
+  S.mapTransfer = how;
+  return [["map sent", describeMap(how)], ["map bytes sent (KB)", how.bytes / 1024]];
+}
+
 // -------------------------------------------------------------- planning
+// The request from the page's fields; its map is set by sendWithMap.
 function buildRequest() {
   const req = Object.assign({}, S.request);
-  if (S.map.edited) req.map = mapAsGrid(S.map);
+  delete req.map;
   delete req.planner_id;
   req.planner = $("planner").value || "rrt_star";
   req.start = S.start.slice();
@@ -613,8 +727,7 @@ async function plan() {
   status("planning …");
   $("planBtn").disabled = true;
   try {
-    const body = JSON.stringify(req);
-    const resp = await api("POST", "/v1/plan", body);
+    const { resp, body, how } = await sendWithMap(req, "/v1/plan");
     const t1 = performance.now();
     S.lastResponse = resp;
     S.path = resp.path || [];
@@ -624,7 +737,8 @@ async function plan() {
     draw();
     const t2 = performance.now();
     S.timings.request_ms = t1 - t0; S.timings.draw_ms = t2 - t1; S.timings.body_bytes = body.length;
-    showStats(resp, [["round trip (ms)", t1 - t0], ["request body (KB)", body.length / 1024]]);
+    S.timings.map_bytes = how.bytes;
+    showStats(resp, [["round trip (ms)", t1 - t0], ["request body (KB)", body.length / 1024]].concat(mapRows(how)));
     status(`${resp.status}${resp.status !== "solved" ? " (nav2 error code " + resp.nav2_error_code + ")" : ""}: ${S.path.length} path points, round trip ${(t1 - t0).toFixed(0)} ms`);
     log(`plan ${resp.status} cost ${fmt(resp.cost)} in ${(t1 - t0).toFixed(0)} ms`);
   } catch (e) {
@@ -650,10 +764,12 @@ async function createSession() {
   if (rt) req.params.replan_time_ms = Number(rt);
   try {
     status("creating a session …");
-    const r = await api("POST", "/v1/sessions", req);
+    const { resp: r, how } = await sendWithMap(req, "/v1/sessions");
+    log("session map: " + describeMap(how));
     $("sessionId").value = r.id;
-    follow(r.id, { robot: req.start, goal: req.goal, plan: r.plan, map_version: r.map_version });
-  } catch (e) { showError(e.problem || { code: "FETCH", detail: String(e.message || e) }); status("session not created"); }
+    follow(r.id, { robot: req.start, goal: req.goal, plan: r.plan, map_version: r.map_version }, S.map.format === "obstacles");
+    return true;
+  } catch (e) { showError(e.problem || { code: "FETCH", detail: String(e.message || e) }); status("session not created"); return false; }
 }
 
 async function openSession() {
@@ -661,20 +777,47 @@ async function openSession() {
   if (!id) return;
   showError(null);
   try {
-    const info = await api("GET", "/v1/sessions/" + encodeURIComponent(id));
+    // ?include=map: the session's current map (after every client's
+    // updates), drawn instead of whatever this page had loaded.
+    const info = await api("GET", "/v1/sessions/" + encodeURIComponent(id) + "?include=map");
+    if (info.map) await showSessionMap(info, id);
     follow(id, info);
   } catch (e) { showError(e.problem || { code: "FETCH", detail: String(e.message || e) }); }
 }
 
+// The map a session returned (a grid: 100 blocked, inflated by the session's
+// robot_radius; 1–98 costs) as the page's map; values read with threshold 99
+// so that costs stay costs.
+async function showSessionMap(info, id) {
+  const params = { occupied_threshold: 99 };
+  const map = await decodeMap(info.map, params);
+  S.lastScenario = null;
+  S.request = { map: info.map, start: point(info.robot), goal: point(info.goal), params };
+  S.map = map;
+  S.start = point(info.robot); S.goal = point(info.goal);
+  S.z = map.dim === 3 && S.start ? Math.max(0, Math.min(map.d - 1, Math.floor((S.start[2] - map.oz) / map.res))) : 0;
+  $("zRow").hidden = map.dim !== 3;
+  $("z").max = String(map.d - 1); $("z").value = String(S.z);
+  renderMapImage();
+  fit();
+  updateZ();
+  $("example").value = "";
+  $("mapInfo").textContent = `session ${id.slice(0, 8)}…: its map at version ${info.map_version}, ${map.w} × ${map.h}${map.dim === 3 ? " × " + map.d : ""} cells at ${map.res}, obstacles as the planner sees them (inflated by the session's robot_radius)`;
+  log(`drew session ${id}'s map (version ${info.map_version})`);
+}
+
 function closeWs() {
   stopBox();
+  stopScenario();
   if (S.session && S.session.ws) { S.session.closing = true; S.session.ws.close(); }
   S.session = null;
 }
 
-function follow(id, info) {
+// geom: the session takes obstacles updates (an obstacles map); a session
+// opened by id is found out when the service refuses a patch.
+function follow(id, info, geom) {
   closeWs();
-  const ses = { id, seq: 0, robot: point(info.robot), goal: point(info.goal), mapVersion: info.map_version, pushed: 0, latencies: [], lastSent: null, ws: null, plans: [] };
+  const ses = { id, seq: 0, robot: point(info.robot), goal: point(info.goal), mapVersion: info.map_version, pushed: 0, latencies: [], lastSent: null, ws: null, plans: [], geom: !!geom, waiter: null };
   S.session = ses;
   if (info.plan) { S.path = info.plan.path || []; S.tree = []; showStats(info.plan); }
   const ws = new WebSocket(wsUrl(id));
@@ -704,8 +847,9 @@ function onStream(ses, msg) {
     }
     S.path = p.path || [];
     S.tree = p.tree || [];
-    if (S.path.length) ses.robot = S.path[0].slice();
+    if (S.path.length && !S.scenario) ses.robot = S.path[0].slice();
     S.lastResponse = p;
+    if (S.scenario) scenarioPlan(S.scenario, msg, now);
     ses.plans.push({ reason: msg.reason, map_version: msg.map_version, path: S.path, latency_ms: lat });
     if (ses.plans.length > 50) ses.plans.shift();
     showStats(p, [["reason", msg.reason ?? "(stream opened)"], ["map version", msg.map_version]].concat(lat != null ? [["re-plan latency (ms)", lat]] : []));
@@ -716,11 +860,19 @@ function onStream(ses, msg) {
   } else if (msg.type === "ack") {
     if (!msg.replanned && ses.lastSent && ses.lastSent.seq === msg.seq) ses.lastSent.done = true;
     ses.mapVersion = msg.map_version;
-    log(`ack ${msg.seq} v${msg.map_version}${msg.replanned ? " re-planning" : " (plan kept)"}`);
+    if (!S.scenario) log(`ack ${msg.seq} v${msg.map_version}${msg.replanned ? " re-planning" : " (plan kept)"}`);
+    if (ses.waiter && ses.waiter.seq === msg.seq) { ses.waiter.ack = msg; ses.waiter.check(); }
   } else if (msg.type === "error") {
-    showError({ code: msg.code, detail: msg.detail, title: "stream update refused (seq " + msg.seq + ")" });
     if (ses.lastSent && ses.lastSent.seq === msg.seq) ses.lastSent.done = true;
     log(`error ${msg.seq} ${msg.code}`);
+    if (ses.waiter && ses.waiter.seq === msg.seq) { ses.waiter.fail(msg); return; } // the scenario decides
+    if (msg.code === "INVALID_UPDATE" && /geometric/.test(msg.detail || "") && !ses.geom) {
+      // opened by id on an obstacles map: draw with shapes from now on
+      ses.geom = true;
+      status("this session's map is geometric: drawing now sends obstacles updates; draw again");
+      return;
+    }
+    showError({ code: msg.code, detail: msg.detail, title: "stream update refused (seq " + msg.seq + ")" });
   }
 }
 
@@ -731,16 +883,28 @@ function sessionStats() {
   const med = l.length ? l[Math.floor((l.length - 1) / 2)] : null;
   const last = ses.latencies.length ? ses.latencies[ses.latencies.length - 1] : null;
   el.innerHTML = `<h2>Session</h2>re-plan latency (update sent → plan drawn): last <b>${fmt(last, 1)}</b> ms, median <b>${fmt(med, 1)}</b> ms, max <b>${fmt(l[l.length - 1], 1)}</b> ms over ${l.length}; plans pushed ${ses.pushed}; map version ${ses.mapVersion}`;
+  const sc = S.scenario || S.lastScenario;
+  if (sc) {
+    const reasons = Object.entries(sc.reasons).map(([k, v]) => `${k} ${v}`).join(", ") || "none yet";
+    const p = document.createElement("p");
+    p.id = "scenarioStats";
+    p.textContent = `TurtleBot: tick ${sc.tick} (${(sc.tick * sc.spec.dt).toFixed(1)} s simulated), travelled ${sc.travelled.toFixed(2)} m, ` +
+      `${(Math.hypot(sc.goal[0] - sc.robot[0], sc.goal[1] - sc.robot[1])).toFixed(2)} m to the goal; re-plans by reason: ${reasons}; stale plans ${sc.stale}` + (sc.done ? `; ${sc.done}` : "");
+    el.append(p);
+  }
   $("sessionInfo").textContent = "session " + ses.id;
 }
 
+// Sends updates (256 a message at most); returns the last message's seq.
 function send(ses, updates) {
-  if (!ses || !ses.ws || ses.ws.readyState !== 1 || !updates.length) return;
+  if (!ses || !ses.ws || ses.ws.readyState !== 1 || !updates.length) return null;
+  let seq = null;
   for (let i = 0; i < updates.length; i += 256) {
-    const seq = ++ses.seq;
+    seq = ++ses.seq;
     ses.lastSent = { seq, t0: performance.now(), done: false };
     ses.ws.send(JSON.stringify({ seq, updates: updates.slice(i, i + 256) }));
   }
+  return seq;
 }
 
 // Cells (index → ROS value) as map_patch rectangles: row runs of one value,
@@ -790,7 +954,7 @@ function shapesFor(cells) {
 function sendCells(cells) {
   if (!cells.size) return;
   const ses = S.session;
-  if (S.map.format === "obstacles") send(ses, shapesFor(cells));
+  if (ses && ses.geom) send(ses, shapesFor(cells));
   else send(ses, patches(cells));
 }
 
@@ -799,6 +963,7 @@ function sendCells(cells) {
 function startBox() {
   if (!S.session || !S.map) return status("open a session first");
   if (S.box) return stopBox();
+  if (S.scenario) return status("the TurtleBot scenario moves its own box");
   const m = S.map, path = S.path;
   if (!path.length) return status("no path to cross");
   let mid = path[Math.floor(path.length / 2)];
@@ -811,7 +976,7 @@ function startBox() {
   const B = Math.max(2, Math.min(20, Math.round(Math.min(m.w, m.h) / 10)));
   const span = 3 * B * m.res, steps = 6 * B;
   const k = S.z;
-  const box = { cells: new Set(), step: 0, rect: null, timer: null, geom: m.format === "obstacles" };
+  const box = { cells: new Set(), step: 0, rect: null, timer: null, geom: S.session.geom };
   S.box = box;
   $("movingBox").classList.add("active");
   const tick = () => {
@@ -854,6 +1019,213 @@ function stopBox() {
   requestDraw();
 }
 
+// ---------------------------------------------------- TurtleBot scenario
+// `rrtformer sim --scenario turtlebot` from the page: the world the sim
+// builds (the `turtlebot` example: map with the box at tick 0, start, goal,
+// the sim's planner and budgets; its list entry has the box's motion, the
+// robot's speed and the tick), a session on it, and the sim's tick
+// (src/sim/mod.rs): (1) move the box (it bounces off walls and the map's
+// border and waits for the robot, src/sim/world.rs); (2) send its changed
+// cells and the robot's position in one message; (3) wait for the ack and,
+// when it says replanned, for the plan it promises; (4) move the robot
+// speed·dt along the newest plan that starts where it was last reported.
+// One tick per dt of real time (× the speed-up), until the goal.
+const SAME_POINT = 1e-6; // as src/sim/episode.rs
+const MAX_WAIT_TICKS = 10; // as src/sim/world.rs: then the box turns round
+
+function shapeHalf(mv) { return mv.shape === "box" ? mv.half : [mv.radius, mv.radius]; }
+function shapeDistance(mv, c, p) {
+  if (mv.shape === "box") return Math.hypot(Math.max(Math.abs(p[0] - c[0]) - mv.half[0], 0), Math.max(Math.abs(p[1] - c[1]) - mv.half[1], 0));
+  return Math.max(Math.hypot(p[0] - c[0], p[1] - c[1]) - mv.radius, 0);
+}
+// The cells whose centre lies inside or on the shape at c (flat indices).
+function rasterise(m, mv, c) {
+  const h = shapeHalf(mv), out = [];
+  const i0 = Math.max(0, Math.ceil((c[0] - h[0] - m.ox) / m.res - 0.5)), i1 = Math.min(m.w - 1, Math.floor((c[0] + h[0] - m.ox) / m.res - 0.5));
+  const j0 = Math.max(0, Math.ceil((c[1] - h[1] - m.oy) / m.res - 0.5)), j1 = Math.min(m.h - 1, Math.floor((c[1] + h[1] - m.oy) / m.res - 0.5));
+  for (let j = j0; j <= j1; j++) for (let i = i0; i <= i1; i++) {
+    if (shapeDistance(mv, c, [m.ox + (i + 0.5) * m.res, m.oy + (j + 0.5) * m.res]) <= 0) out.push(j * m.w + i);
+  }
+  return out;
+}
+function fits(sc, mv, c) {
+  const m = S.map, h = shapeHalf(mv);
+  if (c[0] - h[0] < m.ox || c[1] - h[1] < m.oy || c[0] + h[0] > m.ox + m.w * m.res || c[1] + h[1] > m.oy + m.h * m.res) return false;
+  return rasterise(m, mv, c).every((i) => !sc.wall[i]);
+}
+// Moves every box one tick; returns the changed cells (index → ROS value).
+function stepMovers(sc) {
+  const m = S.map, dt = sc.spec.dt, margin = sc.spec.robot_radius + 2 * m.res;
+  for (const mv of sc.movers) {
+    const [vx, vy] = mv.velocity;
+    const choice = [[vx, vy], [-vx, vy], [vx, -vy], [-vx, -vy]].map((v) => [v, [mv.centre[0] + v[0] * dt, mv.centre[1] + v[1] * dt]]).find(([, c]) => fits(sc, mv, c));
+    if (!choice) continue; // boxed in: stay
+    const [v, next] = choice;
+    mv.velocity = v;
+    if (shapeDistance(mv, next, sc.robot) > margin) { mv.centre = next; mv.waited = 0; }
+    else if (++mv.waited >= MAX_WAIT_TICKS) { mv.velocity = [-v[0], -v[1]]; mv.waited = 0; }
+  }
+  const now = new Set();
+  for (const mv of sc.movers) for (const i of rasterise(m, mv, mv.centre)) now.add(i);
+  const cells = new Map();
+  for (const i of sc.cells) if (!now.has(i)) { cells.set(i, 0); m.cls[i] = m.base[i]; }
+  for (const i of now) if (!sc.cells.has(i)) { cells.set(i, 100); m.cls[i] = DRAWN; }
+  sc.cells = now;
+  return cells;
+}
+
+// Walks len along path from the point of it nearest `from` (src/sim/episode.rs
+// advance and rest_of): the new position, and the rest of the path from it.
+function advanceAlong(path, from, len) {
+  let best = [Infinity, 0, from];
+  for (let i = 0; i + 1 < path.length; i++) {
+    const a = path[i], b = path[i + 1], d = [b[0] - a[0], b[1] - a[1]], l2 = d[0] * d[0] + d[1] * d[1];
+    const t = l2 > 0 ? Math.min(1, Math.max(0, ((from[0] - a[0]) * d[0] + (from[1] - a[1]) * d[1]) / l2)) : 0;
+    const q = [a[0] + t * d[0], a[1] + t * d[1]], dq = Math.hypot(q[0] - from[0], q[1] - from[1]);
+    if (dq < best[0]) best = [dq, i, q];
+  }
+  const ways = (best[0] > SAME_POINT ? [best[2]] : []).concat(path.slice(best[1] + 1));
+  let cur = from, left = len, k = 0;
+  for (; k < ways.length; k++) {
+    const w = ways[k], l = Math.hypot(w[0] - cur[0], w[1] - cur[1]);
+    if (l <= left) { left -= l; cur = w; continue; }
+    const t = left / l;
+    cur = [cur[0] + t * (w[0] - cur[0]), cur[1] + t * (w[1] - cur[1])];
+    break;
+  }
+  const rest = [cur].concat(ways.slice(k).filter((p) => Math.hypot(p[0] - cur[0], p[1] - cur[1]) > SAME_POINT));
+  return { robot: cur, rest, travelled: Math.hypot(cur[0] - from[0], cur[1] - from[1]) };
+}
+
+const startsAt = (path, p) => path.length > 0 && Math.hypot(path[0][0] - p[0], path[0][1] - p[1]) <= SAME_POINT;
+
+// A pushed plan while the scenario runs: the newest one that starts where
+// the robot was last reported is the one to follow (a late plan for an
+// earlier position is stale, as in the sim).
+function scenarioPlan(sc, msg, now) {
+  const p = msg.plan || {}, path = p.path || [];
+  const fresh = p.status !== "solved" || startsAt(path, sc.reported);
+  if (fresh) { sc.follow = p.status === "solved" ? path.map((q) => q.slice(0, 2)) : []; sc.followVersion = msg.map_version; }
+  else sc.stale++;
+  if (msg.reason) sc.reasons[msg.reason] = (sc.reasons[msg.reason] || 0) + 1;
+  const w = S.session && S.session.waiter;
+  if (w && fresh) { w.fresh.push({ v: msg.map_version, t: now }); w.check(); }
+}
+
+// Sends one tick's message and waits for its answer (the sim's step 3).
+function tickAnswer(ses, updates) {
+  return new Promise((resolve) => {
+    const seq = send(ses, updates);
+    if (seq == null) return resolve({ error: { code: "STREAM_CLOSED", detail: "the session's stream is not open" } });
+    const t0 = performance.now();
+    const w = { seq, ack: null, fresh: [], done: false };
+    const finish = (r) => { if (w.done) return; w.done = true; clearTimeout(w.timer); if (ses.waiter === w) ses.waiter = null; resolve(r); };
+    w.check = () => {
+      if (!w.ack) return;
+      if (!w.ack.replanned) return finish({ replanned: false, ms: performance.now() - t0 });
+      const f = w.fresh.find((x) => x.v >= w.ack.map_version);
+      if (f) finish({ replanned: true, ms: f.t - t0 });
+    };
+    w.fail = (msg) => finish({ error: msg });
+    w.timer = setTimeout(() => finish({ error: { code: "TIMEOUT", detail: `no answer to tick ${seq} in 10 s` } }), 10000);
+    ses.waiter = w;
+  });
+}
+
+async function startScenario() {
+  if (S.scenario) return stopScenario("stopped");
+  const ex = S.examples.find((e) => e.name === "turtlebot" && e.scenario);
+  if (!ex) return status("the service offers no turtlebot scenario (GET /viewer/examples)");
+  stopBox();
+  $("example").value = "turtlebot";
+  await chooseExample("turtlebot");
+  if (!S.map || S.map.format !== "grid") return;
+  const m = S.map, spec = ex.scenario;
+  const sc = {
+    spec, movers: spec.movers.map((mv) => Object.assign({}, mv, { centre: mv.centre.slice(), velocity: mv.velocity.slice(), waited: 0 })),
+    wall: null, cells: new Set(), robot: S.start.slice(), start: S.start.slice(), goal: S.goal.slice(), reported: S.start.slice(),
+    follow: [], followVersion: 0, tick: 0, travelled: 0, trail: [S.start.slice()], reasons: {}, stale: 0, reached: false, running: true, timer: null, latencies: [],
+  };
+  // The example's map holds the box at tick 0: the static map is the rest.
+  const boxCells = new Set();
+  for (const mv of sc.movers) for (const i of rasterise(m, mv, mv.centre)) boxCells.add(i);
+  sc.wall = new Uint8Array(m.w * m.h);
+  for (let i = 0; i < sc.wall.length; i++) sc.wall[i] = m.base[i] >= OCC && !boxCells.has(i) ? 1 : 0;
+  for (const i of boxCells) { m.base[i] = FREE; m.cls[i] = DRAWN; }
+  sc.cells = boxCells;
+  renderMapImage();
+  if (!(await createSession())) return;
+  const ses = S.session;
+  // The ticks go over the stream: wait for it to open and send the plan.
+  for (let t = 0; !(ses.ws && ses.ws.readyState === 1 && ses.pushed >= 1); t += 20) {
+    if (S.session !== ses || t > 10000) return status("TurtleBot scenario: the session's stream did not open");
+    await new Promise((r) => setTimeout(r, 20));
+  }
+  sc.follow = S.path.map((q) => q.slice(0, 2));
+  S.scenario = sc;
+  $("turtlebot").classList.add("active");
+  log(`TurtleBot scenario (seed ${spec.seed}): robot ${spec.speed} m/s, tick ${spec.dt} s`);
+  const tick = async () => {
+    if (S.scenario !== sc || S.session !== ses || !sc.running) return;
+    const t0 = performance.now();
+    const cells = stepMovers(sc); // (1)
+    const updates = patches(cells).concat([{ type: "robot", position: sc.robot.slice() }]); // (2)
+    sc.reported = sc.robot.slice();
+    let ans = await tickAnswer(ses, updates); // (3)
+    for (let retry = 1; ans.error && (ans.error.code === "RATE_LIMITED" || ans.error.code === "OVERLOADED") && retry <= 20; retry++) {
+      await new Promise((r) => setTimeout(r, 20 * retry)); // nothing was applied: send it again
+      ans = await tickAnswer(ses, updates);
+    }
+    if (S.scenario !== sc) return;
+    if (ans.error) { showError({ code: ans.error.code, detail: ans.error.detail, title: "TurtleBot scenario stopped" }); return stopScenario("stopped by an error"); }
+    if (ans.replanned) sc.latencies.push(ans.ms);
+    if (sc.follow.length >= 2 || (sc.follow.length === 1 && !startsAt(sc.follow, sc.robot))) { // (4)
+      const a = advanceAlong(sc.follow, sc.robot, spec.speed * spec.dt);
+      sc.robot = a.robot; sc.follow = a.rest; sc.travelled += a.travelled;
+      sc.trail.push(sc.robot.slice());
+      S.path = sc.follow;
+    }
+    ses.robot = sc.robot.slice();
+    sc.tick++;
+    sc.reached = Math.hypot(sc.robot[0] - sc.goal[0], sc.robot[1] - sc.goal[1]) <= SAME_POINT;
+    renderMapImage();
+    sessionStats();
+    requestDraw();
+    if (sc.reached) return stopScenario(`reached the goal in ${sc.tick} ticks (${(sc.tick * spec.dt).toFixed(1)} s simulated), ${sc.travelled.toFixed(2)} m`);
+    if (sc.tick >= spec.max_ticks) return stopScenario(`gave up after ${sc.tick} ticks`);
+    const scale = Math.max(1, Math.min(4, Number($("simScale").value) || 1));
+    sc.timer = setTimeout(tick, Math.max(0, (spec.dt * 1000) / scale - (performance.now() - t0)));
+  };
+  tick();
+}
+
+function stopScenario(why) {
+  const sc = S.scenario;
+  if (!sc) return;
+  sc.running = false;
+  clearTimeout(sc.timer);
+  $("turtlebot").classList.remove("active");
+  if (why) { status("TurtleBot scenario: " + why); log("TurtleBot scenario: " + why); }
+  sc.done = why || "stopped";
+  S.lastScenario = sc;
+  S.scenario = null;
+  requestDraw();
+}
+
+function drawScenario(sc) {
+  if (sc.trail.length > 1) {
+    ctx.beginPath();
+    sc.trail.forEach((p, i) => { const q = w2s(p[0], p[1]); i ? ctx.lineTo(q[0], q[1]) : ctx.moveTo(q[0], q[1]); });
+    ctx.strokeStyle = "#7c3aed"; ctx.lineWidth = 1.5; ctx.setLineDash([4, 3]); ctx.stroke(); ctx.setLineDash([]);
+  }
+  ctx.strokeStyle = "#f59e0b"; ctx.lineWidth = 2;
+  for (const mv of sc.movers) {
+    const h = shapeHalf(mv), p = w2s(mv.centre[0] - h[0], mv.centre[1] + h[1]);
+    if (mv.shape === "box") ctx.strokeRect(p[0], p[1], 2 * h[0] * S.view.s, 2 * h[1] * S.view.s);
+    else { const c = w2s(mv.centre[0], mv.centre[1]); ctx.beginPath(); ctx.arc(c[0], c[1], mv.radius * S.view.s, 0, 2 * Math.PI); ctx.stroke(); }
+  }
+}
+
 // ---------------------------------------------------------- interaction
 let drag = null;
 
@@ -892,7 +1264,7 @@ function flushStroke(stroke) {
   renderMapImage();
   requestDraw();
   if (S.session) sendCells(stroke.pending);
-  else S.map.edited = true;
+  else { S.map.edited = true; S.map.version++; } // a new map to store
   stroke.pending = new Map();
 }
 
@@ -943,6 +1315,7 @@ canvas.addEventListener("pointerup", (ev) => {
     const pt = S.map.dim === 3 ? [w[0], w[1], S.map.oz + (S.z + 0.5) * S.map.res] : [w[0], w[1]];
     if (S.session) {
       S.session.goal = pt;
+      if (S.scenario) S.scenario.goal = pt.slice(0, 2);
       send(S.session, [{ type: "goal", position: pt }]);
     } else if (S.next === "start") { S.start = pt; S.next = "goal"; }
     else { S.goal = pt; S.next = "start"; }
@@ -974,6 +1347,7 @@ $("z").addEventListener("input", (e) => { S.z = Number(e.target.value); updateZ(
 $("createSession").addEventListener("click", createSession);
 $("openSession").addEventListener("click", openSession);
 $("movingBox").addEventListener("click", startBox);
+$("turtlebot").addEventListener("click", startScenario);
 $("closeSession").addEventListener("click", async () => {
   const ses = S.session;
   if (!ses) return;
@@ -1002,7 +1376,18 @@ window.__viewer = {
   get start() { return S.start; },
   get goal() { return S.goal; },
   get timings() { return S.timings; },
+  get mapTransfer() { return S.mapTransfer; },
+  get scenario() {
+    const sc = S.scenario || S.lastScenario;
+    return sc && { running: !!S.scenario, tick: sc.tick, robot: sc.robot, start: sc.start, goal: sc.goal, travelled: sc.travelled, reasons: sc.reasons, reached: sc.reached, stale: sc.stale, latencies: sc.latencies, movers: sc.movers.map((m) => m.centre), done: sc.done || null };
+  },
   get errors() { return S.errors; },
+  cellAt(x, y) {
+    const m = S.map, c = m && cellAt(x, y);
+    if (!c) return null;
+    const v = m.cls[(S.z * m.h + c[1]) * m.w + c[0]];
+    return v === FREE ? "free" : v <= 252 ? "cost" : v === UNK ? "unknown" : "obstacle";
+  },
   worldToClient(x, y) { const r = canvas.getBoundingClientRect(), p = w2s(x, y); return [r.left + p[0], r.top + p[1]]; },
   chooseExample,
   ready: false,
