@@ -100,6 +100,7 @@ def main() -> None:
     )
     ap.add_argument("--threads", type=int, default=0, help="torch intra-op threads (0 = default)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--init", default=None, help="start from this checkpoint's weights (same config; a fresh schedule)")
     a = ap.parse_args()
 
     if a.threads:
@@ -116,6 +117,11 @@ def main() -> None:
     cfg.horizon, cfg.region_grid = a.horizon, a.region_grid
     cfg.guided = ds.guides is not None
     model = RRTformer(cfg)
+    if a.init:
+        init = torch.load(a.init, map_location="cpu", weights_only=False)
+        if ModelConfig.from_dict(init["config"]) != cfg:
+            raise SystemExit(f"--init {a.init} was trained with another config")
+        model.load_state_dict(init["state_dict"])
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     n_train = ds.n_examples(train_ids)
     steps_per_epoch = max(1, math.ceil(n_train / a.batch))

@@ -190,9 +190,8 @@ fn solve_learned<const D: usize>(
             // Concurrent inference: a map not in the cache is encoded on
             // the inference thread, and the planner samples uniformly
             // meanwhile instead of waiting for the encoder.
-            let (prepared, guide) = registry.prepare(model, grid, &goal, ctx.cache_features);
-            match prepared {
-                Prepared::Cached(f) => {
+            match registry.prepare(model, grid, &goal, ctx.cache_features) {
+                Prepared::Cached(f, guide) => {
                     let s = LearnedSampler::with_features(model.clone(), f, grid, config);
                     (
                         s.map_err(unavailable)?.with_guide(guide),
@@ -205,11 +204,7 @@ fn solve_learned<const D: usize>(
                     let encode = move || registry.encode(&m, job);
                     let s =
                         LearnedSampler::with_deferred_features(model.clone(), encode, grid, config);
-                    (
-                        s.map_err(unavailable)?.with_guide(guide),
-                        Duration::ZERO,
-                        false,
-                    )
+                    (s.map_err(unavailable)?, Duration::ZERO, false)
                 }
             }
         };

@@ -63,18 +63,56 @@ pub struct MapFeatures {
 /// What [`ModelRegistry::prepare`] found for a map.
 #[derive(Debug)]
 pub enum Prepared {
-    /// The map's features were cached.
-    Cached(Arc<Features>),
+    /// The map's features (and guide, for a guided model) were cached.
+    Cached(Arc<Features>, Option<Arc<Guide>>),
     /// They were not: the encoder has to run ([`ModelRegistry::encode`]).
     Encode(EncodeJob),
 }
 
-/// A map resampled to a model's size (and, for a guided model, its guide
-/// channel after it), waiting for the encoder.
+/// A map resampled to a model's size, waiting for the encoder (and, for a
+/// guided model, the guide towards `goal`, normalised, computed first).
 #[derive(Debug)]
 pub struct EncodeJob {
-    input: Vec<f32>,
+    occupancy: Vec<f32>,
+    goal: Option<Vec<f64>>,
     key: Option<[u8; 32]>,
+}
+
+/// Encoder features and, for a guided model, the guide they were computed
+/// with.
+pub type Encoded = (Arc<Features>, Option<Arc<Guide>>);
+
+impl EncodeJob {
+    /// `grid` resampled to `model`'s size, for queries towards `goal`
+    /// (uncached).
+    pub(crate) fn new<const D: usize>(
+        model: &LearnedModel,
+        grid: &Grid<D>,
+        goal: &Point<D>,
+    ) -> Self {
+        let info = model.info();
+        Self {
+            occupancy: resample_occupancy(grid, &info.model_size),
+            goal: info.guided.then(|| normalised(grid, goal).to_vec()),
+            key: None,
+        }
+    }
+
+    /// Computes the guide (a guided model's) and runs the encoder.
+    ///
+    /// # Errors
+    /// Encoder errors ([`LearnedError::Shape`], [`LearnedError::Inference`]).
+    pub(crate) fn run(self, model: &LearnedModel) -> Result<Encoded, LearnedError> {
+        let mut input = self.occupancy;
+        let size = &model.info().model_size;
+        let guide = self
+            .goal
+            .map(|g| Arc::new(Guide::compute(&input, size, &g)));
+        if let Some(g) = &guide {
+            input.extend_from_slice(g.values());
+        }
+        Ok((Arc::new(model.encode(&input)?), guide))
+    }
 }
 
 impl ModelRegistry {
@@ -150,9 +188,8 @@ impl ModelRegistry {
         goal: &Point<D>,
         use_cache: bool,
     ) -> Result<MapFeatures, LearnedError> {
-        let (prepared, guide) = self.prepare(model, grid, goal, use_cache);
-        match prepared {
-            Prepared::Cached(features) => Ok(MapFeatures {
+        match self.prepare(model, grid, goal, use_cache) {
+            Prepared::Cached(features, guide) => Ok(MapFeatures {
                 features,
                 encoder_time: Duration::ZERO,
                 cache_hit: true,
@@ -160,7 +197,7 @@ impl ModelRegistry {
             }),
             Prepared::Encode(job) => {
                 let t = Instant::now();
-                let features = self.encode(model, job)?;
+                let (features, guide) = self.encode(model, job)?;
                 Ok(MapFeatures {
                     features,
                     encoder_time: t.elapsed(),
@@ -173,49 +210,46 @@ impl ModelRegistry {
 
     /// The cheap half of [`ModelRegistry::features`], for a caller that
     /// runs the encoder elsewhere (the learned sampler's inference thread):
-    /// resamples `grid` to the model's size, computes the cost-to-go guide
-    /// towards `goal` when the model is guided, and looks the input up in
-    /// the cache (a guided model's features depend on the goal's model
-    /// cell too, so they are cached per map and goal cell).
+    /// resamples `grid` to the model's size and looks it up in the cache (a
+    /// guided model's features depend on the goal's model cell too, so they
+    /// are cached per map and goal cell, with their guide).
     pub fn prepare<const D: usize>(
         &self,
         model: &LearnedModel,
         grid: &Grid<D>,
         goal: &Point<D>,
         use_cache: bool,
-    ) -> (Prepared, Option<Arc<Guide>>) {
-        let (mut input, guide) = model_input(model, grid, goal);
-        let key = use_cache.then(|| {
-            let goal_cell = guide
-                .as_ref()
-                .map(|g| g.cell_index(&normalised(grid, goal)));
-            content_key(&model.info().sampler_sha256, &input, goal_cell)
-        });
-        if let Some(g) = &guide {
-            input.extend_from_slice(g.values());
+    ) -> Prepared {
+        let mut job = EncodeJob::new(model, grid, goal);
+        if use_cache {
+            let info = model.info();
+            let cell = job.goal.as_ref().map(|g| cell_index(g, &info.model_size));
+            let key = content_key(&info.sampler_sha256, &job.occupancy, cell);
+            if let Some((features, guide)) = self.cache.get(&key) {
+                return Prepared::Cached(features, guide);
+            }
+            job.key = Some(key);
         }
-        let prepared = match key.as_ref().and_then(|k| self.cache.get(k)) {
-            Some(features) => Prepared::Cached(features),
-            None => Prepared::Encode(EncodeJob { input, key }),
-        };
-        (prepared, guide)
+        Prepared::Encode(job)
     }
 
-    /// The expensive half: runs the encoder on a [`Prepared::Encode`] job
-    /// and caches the result (when the job was prepared with the cache on).
+    /// The expensive half: computes the guide (a guided model's) and runs
+    /// the encoder on a [`Prepared::Encode`] job, and caches both (when the
+    /// job was prepared with the cache on).
     ///
     /// # Errors
     /// Encoder errors ([`LearnedError::Shape`], [`LearnedError::Inference`]).
     pub fn encode(
         &self,
         model: &LearnedModel,
-        job: EncodeJob,
-    ) -> Result<Arc<Features>, LearnedError> {
-        let features = Arc::new(model.encode(&job.input)?);
-        if let Some(k) = job.key {
-            self.cache.put(k, features.clone());
+        mut job: EncodeJob,
+    ) -> Result<Encoded, LearnedError> {
+        let key = job.key.take();
+        let encoded = job.run(model)?;
+        if let Some(k) = key {
+            self.cache.put(k, encoded.clone());
         }
-        Ok(features)
+        Ok(encoded)
     }
 
     /// Cached feature maps right now.
@@ -231,20 +265,15 @@ pub(crate) fn normalised<const D: usize>(grid: &Grid<D>, p: &Point<D>) -> [f64; 
     std::array::from_fn(|a| (p[a] - origin[a]) / (size[a] as f64 * grid.resolution()))
 }
 
-/// The resampled occupancy of `grid` at `model`'s size and, for a guided
-/// model, the cost-to-go guide towards `goal` on it.
-pub(crate) fn model_input<const D: usize>(
-    model: &LearnedModel,
-    grid: &Grid<D>,
-    goal: &Point<D>,
-) -> (Vec<f32>, Option<Arc<Guide>>) {
-    let size = &model.info().model_size;
-    let occupancy = resample_occupancy(grid, size);
-    let guide = model
-        .info()
-        .guided
-        .then(|| Arc::new(Guide::compute(&occupancy, size, &normalised(grid, goal))));
-    (occupancy, guide)
+/// The row-major index of the model cell holding normalised `u`.
+fn cell_index(u: &[f64], size: &[usize]) -> usize {
+    let mut idx = 0usize;
+    let mut stride = 1usize;
+    for (a, &n) in size.iter().enumerate() {
+        idx += ((u[a] * n as f64).floor().max(0.0) as usize).min(n - 1) * stride;
+        stride *= n;
+    }
+    idx
 }
 
 /// SHA-256 over the model id, the resampled occupancy bits and, for a
@@ -271,8 +300,8 @@ fn content_key(model_id: &str, occupancy: &[f32], goal_cell: Option<usize>) -> [
     h.finalize().into()
 }
 
-/// A content key → (last use, features).
-type CacheEntries = HashMap<[u8; 32], (u64, Arc<Features>)>;
+/// A content key → (last use, features and guide).
+type CacheEntries = HashMap<[u8; 32], (u64, Encoded)>;
 
 /// A small least-recently-used map from content keys to features.
 struct FeatureCache {
@@ -295,7 +324,7 @@ impl FeatureCache {
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
     }
 
-    fn get(&self, key: &[u8; 32]) -> Option<Arc<Features>> {
+    fn get(&self, key: &[u8; 32]) -> Option<Encoded> {
         let now = self.tick();
         let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
         let entry = entries.get_mut(key)?;
@@ -303,7 +332,7 @@ impl FeatureCache {
         Some(entry.1.clone())
     }
 
-    fn put(&self, key: [u8; 32], features: Arc<Features>) {
+    fn put(&self, key: [u8; 32], features: Encoded) {
         if self.capacity == 0 {
             return;
         }
@@ -327,11 +356,12 @@ impl FeatureCache {
 mod tests {
     use super::*;
 
-    fn features(v: f32) -> Arc<Features> {
-        Arc::new(Features {
+    fn features(v: f32) -> Encoded {
+        let f = Features {
             shape: vec![1, 1],
             data: vec![v],
-        })
+        };
+        (Arc::new(f), None)
     }
 
     #[test]
@@ -343,8 +373,8 @@ mod tests {
         c.put([3; 32], features(3.0));
         assert_eq!(c.len(), 2);
         assert!(c.get(&[2; 32]).is_none());
-        assert_eq!(c.get(&[1; 32]).unwrap().data, vec![1.0]);
-        assert_eq!(c.get(&[3; 32]).unwrap().data, vec![3.0]);
+        assert_eq!(c.get(&[1; 32]).unwrap().0.data, vec![1.0]);
+        assert_eq!(c.get(&[3; 32]).unwrap().0.data, vec![3.0]);
         let off = FeatureCache::new(0);
         off.put([1; 32], features(1.0));
         assert_eq!(off.len(), 0);

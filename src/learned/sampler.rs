@@ -79,7 +79,7 @@ mod backoff;
 mod config;
 mod draws;
 mod pipeline;
-use super::registry::model_input;
+use super::registry::{EncodeJob, Encoded};
 use super::resample::resample_polyline;
 use super::LearnedError;
 use crate::map::Grid;
@@ -204,21 +204,28 @@ impl<const D: usize> LearnedSampler<D> {
         config: LearnedSamplerConfig,
     ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
-        let (mut input, guide) = model_input(&model, grid, goal);
-        if let Some(g) = &guide {
-            input.extend_from_slice(g.values());
-        }
+        let job = EncodeJob::new(&model, grid, goal);
         let m = model.clone();
-        let s = Self::encoded_here(model, move || m.encode(&input).map(Arc::new), grid, config)?;
-        Ok(s.with_guide(guide))
+        Self::encoded_here(model, move || job.run(&m), grid, config)
     }
 
     /// Ranks nodes by `guide` (see [`Guide`]) instead of by straight-line
     /// distance to the goal; a guided model's sampler needs the guide its
     /// features were computed with.
     pub fn with_guide(mut self, guide: Option<Arc<Guide>>) -> Self {
-        self.guide = guide;
+        if let Some(g) = guide {
+            self.set_guide(g);
+        }
         self
+    }
+
+    /// Switches the node ranking to `guide`: the candidates and the
+    /// progress mark, measured the old way, start over (dead ends stay).
+    pub(super) fn set_guide(&mut self, guide: Arc<Guide>) {
+        self.guide = Some(guide);
+        self.scanned = 0;
+        self.candidates.clear();
+        self.progress_mark = None;
     }
 
     /// Builds a sampler from features already computed for `grid` (by
@@ -249,7 +256,7 @@ impl<const D: usize> LearnedSampler<D> {
     /// the first prediction, see [`LearnedStats::last_error`]).
     pub fn with_deferred_features(
         model: Arc<LearnedModel>,
-        encode: impl FnOnce() -> Result<Arc<Features>, LearnedError> + Send + 'static,
+        encode: impl FnOnce() -> Result<Encoded, LearnedError> + Send + 'static,
         grid: &Grid<D>,
         config: LearnedSamplerConfig,
     ) -> Result<Self, LearnedError> {
@@ -268,18 +275,18 @@ impl<const D: usize> LearnedSampler<D> {
     /// call.
     fn encoded_here(
         model: Arc<LearnedModel>,
-        encode: impl FnOnce() -> Result<Arc<Features>, LearnedError>,
+        encode: impl FnOnce() -> Result<Encoded, LearnedError>,
         grid: &Grid<D>,
         config: LearnedSamplerConfig,
     ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
         let t = Instant::now();
-        let features = encode()?;
+        let (features, guide) = encode()?;
         let encoder_time = t.elapsed();
         let mut s = Self::build(model, FeatureSource::Ready(features), grid, config)?;
         s.stats.encoder_calls = 1;
         s.stats.encoder_time = encoder_time;
-        Ok(s)
+        Ok(s.with_guide(guide))
     }
 
     fn build(

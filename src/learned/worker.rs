@@ -16,7 +16,9 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use super::guide::Guide;
 use super::model::{Features, LearnedModel, Mixture};
+use super::registry::Encoded;
 use super::LearnedError;
 
 /// The inputs of one sampler-graph call (see [`LearnedModel::sample_params`]).
@@ -38,10 +40,14 @@ pub(crate) struct Reply {
     /// How long the encoder ran on this thread, on the first reply after it
     /// did ([`FeatureSource::Deferred`]).
     pub encoder: Option<Duration>,
+    /// The guide computed with the features on this thread (a guided
+    /// model's), on the same reply.
+    pub guide: Option<Arc<Guide>>,
 }
 
-/// Computes a map's features (the encoder, and storing them in a cache).
-pub(crate) type EncodeFeatures = Box<dyn FnOnce() -> Result<Arc<Features>, LearnedError> + Send>;
+/// Computes a map's features (the guide and the encoder, and storing them
+/// in a cache).
+pub(crate) type EncodeFeatures = Box<dyn FnOnce() -> Result<Encoded, LearnedError> + Send>;
 
 /// Where the thread's encoder features come from.
 pub(crate) enum FeatureSource {
@@ -128,14 +134,17 @@ impl InferenceWorker {
 
     /// Waits for the reply to request `id`, skipping older ones; `None` when
     /// the thread has stopped.
-    /// The encoder time of a skipped reply moves to the one returned.
+    /// The encoder time and guide of a skipped reply move to the one
+    /// returned.
     pub fn wait_for(&self, id: u64) -> Option<Reply> {
-        let mut encoder = None;
+        let (mut encoder, mut guide) = (None, None);
         loop {
             let mut reply = self.replies.recv().ok()?;
             encoder = encoder.or(reply.encoder.take());
+            guide = guide.or(reply.guide.take());
             if reply.id == id {
                 reply.encoder = encoder;
+                reply.guide = guide;
                 return Some(reply);
             }
         }
@@ -151,12 +160,14 @@ fn serve(job: Job) {
         inbox,
         outbox,
     } = job;
-    let (features, mut encoder) = match features {
-        FeatureSource::Ready(f) => (Ok(f), None),
+    let (features, mut encoder, mut guide) = match features {
+        FeatureSource::Ready(f) => (Ok(f), None, None),
         FeatureSource::Deferred(encode) => {
             let t = Instant::now();
-            let f = encode();
-            (f, Some(t.elapsed()))
+            match encode() {
+                Ok((f, g)) => (Ok(f), Some(t.elapsed()), g),
+                Err(e) => (Err(e), Some(t.elapsed()), None),
+            }
         }
     };
     // An encoder failure answers every request (the sampler reports the
@@ -173,6 +184,7 @@ fn serve(job: Job) {
             result,
             elapsed: t.elapsed(),
             encoder: encoder.take(),
+            guide: guide.take(),
         };
         if outbox.send(reply).is_err() {
             return; // the sampler is gone

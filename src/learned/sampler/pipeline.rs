@@ -130,6 +130,9 @@ impl<const D: usize> LearnedSampler<D> {
             self.stats.encoder_calls += 1;
             self.stats.encoder_time += encoder;
         }
+        if let Some(guide) = reply.guide {
+            self.set_guide(guide);
+        }
         match reply
             .result
             .and_then(|m| self.install(p.node, p.anchor, m, rng))
