@@ -136,9 +136,12 @@ fn check_golden_with(m: &LearnedModel, dir: &Path, name: &str) {
     // the one the golden outputs were computed with.
     assert_eq!(m.info().guided, g.get("guide").is_some(), "{name}");
     if let Some(guide) = g.get("guide") {
-        let goal: Vec<f64> = floats(&guide["goal"])
+        // As f64, like the exporter's (0.9 as f32 falls in the next cell).
+        let goal: Vec<f64> = guide["goal"]
+            .as_array()
+            .unwrap()
             .iter()
-            .map(|&v| f64::from(v))
+            .map(|v| v.as_f64().unwrap())
             .collect();
         let ours = Guide::compute(&occ, &m.info().model_size, &goal);
         assert!(max_diff(ours.values(), &floats(&guide["values"])) < 1e-5);
@@ -567,8 +570,10 @@ fn latency_report() {
     ] {
         let m = LearnedModel::from_manifest(&manifest, name, 1).expect("committed model");
         let d = m.info().dim;
+        // A guided model's encoder takes the guide as a second channel.
+        let channels = if m.info().guided { 2 } else { 1 };
         let cells: usize = m.info().model_size.iter().product();
-        let occ = vec![0.0f32; cells];
+        let occ = vec![0.0f32; channels * cells];
         let median = |f: &mut dyn FnMut(), reps: usize| {
             for _ in 0..3 {
                 f();
@@ -596,4 +601,53 @@ fn latency_report() {
     }
     let g = Grid::<2>::empty([200, 200], 0.5, [0.0, 0.0]).unwrap();
     assert_eq!(resample_occupancy(&g, &[100, 100]).len(), 10_000);
+}
+
+/// The committed 2D model, shared by the tests that need a guided model.
+fn committed_2d() -> Arc<LearnedModel> {
+    static M: OnceLock<Arc<LearnedModel>> = OnceLock::new();
+    M.get_or_init(|| {
+        runtime();
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+        Arc::new(LearnedModel::load(&dir, "rrtformer2d").expect("committed model loads"))
+    })
+    .clone()
+}
+
+#[test]
+fn a_guided_model_extends_the_node_nearest_by_the_guide_not_by_the_straight_line() {
+    let m = committed_2d();
+    assert!(m.info().guided, "the shipped 2D model reads the guide");
+    // A wall at x = 50..52 from y = 0 to y = 89: the way from the lower
+    // left to the lower right goes over the top. Node A (46, 10) is nearer
+    // the goal in a straight line but behind the wall; node B (35, 85) is
+    // nearer along the way.
+    let mut grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    for y in 0..90 {
+        for x in 50..52 {
+            grid.set_blocked([x, y], true);
+        }
+    }
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    let goal = Point::<2>::new(90.0, 10.0);
+    let mut tree = Tree::<2>::new(Point::<2>::new(10.0, 10.0));
+    let a = Point::<2>::new(46.0, 10.0);
+    let b = Point::<2>::new(35.0, 85.0);
+    tree.add(a, 0);
+    tree.add(b, 0);
+    let config = LearnedSamplerConfig {
+        uniform_ratio: 0.0,
+        inference_lag: 0,
+        ..LearnedSamplerConfig::default()
+    };
+    let mut s = LearnedSampler::new(m, &grid, &goal, config).unwrap();
+    let mut rng = PlannerRng::seed_from_u64(9);
+    let p = s.sample(&ctx(&bounds, &tree, goal), &mut rng);
+    // A draw is about one step (4 cells) from the node it extends.
+    assert!(
+        (p - b).norm() < (p - a).norm() && (p - b).norm() < 12.0,
+        "drew {p} (A {a}, B {b})"
+    );
+    assert_eq!(s.stats().learned_samples, 1, "{:?}", s.stats());
 }

@@ -32,12 +32,13 @@ impl PlannerKind {
     /// The default when a request names no planner and a learned model for
     /// the map's dimension is loaded: `rrt_star`, by measurement. In the
     /// benchmark suite (`rrtformer bench --suite`, docs/benchmarks.md) the
-    /// bundled models, engaged after 500 iterations, were as fast as
-    /// `rrt_star` where it rarely engages and 0.47 × its first-solution time
-    /// on `large2d`, but 1.3–3.5 × slower on the six other hard families
-    /// (gaps, trap around the goal, rooms, warehouse, mazes, 3D gaps); `informed_rrt_star` ties
-    /// with `rrt_star` to the first solution (it is the same search until
-    /// then). Name `rrt_star_former` to use the learned sampler.
+    /// bundled models (the guided 2D version 5), engaged after 500
+    /// iterations, took 0.60–0.89 × `rrt_star`'s first-solution time on
+    /// large maps, mazes, aisles, gaps and the nav2 maps, but 1.10–1.18 ×
+    /// on the traps, rooms, 3D gaps and `paper2d-fixed`, and an engaged plan
+    /// keeps a second thread busy; `informed_rrt_star` ties with `rrt_star`
+    /// to the first solution (it is the same search until then). Name
+    /// `rrt_star_former` to use the learned sampler.
     pub const DEFAULT: PlannerKind = PlannerKind::RrtStar;
 
     /// The default when no learned model for the map's dimension is loaded.

@@ -8,7 +8,9 @@
 //!    last successful learned draw added (its head), or, when there is none
 //!    or it became a dead end (`max_failures` learned draws in a row from it
 //!    added nothing to the tree), from the alive node nearest the goal that
-//!    is not a dead end. That node's branch ([`Tree::branch`]) is converted to normalised coordinates, resampled at
+//!    is not a dead end — nearest by the cost-to-go [`Guide`] for a guided
+//!    model (the way to the goal around the obstacles the model grid
+//!    shows), by straight-line distance otherwise. That node's branch ([`Tree::branch`]) is converted to normalised coordinates, resampled at
 //!    the training step (from the root, so the tree node itself is the last
 //!    token) and cut to the last `max_nodes` nodes, as the model was trained.
 //! 3. The sampler graph predicts a mixture of trajectories: per component,
