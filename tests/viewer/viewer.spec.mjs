@@ -297,6 +297,28 @@ async function main() {
       assert.equal(seen.free, "free");
       assert.deepEqual(seen.path, ses.path, "and the session's latest plan");
       assert.ok((await other.textContent("#mapInfo")).startsWith("session "), "the map info says whose map it is");
+
+      // A stroke from the first page across the new path, 60 % along it: the
+      // second page learns of it from the re-plan pushed on a map version it
+      // did not cause, and draws the session's map again.
+      const cur = ses.path;
+      const cl = [0];
+      for (let i = 1; i < cur.length; i++) cl.push(cl[i - 1] + Math.hypot(cur[i][0] - cur[i - 1][0], cur[i][1] - cur[i - 1][1]));
+      const t2 = cl.at(-1) * 0.6;
+      let j = 1;
+      while (j < cur.length - 1 && cl[j] < t2) j++;
+      const g = (t2 - cl[j - 1]) / (cl[j] - cl[j - 1] || 1);
+      const p0 = cur[j - 1], p1 = cur[j], c2 = [p0[0] + (p1[0] - p0[0]) * g, p0[1] + (p1[1] - p0[1]) * g];
+      const l2 = Math.hypot(p1[0] - p0[0], p1[1] - p0[1]), n2 = [-(p1[1] - p0[1]) / l2, (p1[0] - p0[0]) / l2];
+      const f2 = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [c2[0] - 2 * n2[0], c2[1] - 2 * n2[1]]);
+      const e2 = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [c2[0] + 2 * n2[0], c2[1] + 2 * n2[1]]);
+      assert.equal(await other.evaluate(([x, y]) => window.__viewer.cellAt(x, y), c2), "free", "not blocked before the second stroke");
+      await page.mouse.move(f2[0], f2[1]);
+      await page.mouse.down();
+      for (let i = 1; i <= 10; i++) await page.mouse.move(f2[0] + ((e2[0] - f2[0]) * i) / 10, f2[1] + ((e2[1] - f2[1]) * i) / 10);
+      await page.mouse.up();
+      await other.waitForFunction(([x, y]) => window.__viewer.cellAt(x, y) === "obstacle", c2, { timeout: 15000 });
+      console.log("second page: the first page's stroke drawn after its re-plan arrived (map fetched again)");
       await other.close();
     }
 

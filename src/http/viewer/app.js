@@ -806,6 +806,29 @@ async function showSessionMap(info, id) {
   log(`drew session ${id}'s map (version ${info.map_version})`);
 }
 
+// Draws the session's current map again (see onStream): one fetch at a time,
+// a change seen meanwhile fetches once more; the view is kept.
+async function refreshSessionMap(ses) {
+  if (ses.refreshing) { ses.refreshAgain = true; return; }
+  ses.refreshing = true;
+  try {
+    do {
+      ses.refreshAgain = false;
+      const info = await api("GET", "/v1/sessions/" + encodeURIComponent(ses.id) + "?include=map");
+      if (S.session !== ses || !info.map) return;
+      S.map = await decodeMap(info.map, { occupied_threshold: 99 });
+      ses.knownVersion = Math.max(ses.knownVersion, info.map_version);
+      renderMapImage();
+      requestDraw();
+      log(`map v${info.map_version} drawn again (changed by another client)`);
+    } while (ses.refreshAgain);
+  } catch (e) {
+    log("map refresh failed: " + String((e.problem && e.problem.code) || e.message || e));
+  } finally {
+    ses.refreshing = false;
+  }
+}
+
 function closeWs() {
   stopBox();
   stopScenario();
@@ -817,7 +840,7 @@ function closeWs() {
 // opened by id is found out when the service refuses a patch.
 function follow(id, info, geom) {
   closeWs();
-  const ses = { id, seq: 0, robot: point(info.robot), goal: point(info.goal), mapVersion: info.map_version, pushed: 0, latencies: [], lastSent: null, ws: null, plans: [], geom: !!geom, waiter: null };
+  const ses = { id, seq: 0, robot: point(info.robot), goal: point(info.goal), mapVersion: info.map_version, knownVersion: info.map_version ?? 0, pushed: 0, latencies: [], lastSent: null, ws: null, plans: [], geom: !!geom, waiter: null };
   S.session = ses;
   if (info.plan) { S.path = info.plan.path || []; S.tree = []; showStats(info.plan); }
   const ws = new WebSocket(wsUrl(id));
@@ -840,6 +863,10 @@ function onStream(ses, msg) {
   if (msg.type === "plan") {
     ses.pushed++;
     ses.mapVersion = msg.map_version;
+    // A plan on a map version this page did not cause (its own updates are
+    // acked first): another client changed the map. The stream carries
+    // plans, not patches, so the page fetches the session's map again.
+    if (msg.map_version > ses.knownVersion && !S.scenario) refreshSessionMap(ses);
     const p = msg.plan || {};
     let lat = null;
     if (msg.reason && msg.reason !== "improved" && ses.lastSent && !ses.lastSent.done) {
@@ -860,6 +887,7 @@ function onStream(ses, msg) {
   } else if (msg.type === "ack") {
     if (!msg.replanned && ses.lastSent && ses.lastSent.seq === msg.seq) ses.lastSent.done = true;
     ses.mapVersion = msg.map_version;
+    ses.knownVersion = Math.max(ses.knownVersion, msg.map_version);
     if (!S.scenario) log(`ack ${msg.seq} v${msg.map_version}${msg.replanned ? " re-planning" : " (plan kept)"}`);
     if (ses.waiter && ses.waiter.seq === msg.seq) { ses.waiter.ack = msg; ses.waiter.check(); }
   } else if (msg.type === "error") {
