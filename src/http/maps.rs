@@ -176,16 +176,7 @@ pub async fn get_map(
     Query(query): Query<GetMapQuery>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let with_map = match query.include.as_deref() {
-        None => false,
-        Some("map") => true,
-        Some(other) => {
-            return Err(ApiError::new(
-                ErrorCode::InvalidRequest,
-                format!("include={other:?}: the only value is `map`"),
-            ))
-        }
-    };
+    let with_map = include_map(query.include.as_deref())?;
     let (info, spec) = state
         .maps
         .get(state.owner_of(&headers), &id)
@@ -402,4 +393,17 @@ fn run_query(
         MapSpecOf::Stored(s) => s,
     };
     Ok(engine::execute_with(&query, spec, grid.clone(), ctx)?.response)
+}
+
+/// The `include` query of the routes that can return a map (a stored map,
+/// a session's): absent or `map`.
+pub(crate) fn include_map(include: Option<&str>) -> Result<bool, ApiError> {
+    match include {
+        None => Ok(false),
+        Some("map") => Ok(true),
+        Some(other) => Err(ApiError::new(
+            ErrorCode::InvalidRequest,
+            format!("include={other:?}: the only value is `map`"),
+        )),
+    }
 }

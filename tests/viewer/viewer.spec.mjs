@@ -239,6 +239,21 @@ async function main() {
     assert.equal(await page.evaluate(() => window.__viewer.lastResponse.status), "solved");
     await page.screenshot({ path: SHOTS + "/plan.png" });
 
+    // A 4-unit stroke across `path`, perpendicular to it, at `frac` of its
+    // length: its middle in world units and its ends in page pixels.
+    const strokeAcross = async (path, frac) => {
+      const lens = [0];
+      for (let i = 1; i < path.length; i++) lens.push(lens[i - 1] + Math.hypot(path[i][0] - path[i - 1][0], path[i][1] - path[i - 1][1]));
+      const target = lens.at(-1) * frac;
+      let k = 1;
+      while (k < path.length - 1 && lens[k] < target) k++;
+      const f = (target - lens[k - 1]) / (lens[k] - lens[k - 1] || 1);
+      const a = path[k - 1], b = path[k], c = [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f];
+      const dl = Math.hypot(b[0] - a[0], b[1] - a[1]), n = [-(b[1] - a[1]) / dl, (b[0] - a[0]) / dl];
+      const at = ([x, y]) => page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [x, y]);
+      return { c, from: await at([c[0] - 2 * n[0], c[1] - 2 * n[1]]), to: await at([c[0] + 2 * n[0], c[1] + 2 * n[1]]) };
+    };
+
     step("session mode: a stroke across the path re-plans it");
     await page.check("input[name=mode][value=session]");
     await loadExample("grid_2d");
@@ -247,16 +262,7 @@ async function main() {
     const old = await page.evaluate(() => window.__viewer.drawnPath);
     assert.ok(old.length >= 2, "the session's first plan is drawn");
     // a short stroke across the path, perpendicular to it, a quarter along
-    const lens = [0];
-    for (let i = 1; i < old.length; i++) lens.push(lens[i - 1] + Math.hypot(old[i][0] - old[i - 1][0], old[i][1] - old[i - 1][1]));
-    const target = lens.at(-1) * 0.25;
-    let k = 1;
-    while (k < old.length - 1 && lens[k] < target) k++;
-    const f = (target - lens[k - 1]) / (lens[k] - lens[k - 1] || 1);
-    const a = old[k - 1], b = old[k], c = [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f];
-    const dl = Math.hypot(b[0] - a[0], b[1] - a[1]), n = [-(b[1] - a[1]) / dl, (b[0] - a[0]) / dl];
-    const from = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [c[0] - 2 * n[0], c[1] - 2 * n[1]]);
-    const to = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [c[0] + 2 * n[0], c[1] + 2 * n[1]]);
+    const { c, from, to } = await strokeAcross(old, 0.25);
     const before = await page.evaluate(() => window.__viewer.session.pushed);
     const tDrag = Date.now();
     await page.mouse.move(from[0], from[1]);
@@ -301,17 +307,7 @@ async function main() {
       // A stroke from the first page across the new path, 60 % along it: the
       // second page learns of it from the re-plan pushed on a map version it
       // did not cause, and draws the session's map again.
-      const cur = ses.path;
-      const cl = [0];
-      for (let i = 1; i < cur.length; i++) cl.push(cl[i - 1] + Math.hypot(cur[i][0] - cur[i - 1][0], cur[i][1] - cur[i - 1][1]));
-      const t2 = cl.at(-1) * 0.6;
-      let j = 1;
-      while (j < cur.length - 1 && cl[j] < t2) j++;
-      const g = (t2 - cl[j - 1]) / (cl[j] - cl[j - 1] || 1);
-      const p0 = cur[j - 1], p1 = cur[j], c2 = [p0[0] + (p1[0] - p0[0]) * g, p0[1] + (p1[1] - p0[1]) * g];
-      const l2 = Math.hypot(p1[0] - p0[0], p1[1] - p0[1]), n2 = [-(p1[1] - p0[1]) / l2, (p1[0] - p0[0]) / l2];
-      const f2 = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [c2[0] - 2 * n2[0], c2[1] - 2 * n2[1]]);
-      const e2 = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [c2[0] + 2 * n2[0], c2[1] + 2 * n2[1]]);
+      const { c: c2, from: f2, to: e2 } = await strokeAcross(ses.path, 0.6);
       assert.equal(await other.evaluate(([x, y]) => window.__viewer.cellAt(x, y), c2), "free", "not blocked before the second stroke");
       await page.mouse.move(f2[0], f2[1]);
       await page.mouse.down();

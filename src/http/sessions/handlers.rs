@@ -124,16 +124,7 @@ pub async fn get(
     Path(id): Path<String>,
     Query(query): Query<GetSessionQuery>,
 ) -> Result<Json<SessionInfo>, ApiError> {
-    let with_map = match query.include.as_deref() {
-        None => false,
-        Some("map") => true,
-        Some(other) => {
-            return Err(ApiError::new(
-                ErrorCode::InvalidRequest,
-                format!("include={other:?}: the only value is `map`"),
-            ))
-        }
-    };
+    let with_map = crate::http::maps::include_map(query.include.as_deref())?;
     let handle = state.sessions.get(&id, &state.owner_of(&headers))?;
     if !with_map {
         return Ok(Json((*handle.info()).clone()));
