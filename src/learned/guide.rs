@@ -211,13 +211,7 @@ impl Guide {
 
     /// The row-major index of the cell holding normalised coordinates `u`.
     pub fn cell_index(&self, u: &[f64]) -> usize {
-        let mut idx = 0usize;
-        let mut stride = 1usize;
-        for (a, &n) in self.size.iter().enumerate() {
-            idx += cell_of(u[a], n) * stride;
-            stride *= n;
-        }
-        idx
+        cell_index(u, &self.size)
     }
 
     /// The field at normalised coordinates `u` (its cell's value; for a
@@ -252,6 +246,18 @@ impl Guide {
         }
         best.min(GUIDE_CLIP)
     }
+}
+
+/// The row-major index of the cell holding normalised `u` on a grid of
+/// `size` cells per axis (x first); the goal's cell of a guide.
+pub(crate) fn cell_index(u: &[f64], size: &[usize]) -> usize {
+    let mut idx = 0usize;
+    let mut stride = 1usize;
+    for (a, &n) in size.iter().enumerate() {
+        idx += cell_of(u[a], n) * stride;
+        stride *= n;
+    }
+    idx
 }
 
 /// The cell of a normalised coordinate along an axis of `n` cells.

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use sha2::{Digest, Sha256};
 
-use super::guide::Guide;
+use super::guide::{cell_index, Guide};
 use super::manifest::Manifest;
 use super::model::{Features, LearnedModel};
 use super::resample::resample_occupancy;
@@ -263,17 +263,6 @@ impl ModelRegistry {
 pub(crate) fn normalised<const D: usize>(grid: &Grid<D>, p: &Point<D>) -> [f64; D] {
     let (size, origin) = (grid.size(), grid.origin());
     std::array::from_fn(|a| (p[a] - origin[a]) / (size[a] as f64 * grid.resolution()))
-}
-
-/// The row-major index of the model cell holding normalised `u`.
-fn cell_index(u: &[f64], size: &[usize]) -> usize {
-    let mut idx = 0usize;
-    let mut stride = 1usize;
-    for (a, &n) in size.iter().enumerate() {
-        idx += ((u[a] * n as f64).floor().max(0.0) as usize).min(n - 1) * stride;
-        stride *= n;
-    }
-    idx
 }
 
 /// SHA-256 over the model id, the resampled occupancy bits and, for a
