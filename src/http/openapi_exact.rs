@@ -20,6 +20,9 @@ pub fn tighten(doc: &mut Value) {
         update_variants_closed(schemas);
         negate_is_zero_or_one(schemas);
         cell_values_in_ros_range(schemas);
+        for schema in schemas.values_mut() {
+            unsigned_integers_full_range(schema);
+        }
     }
     content_encoding_values(doc);
     session_links(doc);
@@ -153,6 +156,37 @@ fn cell_values_in_ros_range(schemas: &mut Map<String, Value>) {
     }
 }
 
+/// Rust's `u64` and `usize` fields (utoipa: `int64` or no format, minimum
+/// 0) take 0 to 2^64 − 1, not `int64`'s range: `format: uint64` (the
+/// OpenAPI format registry's) with its maximum. Fields with their own
+/// maximum or an `enum` keep them.
+fn unsigned_integers_full_range(v: &mut Value) {
+    match v {
+        Value::Object(o) => {
+            let integer = o
+                .get("type")
+                .is_some_and(|t| t == "integer" || t == &json!(["integer", "null"]));
+            let unsigned = o
+                .get("minimum")
+                .and_then(Value::as_f64)
+                .is_some_and(|m| m >= 0.0);
+            let format = o.get("format").and_then(Value::as_str);
+            if integer
+                && unsigned
+                && matches!(format, None | Some("int64"))
+                && !o.contains_key("maximum")
+                && !o.contains_key("enum")
+            {
+                o.insert("format".into(), json!("uint64"));
+                o.insert("maximum".into(), json!(u64::MAX));
+            }
+            o.values_mut().for_each(unsigned_integers_full_range);
+        }
+        Value::Array(a) => a.iter_mut().for_each(unsigned_integers_full_range),
+        _ => {}
+    }
+}
+
 /// `http::extract`: `Content-Encoding` is `gzip` or `identity`.
 fn content_encoding_values(doc: &mut Value) {
     let Some(params) = doc
@@ -212,6 +246,19 @@ mod tests {
             100
         );
         assert_eq!(s["Position"]["oneOf"][0]["maxItems"], 3);
+        let seed = &s["PlanParams"]["properties"]["seed"];
+        assert_eq!(
+            (&seed["format"], &seed["maximum"]),
+            (&json!("uint64"), &json!(u64::MAX))
+        );
+        let x = &s["Update"]["oneOf"][0]["properties"]["x"];
+        assert_eq!(x["maximum"], json!(u64::MAX));
+        // Its own bounds stay.
+        let t = &s["PlanParams"]["properties"]["occupied_threshold"];
+        assert_eq!(
+            (&t["format"], &t["maximum"]),
+            (&json!("int64"), &json!(100))
+        );
         for v in s["Update"]["oneOf"].as_array().unwrap() {
             assert_eq!(v["additionalProperties"], false, "{v}");
         }

@@ -16,6 +16,7 @@ use std::fmt;
 use serde::de::{self, IgnoredAny, MapAccess, SeqAccess, Visitor};
 
 use crate::api::de::{only, read, required, FlatFields, FlatVisitor};
+use crate::api::integral::{self, Ints};
 use serde::{Deserialize, Deserializer};
 
 use super::{
@@ -69,11 +70,11 @@ const OBSTACLES: &[&str] = &[
 #[derive(Default)]
 struct Fields {
     format: Option<Format>,
-    size: Option<Vec<u64>>,
+    size: Option<Ints<u64>>,
     /// `Some(None)`: an explicit `null`.
     resolution: Option<Option<f64>>,
     origin: Option<Option<Vec<f64>>>,
-    cells: Option<Option<Vec<i8>>>,
+    cells: Option<Option<Ints<i8>>>,
     cells_base64: Option<Option<String>>,
     header: Option<Option<serde_json::Value>>,
     info: Option<MapMetaData>,
@@ -165,10 +166,10 @@ impl FlatFields for Fields {
             Format::Grid => {
                 self.only(GRID)?;
                 Ok(MapSpec::Grid(GridSpec {
-                    size: required(self.size, "size")?,
+                    size: required(self.size, "size")?.0,
                     resolution: number_or(self.resolution, 1.0)?,
                     origin: self.origin.flatten(),
-                    cells: self.cells.flatten(),
+                    cells: self.cells.flatten().map(|Ints(c)| c),
                     cells_base64: self.cells_base64.flatten(),
                 }))
             }
@@ -280,7 +281,7 @@ impl<T> CellsVisitor<T> {
     }
 }
 
-impl<'de, T: Deserialize<'de>> Visitor<'de> for CellsVisitor<T> {
+impl<'de, T: TryFrom<i128>> Visitor<'de> for CellsVisitor<T> {
     type Value = ReadCells<T>;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
@@ -288,11 +289,7 @@ impl<'de, T: Deserialize<'de>> Visitor<'de> for CellsVisitor<T> {
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-        let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 20));
-        while let Some(v) = seq.next_element::<T>()? {
-            values.push(v);
-        }
-        Ok(ReadCells::Values(values))
+        integral::read_seq(&mut seq).map(ReadCells::Values)
     }
 
     fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
@@ -357,6 +354,41 @@ mod tests {
         assert_eq!(first, last);
         let MapSpec::Grid(g) = last else { panic!() };
         assert_eq!((g.resolution, g.cells), (1.0, Some(vec![0, 100])));
+    }
+
+    /// JSON Schema's `integer` includes `86.0`: every integer field takes
+    /// it (schemathesis sent such sizes), and still refuses a fraction.
+    #[test]
+    fn integer_fields_take_integral_floats() {
+        let g = parse(json!({"format": "grid", "size": [2.0, 1], "cells": [0.0, 100.0]})).unwrap();
+        let MapSpec::Grid(g) = g else { panic!() };
+        assert_eq!((g.size, g.cells), (vec![2, 1], Some(vec![0, 100])));
+        let info = json!({"resolution": 0.5, "width": 2.0, "height": 1e0,
+                          "origin": {"position": {"x": 0, "y": 0}}});
+        let o = parse(json!({"format": "occupancy_grid", "info": info, "data": [-1.0, 100]}));
+        let MapSpec::OccupancyGrid(o) = o.unwrap() else {
+            panic!()
+        };
+        assert_eq!((o.info.width, o.info.height), (2, 1));
+        assert_eq!(o.data, OccupancyData::Values(vec![-1, 100]));
+        let metadata = json!({"resolution": 0.05, "size_x": 2.0, "size_y": 1.0,
+                              "origin": {"position": {"x": 0, "y": 0}}});
+        let c = parse(json!({"format": "costmap", "metadata": metadata, "data": [254.0, 0]}));
+        let MapSpec::Costmap(c) = c.unwrap() else {
+            panic!()
+        };
+        assert_eq!(
+            (c.metadata.size_x, c.data),
+            (2, CostmapData::Values(vec![254, 0]))
+        );
+        for bad in [
+            json!({"format": "grid", "size": [2.5, 1], "cells": [0, 0]}),
+            json!({"format": "grid", "size": [2, 1], "cells": [0, 0.5]}),
+            json!({"format": "grid", "size": [-2.0, 1], "cells": [0, 0]}),
+            json!({"format": "occupancy_grid", "info": info, "data": [0.5, 0]}),
+        ] {
+            assert!(parse(bad.clone()).is_err(), "{bad}");
+        }
     }
 
     #[test]

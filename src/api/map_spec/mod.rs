@@ -43,6 +43,7 @@ mod de;
 
 use serde::{Deserialize, Serialize};
 
+use crate::api::integral;
 use crate::api::maps::MapRef;
 use crate::api::pose::DEFAULT_MAP_FRAME;
 use crate::map::decode::{
@@ -110,6 +111,7 @@ fn default_resolution() -> f64 {
 pub struct GridSpec {
     /// Cells per axis: `[w, h]` or `[w, h, d]`.
     #[schema(min_items = 2, max_items = 3, example = json!([20, 15]))]
+    #[serde(deserialize_with = "integral::vec")]
     pub size: Vec<u64>,
     /// World units per cell (default 1).
     #[serde(default = "default_resolution")]
@@ -119,7 +121,11 @@ pub struct GridSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<Vec<f64>>,
     /// ROS values (−1, 0–100), row-major, x fastest.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "integral::option_vec"
+    )]
     pub cells: Option<Vec<i8>>,
     /// The same values as base64 of the int8 bytes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -149,8 +155,10 @@ pub struct MapMetaData {
     /// Metres per cell.
     pub resolution: f64,
     /// Cells along x.
+    #[serde(deserialize_with = "integral::value")]
     pub width: u64,
     /// Cells along y.
+    #[serde(deserialize_with = "integral::value")]
     pub height: u64,
     /// Pose of cell (0, 0)'s lower-left corner.
     pub origin: Pose,
@@ -249,8 +257,10 @@ pub struct CostmapMetaData {
     /// Metres per cell.
     pub resolution: f64,
     /// Cells along x.
+    #[serde(deserialize_with = "integral::value")]
     pub size_x: u64,
     /// Cells along y.
+    #[serde(deserialize_with = "integral::value")]
     pub size_y: u64,
     /// Pose of cell (0, 0)'s lower-left corner.
     pub origin: Pose,

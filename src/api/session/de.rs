@@ -14,6 +14,7 @@ use std::fmt;
 use serde::de::{self, MapAccess, SeqAccess, Visitor};
 
 use crate::api::de::{only, read, required, FlatFields, FlatVisitor};
+use crate::api::integral::{Int, Ints};
 use serde::{Deserialize, Deserializer};
 
 use super::{NamedObstacle, Update, UpdateBatch};
@@ -39,13 +40,13 @@ const ANY: &[&str] = &[
 #[derive(Default)]
 struct Fields {
     kind: Option<Kind>,
-    x: Option<usize>,
-    y: Option<usize>,
-    z: Option<Option<usize>>,
-    width: Option<usize>,
-    height: Option<usize>,
-    depth: Option<Option<usize>>,
-    data: Option<Vec<i8>>,
+    x: Option<Int<usize>>,
+    y: Option<Int<usize>>,
+    z: Option<Option<Int<usize>>>,
+    width: Option<Int<usize>>,
+    height: Option<Int<usize>>,
+    depth: Option<Option<Int<usize>>>,
+    data: Option<Ints<i8>>,
     remove: Option<Vec<String>>,
     add: Option<Vec<NamedObstacle>>,
     position: Option<Vec<f64>>,
@@ -88,13 +89,13 @@ impl FlatFields for Fields {
         only(&self.present, allowed)?;
         Ok(match kind {
             Kind::MapPatch => Update::MapPatch {
-                x: required(self.x, "x")?,
-                y: required(self.y, "y")?,
-                z: self.z.flatten(),
-                width: required(self.width, "width")?,
-                height: required(self.height, "height")?,
-                depth: self.depth.flatten(),
-                data: required(self.data, "data")?,
+                x: required(self.x, "x")?.0,
+                y: required(self.y, "y")?.0,
+                z: self.z.flatten().map(|Int(z)| z),
+                width: required(self.width, "width")?.0,
+                height: required(self.height, "height")?.0,
+                depth: self.depth.flatten().map(|Int(d)| d),
+                data: required(self.data, "data")?.0,
             },
             Kind::Obstacles => Update::Obstacles {
                 remove: self.remove.unwrap_or_default(),
@@ -188,6 +189,43 @@ mod tests {
                 add: vec![]
             }
         );
+    }
+
+    /// Patch fields are integers that may be written `3.0` (JSON Schema's
+    /// `integer`); a fraction is still refused.
+    #[test]
+    fn patch_fields_take_integral_floats() {
+        let one = batch(
+            json!({"type": "map_patch", "x": 1.0, "y": 2, "z": 0.0, "width": 1e0,
+                               "height": 1, "depth": 1.0, "data": [100.0]}),
+        );
+        let UpdateBatch::One(u) = one.unwrap() else {
+            panic!()
+        };
+        assert_eq!(
+            u,
+            Update::MapPatch {
+                x: 1,
+                y: 2,
+                z: Some(0),
+                width: 1,
+                height: 1,
+                depth: Some(1),
+                data: vec![100]
+            }
+        );
+        let e = batch(
+            json!({"type": "map_patch", "x": 0.5, "y": 0, "width": 1, "height": 1,
+                             "data": [0]}),
+        )
+        .unwrap_err();
+        assert!(e.contains("an integer"), "{e}");
+        let e = batch(
+            json!({"type": "map_patch", "x": 0, "y": 0, "width": 1, "height": 1,
+                             "data": [101, -200]}),
+        )
+        .unwrap_err();
+        assert!(e.contains("-200"), "{e}");
     }
 
     /// The reason of a failure survives (the derived untagged form said only

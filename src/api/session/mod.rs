@@ -187,7 +187,7 @@ pub struct UpdateResult {
 #[serde(deny_unknown_fields)]
 pub struct StreamRequest {
     /// Echoed in the `ack` or `error`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::api::integral::option")]
     pub seq: Option<u64>,
     /// One update.
     #[serde(default)]

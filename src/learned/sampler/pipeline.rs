@@ -61,7 +61,8 @@ impl<const D: usize> LearnedSampler<D> {
         let mut lag = self.config.inference_lag;
         if self.worker.is_none() {
             if matches!(self.features, Some(FeatureSource::Deferred(_))) {
-                lag *= 2;
+                // Saturating: the lag is the client's number (up to u64::MAX).
+                lag = lag.saturating_mul(2);
             }
             let Some(features) = self.features.take() else {
                 self.stats.last_error = Some("the inference thread stopped".into());
@@ -112,7 +113,7 @@ impl<const D: usize> LearnedSampler<D> {
         let Some(p) = &self.in_flight else {
             return Take::Nothing;
         };
-        if ctx.iteration < p.requested_at + p.lag {
+        if ctx.iteration < p.requested_at.saturating_add(p.lag) {
             return Take::Waiting;
         }
         let Some(p) = self.in_flight.take() else {
