@@ -1,8 +1,10 @@
 //! Criterion benches of the planner's kernels, so that every change to them
 //! is measured: nearest neighbour, segment check, the no-valid-path
 //! connectivity check, one RRT* iteration (as a
-//! 1000-iteration run), the map resampling for the model, the cost-to-go
-//! guide, the encoder and one sampler call (2D and 3D).
+//! 1000-iteration run), a session edit's map work (the whole map prepared
+//! again against only the cells around the edit), the map resampling for
+//! the model, the cost-to-go guide, the encoder and one sampler call (2D
+//! and 3D).
 //!
 //! `cargo bench --bench kernels` (the learned kernels need the ONNX Runtime
 //! library: `bash scripts/fetch_onnxruntime.sh`; they are skipped without it).
@@ -16,7 +18,8 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use rand::{Rng, SeedableRng};
 use rrtformer::engine::free_volume;
 use rrtformer::learned::{resample_occupancy, Guide, LearnedModel};
-use rrtformer::map::{connectivity, WorkBudget};
+use rrtformer::map::inflate::{prepare, reprepare_within};
+use rrtformer::map::{connectivity, CellBox, Grid, InflationLayer, MapOptions, WorkBudget};
 use rrtformer::planning::nn::GridIndex;
 use rrtformer::planning::{
     plan, Bounds, GoalBiased, GridChecker, MotionValidator, PathLength, PlannerRng, Point, Problem,
@@ -73,6 +76,41 @@ fn connectivity_check(c: &mut Criterion) {
             b.iter(|| connectivity::connected(grid, a, z, &budget))
         });
     }
+}
+
+/// What one `map_patch` (6 × 6 cells) on a 4096² session costs the map:
+/// before, the whole map was prepared again; now only the cells around the
+/// patch (`reprepare_within`). Robot radius 0.2 m and Nav2's inflation
+/// layer (0.55 m) at 0.05 m per cell, as on a TurtleBot costmap.
+fn session_edit(c: &mut Criterion) {
+    let mut base = Grid::<2>::empty([4096, 4096], 0.05, [0.0; 2]).unwrap();
+    for i in 0..4096 {
+        base.set_blocked([i, 2048], true);
+        base.set_blocked([1024, i], true);
+    }
+    let opts = MapOptions {
+        robot_radius: 0.2,
+        inflation: Some(InflationLayer {
+            radius: 0.55,
+            cost_scaling_factor: 3.0,
+        }),
+        ..MapOptions::default()
+    };
+    let mut grid = prepare(&base, &opts);
+    for x in 2000..2006 {
+        for y in 3000..3006 {
+            base.set_blocked([x, y], true);
+        }
+    }
+    let edit = [CellBox::new([2000, 3000], [2006, 3006])];
+    let mut group = c.benchmark_group("session edit 6x6 on 4096x4096");
+    // About a second a run: ten samples are enough.
+    group.sample_size(10);
+    group.bench_function("whole map again", |b| b.iter(|| prepare(&base, &opts)));
+    group.bench_function("around the edit", |b| {
+        b.iter(|| reprepare_within(&base, &mut grid, &opts, &edit, &WorkBudget::unlimited()))
+    });
+    group.finish();
 }
 
 fn rrt_star_iterations(c: &mut Criterion) {
@@ -155,6 +193,7 @@ criterion_group!(
     nearest_neighbour,
     segment_check,
     connectivity_check,
+    session_edit,
     rrt_star_iterations,
     learned_kernels
 );

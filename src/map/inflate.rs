@@ -16,6 +16,7 @@
 
 use super::budget::CHECK_EVERY_CELLS;
 use super::grid::MAX_CELL_COST;
+use super::window::CellBox;
 use super::{Grid, InflationLayer, MapError, MapOptions, WorkBudget};
 
 /// Relative slack on the squared radius so that e.g. `0.1 / 0.05` cells,
@@ -204,6 +205,62 @@ pub fn prepare_within<const D: usize>(
         add_inflation_costs(base, &mut grid, opts.robot_radius, layer, budget)?;
     }
     Ok(grid)
+}
+
+/// Brings `grid` — the planning grid of `base` under `opts` as it was
+/// before the cells of `base` in the boxes `changed` were edited — up to
+/// date: afterwards it equals `prepare_within(base, opts, budget)`, at a
+/// cost that grows with the changed boxes instead of the map.
+///
+/// Why it is exact: a cell's planning value (blocked by the robot radius,
+/// its inflation-layer cost) depends only on the cells of `base` within
+/// the larger of the two radii (the reach), so only the changed boxes
+/// grown by the reach can change, and each of those is computed from
+/// `base` cropped to the box grown by twice the reach (a crop's edge is
+/// then at least a reach away from every cell copied back). When the
+/// crops would cover more than half the map, or the reach is not finite,
+/// the whole grid is prepared again.
+///
+/// # Errors
+/// [`MapError::OutOfTime`] / [`MapError::Cancelled`] from `budget`
+/// (`grid` may then be partly updated: callers stage it on a copy).
+pub fn reprepare_within<const D: usize>(
+    base: &Grid<D>,
+    grid: &mut Grid<D>,
+    opts: &MapOptions,
+    changed: &[CellBox<D>],
+    budget: &WorkBudget,
+) -> Result<(), MapError> {
+    let size = base.size();
+    let radius = opts
+        .inflation
+        .as_ref()
+        .map_or(0.0, |l| l.radius)
+        .max(opts.robot_radius)
+        .max(0.0);
+    let reach_cells = (radius / base.resolution()).ceil() + 1.0;
+    let longest = size.iter().copied().max().unwrap_or(0) as f64;
+    let crops: Vec<CellBox<D>> = changed
+        .iter()
+        .filter(|b| !b.is_empty())
+        .map(|b| b.grown(2 * reach_cells.min(longest) as usize, size))
+        .collect();
+    let crop_cells: usize = crops.iter().map(CellBox::cells).sum();
+    if !(reach_cells.is_finite() && 2.0 * reach_cells < longest)
+        || crop_cells > base.cell_count() / 2
+    {
+        *grid = prepare_within(base, opts, budget)?;
+        return Ok(());
+    }
+    let reach = reach_cells as usize;
+    for (b, crop) in changed.iter().filter(|b| !b.is_empty()).zip(&crops) {
+        budget.check("re-inflating the edited cells")?;
+        let part = prepare_within(&base.crop(crop)?, opts, budget)?;
+        let target = b.grown(reach, size);
+        let at = std::array::from_fn(|a| target.lo[a] - crop.lo[a]);
+        grid.copy_box_from(&part, at, &target);
+    }
+    Ok(())
 }
 
 /// [`prepare_within`] with no budget. Never fails.
@@ -479,5 +536,72 @@ mod tests {
             inflate_within(&g, 2.0, &WorkBudget::new(Some(past), None)).unwrap_err(),
             MapError::OutOfTime { stage: "inflating" }
         );
+    }
+
+    /// Re-preparing only the boxes around the edits gives exactly the grid
+    /// that preparing the whole map again gives: random maps with costs,
+    /// random edits (near borders too), robot radius and inflation layer,
+    /// in 2D and 3D, and edits that fall back to the whole map.
+    #[test]
+    fn reprepare_equals_preparing_everything_again() {
+        fn trial<const D: usize>(rng: &mut Rng, size: [usize; D], opts: &MapOptions) {
+            let cells: usize = size.iter().product();
+            let blocked = (0..cells).map(|_| rng.next() % 100 < 4).collect();
+            let costs = (0..cells).map(|_| (rng.next() % 3 * 40) as u8).collect();
+            let mut base = Grid::from_blocked(size, 0.1, [0.0; D], blocked)
+                .unwrap()
+                .with_costs(costs)
+                .unwrap();
+            let mut grid = prepare(&base, opts);
+            let mut boxes = Vec::new();
+            for _ in 0..(1 + rng.next() % 3) {
+                let lo: [usize; D] = std::array::from_fn(|a| (rng.next() as usize) % size[a]);
+                let hi: [usize; D] =
+                    std::array::from_fn(|a| (lo[a] + 1 + (rng.next() as usize) % 4).min(size[a]));
+                let b = CellBox::new(lo, hi);
+                for i in 0..cells {
+                    let c = base.cell_of_index(i);
+                    if (0..D).all(|a| c[a] >= lo[a] && c[a] < hi[a]) {
+                        let v = rng.next() % 3;
+                        base.blocked_cells_mut()[i] = v == 0;
+                        base.costs_mut()[i] = if v == 1 { 100 } else { 0 };
+                    }
+                }
+                base.compact_costs();
+                boxes.push(b);
+            }
+            reprepare_within(&base, &mut grid, opts, &boxes, &WorkBudget::unlimited()).unwrap();
+            let want = prepare(&base, opts);
+            assert_eq!(
+                grid.blocked_cells(),
+                want.blocked_cells(),
+                "{size:?} {boxes:?}"
+            );
+            assert_eq!(grid.costs(), want.costs(), "{size:?} {boxes:?}");
+        }
+        let mut rng = Rng(0x5eed_1234);
+        let layer = Some(InflationLayer {
+            radius: 0.45,
+            cost_scaling_factor: 3.0,
+        });
+        for (robot_radius, inflation) in [(0.0, None), (0.15, None), (0.1, layer), (0.0, layer)] {
+            let opts = MapOptions {
+                robot_radius,
+                inflation,
+                ..MapOptions::default()
+            };
+            for _ in 0..40 {
+                trial(&mut rng, [40, 33], &opts);
+            }
+            for _ in 0..10 {
+                trial(&mut rng, [14, 12, 11], &opts);
+            }
+            // Radii that reach across the map: the whole map again.
+            let wide = MapOptions {
+                robot_radius: 2.0,
+                ..opts
+            };
+            trial(&mut rng, [40, 33], &wide);
+        }
     }
 }

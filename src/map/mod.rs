@@ -24,9 +24,11 @@ pub mod image;
 pub mod inflate;
 pub mod rasterize;
 pub mod values;
+pub mod window;
 
 pub use budget::WorkBudget;
 pub use grid::{cost_fraction, AnyGrid, Grid, MAX_CELL_COST};
+pub use window::CellBox;
 
 /// Why a map was rejected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -37,6 +37,10 @@ pub enum SessionError {
     /// every shape was checked when it was added).
     #[error("obstacles: {0}")]
     Obstacles(MapError),
+    /// Bringing the map up to date ran out of the update's time budget or
+    /// was cancelled (nothing was applied).
+    #[error("{0}")]
+    MapWork(MapError),
 }
 
 /// Update `index` is invalid because of `detail`.

@@ -67,7 +67,7 @@ use crate::api::session::Update;
 use crate::engine::{
     planner_for, resolve_map, with_request_deadline, EngineError, PlanContext, PlanJob,
 };
-use crate::map::inflate::{prepare, prepare_within};
+use crate::map::inflate::{prepare_within, reprepare_within};
 use crate::map::{AnyGrid, Grid, MapOptions};
 use crate::planning::Changed;
 
@@ -410,7 +410,17 @@ impl<const D: usize> Session<D> {
             }
         }
         if changes.map() {
-            world.grid = prepare(&world.base, &settings.options);
+            // Only around the edits: the cost of an update grows with what
+            // it changed, not with the map (and stays within `ctx`'s
+            // deadline and cancellation).
+            reprepare_within(
+                &world.base,
+                &mut world.grid,
+                &settings.options,
+                &changes.boxes,
+                &ctx.work_budget(),
+            )
+            .map_err(SessionError::MapWork)?;
             let margin = settings.options.robot_radius + world.base.resolution();
             mark_stale(&mut stale, &changes.regions, margin);
         }

@@ -408,3 +408,71 @@ fn a_session_with_cost_weight_zero_ignores_cost_patches() {
     assert_eq!(a.reason, None);
     assert_eq!(s.plan().cost().unwrap(), before);
 }
+
+/// Updates re-prepare the planning grid only around their edits
+/// (`reprepare_within`): after every batch it is exactly the grid that
+/// preparing the whole base map again gives, for patches and for shapes,
+/// with the robot radius and Nav2's inflation layer.
+#[test]
+fn updates_keep_the_planning_grid_equal_to_a_full_preparation() {
+    let full = |s: &Session<2>| {
+        let budget = crate::map::WorkBudget::unlimited();
+        prepare_within(&s.world.base, &s.settings.options, &budget).unwrap()
+    };
+    let mut req = request();
+    req.params.robot_radius = Some(0.6);
+    req.params.inflation_radius = Some(2.0);
+    let mut s = open(&req, None);
+    for batch in [
+        vec![wall(10)],
+        vec![patch(0, 0, 3, 2, 100), patch(17, 8, 3, 2, 40)],
+        vec![patch(10, 0, 1, 9, 0)],
+        vec![patch(5, 3, 2, 2, -1), patch(6, 4, 4, 1, 100)],
+    ] {
+        apply(&mut s, &batch).unwrap();
+        assert_eq!(s.world.grid, full(&s), "{batch:?}");
+    }
+    let mut req = obstacles_request();
+    req.params.robot_radius = Some(0.4);
+    let mut s = open(&req, None);
+    let shape = |id: &str, rect: Vec<f64>| NamedObstacle {
+        id: id.into(),
+        circle: None,
+        rectangle: Some(rect),
+        sphere: None,
+        cuboid: None,
+    };
+    for (remove, add) in [
+        (vec![], vec![shape("a", vec![3.0, 7.0, 1.5, 2.0])]),
+        (
+            vec!["rectangles/0".to_string()],
+            vec![shape("b", vec![0.0, 0.0, 0.7, 0.7])],
+        ),
+        (vec!["a".to_string()], vec![]),
+    ] {
+        apply(&mut s, &[Update::Obstacles { remove, add }]).unwrap();
+        assert_eq!(s.world.grid, full(&s));
+    }
+}
+
+/// An update whose map work outlives its deadline is refused whole.
+#[test]
+fn an_update_past_its_deadline_changes_nothing() {
+    let mut s = open(&request(), None);
+    let ctx = PlanContext {
+        deadline: Some(std::time::Instant::now() - std::time::Duration::from_millis(1)),
+        ..PlanContext::default()
+    };
+    let e = s
+        .apply(&[wall(10)], &UpdateLimits::default(), &ctx)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            SessionError::MapWork(crate::map::MapError::OutOfTime { .. })
+        ),
+        "{e:?}"
+    );
+    assert_eq!(s.map_version(), 0);
+    assert!(!s.grid().is_blocked([10, 4]));
+}

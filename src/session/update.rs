@@ -7,7 +7,7 @@ use super::error::{invalid_update, SessionError};
 use super::obstacles::ObstacleSet;
 use crate::api::session::Update;
 use crate::map::values::{occupancy_to_cost, value_is_blocked};
-use crate::map::{Grid, MapOptions};
+use crate::map::{CellBox, Grid, MapOptions};
 use crate::planning::Bounds;
 
 /// Limits on updates.
@@ -56,6 +56,10 @@ pub(super) struct Changes<const D: usize> {
     pub obstacles: bool,
     /// World boxes around every change, before growing by the robot radius.
     pub regions: Vec<Bounds<D>>,
+    /// Cell boxes of `base` that changed (each patch, each added or removed
+    /// shape's bounding box): the planning grid is re-prepared around them
+    /// only.
+    pub boxes: Vec<CellBox<D>>,
     pub robot: bool,
     pub goal: bool,
 }
@@ -137,10 +141,12 @@ pub(super) fn apply_one<const D: usize>(
             for id in remove {
                 let (lo, hi) = set.remove(id).map_err(|e| invalid_update(index, e))?;
                 changes.regions.push(Bounds::new(lo, hi));
+                changes.boxes.push(CellBox::around_world(&w.base, lo, hi));
             }
             for o in add {
                 let (lo, hi) = set.add(o).map_err(|e| invalid_update(index, e))?;
                 changes.regions.push(Bounds::new(lo, hi));
+                changes.boxes.push(CellBox::around_world(&w.base, lo, hi));
             }
             changes.obstacles = true;
         }
@@ -242,6 +248,10 @@ pub(super) fn apply_one<const D: usize>(
                 let hi: [f64; D] =
                     std::array::from_fn(|a| o[a] + (origin[a] + extent[a]) as f64 * res);
                 changes.regions.push(Bounds::new(lo, hi));
+                changes.boxes.push(CellBox::new(
+                    std::array::from_fn(|a| origin[a]),
+                    std::array::from_fn(|a| origin[a] + extent[a]),
+                ));
                 changes.cells = true;
             }
         }

@@ -180,6 +180,7 @@ impl From<SessionError> for ApiError {
         // No wildcard: a new session error needs a code decided here.
         let code = match e {
             SessionError::Engine(engine) => return engine.into(),
+            SessionError::MapWork(map) => return map.into(),
             SessionError::InvalidReplanTime(_) => ErrorCode::InvalidParameter,
             SessionError::BatchTooLarge { .. }
             | SessionError::InvalidUpdate { .. }

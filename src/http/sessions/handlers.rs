@@ -4,6 +4,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use axum::extract::{Path, Query, State};
 use axum::http::{HeaderMap, StatusCode};
@@ -18,6 +19,7 @@ use crate::api::map_spec::MapSpec;
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::session::{SessionCreated, SessionInfo, Update, UpdateBatch, UpdateResult};
+use crate::engine::PlanContext;
 use crate::http::extract::JsonBody;
 use crate::http::responses::{
     BadRequest, Conflict, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests,
@@ -246,8 +248,16 @@ pub(super) async fn apply_updates(
         ..UpdateLimits::default()
     };
     let h = handle.clone();
+    // The batch's map work (re-rasterising, re-inflating around the edits)
+    // is bounded like any request, by the service's `max_time_ms` cap,
+    // counted from when a worker takes it; re-plans have their own budget.
+    let cap = Duration::from_secs_f64(state.config.max_time_ms / 1e3);
     let (reason, result) = state
         .on_worker(move || {
+            let limits = PlanContext {
+                deadline: Some(Instant::now() + cap),
+                ..limits
+            };
             let mut s = h.lock();
             let before = s.map_version();
             let applied = s.apply(&updates, &update_limits, &limits)?;
