@@ -85,9 +85,13 @@ async function main() {
     const planners = await page.$$eval("#planner option", (os) => os.map((o) => o.value));
     assert.ok(planners.includes("rrt_star"), "planners listed: " + planners);
 
+    // Waits for this load to finish: the map info alone may still name
+    // the same example from before (then clicks raced the load's reset).
     const loadExample = async (name) => {
+      const before = await page.evaluate(() => window.__viewer.loads);
       await page.selectOption("#example", name);
-      await page.waitForFunction((n) => document.getElementById("mapInfo").textContent.startsWith(n + ":"), name, { timeout: 30000 });
+      await page.waitForFunction(([n, b]) => window.__viewer.loads > b
+        && document.getElementById("mapInfo").textContent.startsWith(n + ":"), [name, before], { timeout: 30000 });
     };
     const clickWorld = async (x, y) => {
       const [cx, cy] = await page.evaluate(([x, y]) => window.__viewer.worldToClient(x, y), [x, y]);

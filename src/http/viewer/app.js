@@ -547,6 +547,7 @@ async function loadRequest(req, label) {
   S.timings.load_ms = performance.now() - t0;
   $("mapInfo").textContent = `${label}: ${map.format}, ${map.w} × ${map.h}${map.dim === 3 ? " × " + map.d : ""} cells at ${map.res}${map.units}, origin (${map.ox}, ${map.oy}${map.dim === 3 ? ", " + map.oz : ""}); decoded in ${S.timings.load_ms.toFixed(0)} ms`;
   showPoints();
+  S.loads = (S.loads || 0) + 1;
   status("map loaded; click a start and a goal, then Plan");
   log("loaded " + label);
 }
@@ -1399,6 +1400,8 @@ window.__viewer = {
   get drawnPath() { return S.path; },
   get drawnTree() { return S.tree; },
   get planCount() { return S.planCount; },
+  /** Maps loaded so far (an example chosen again counts again). */
+  get loads() { return S.loads || 0; },
   get session() { return S.session && { id: S.session.id, pushed: S.session.pushed, plans: S.session.plans, latencies: S.session.latencies, mapVersion: S.session.mapVersion, open: S.session.ws && S.session.ws.readyState === 1 }; },
   get map() { return S.map && { dim: S.map.dim, w: S.map.w, h: S.map.h, d: S.map.d, res: S.map.res, origin: [S.map.ox, S.map.oy, S.map.oz], format: S.map.format }; },
   get start() { return S.start; },
