@@ -25,6 +25,7 @@ pub fn tighten(doc: &mut Value) {
         }
     }
     content_encoding_values(doc);
+    map_ids_and_include(doc);
     session_links(doc);
 }
 
@@ -202,6 +203,40 @@ fn content_encoding_values(doc: &mut Value) {
     }
 }
 
+/// `api::maps::valid_map_id`: a map id is 1–128 of `A–Z a–z 0–9 . _ -`
+/// (the `{id}` of `/v1/maps/{id}` and a stored map's `{"id": …}`); and
+/// `include` takes one value, `map` (`http::maps`, `http::sessions`).
+fn map_ids_and_include(doc: &mut Value) {
+    const MAP_ID: &str = "^[A-Za-z0-9._-]{1,128}$";
+    if let Some(id) = doc.pointer_mut("/components/schemas/MapRef/properties/id") {
+        id["pattern"] = json!(MAP_ID);
+    }
+    let Some(paths) = doc.get_mut("paths").and_then(Value::as_object_mut) else {
+        return;
+    };
+    for (path, item) in paths.iter_mut() {
+        let Some(ops) = item.as_object_mut() else {
+            continue;
+        };
+        for op in ops.values_mut() {
+            let Some(params) = op.get_mut("parameters").and_then(Value::as_array_mut) else {
+                continue;
+            };
+            for p in params {
+                match (p["name"].as_str(), p["in"].as_str()) {
+                    (Some("id"), Some("path")) if path.starts_with("/v1/maps/") => {
+                        p["schema"]["pattern"] = json!(MAP_ID);
+                    }
+                    (Some("include"), Some("query")) => {
+                        p["schema"] = json!({"type": "string", "enum": ["map"]});
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+}
+
 /// Links from a created session to the operations on it, so that clients
 /// (and stateful testers) know where its `id` goes.
 fn session_links(doc: &mut Value) {
@@ -267,6 +302,12 @@ mod tests {
             .unwrap()
             .iter()
             .any(|v| v["enum"] == json!([0, 1])));
+        let map_get = &doc["paths"]["/v1/maps/{id}"]["get"]["parameters"];
+        assert!(map_get.as_array().unwrap().iter().any(|p| p["name"] == "id"
+            && p["schema"]["pattern"] == "^[A-Za-z0-9._-]{1,128}$"));
+        assert!(map_get.as_array().unwrap().iter().any(|p| p["name"] == "include"
+            && p["schema"]["enum"] == json!(["map"])));
+        assert!(s["MapRef"]["properties"]["id"]["pattern"].is_string());
         let enc = &doc["paths"]["/v1/plan"]["post"]["parameters"][0];
         assert_eq!(enc["schema"]["enum"], json!(["gzip", "identity"]));
         let links = &doc["paths"]["/v1/sessions"]["post"]["responses"]["201"]["links"];
