@@ -217,9 +217,10 @@ pub fn prepare_within<const D: usize>(
 /// the larger of the two radii (the reach), so only the changed boxes
 /// grown by the reach can change, and each of those is computed from
 /// `base` cropped to the box grown by twice the reach (a crop's edge is
-/// then at least a reach away from every cell copied back). When the
-/// crops would cover more than half the map, or the reach is not finite,
-/// the whole grid is prepared again.
+/// then at least a reach away from every cell copied back), one crop at a
+/// time, so the memory is that of the largest crop. When the crops would
+/// cover more than twice the map's cells, or the reach is not finite or
+/// spans the map, the whole grid is prepared again.
 ///
 /// # Errors
 /// [`MapError::OutOfTime`] / [`MapError::Cancelled`] from `budget`
@@ -240,20 +241,25 @@ pub fn reprepare_within<const D: usize>(
         .max(0.0);
     let reach_cells = (radius / base.resolution()).ceil() + 1.0;
     let longest = size.iter().copied().max().unwrap_or(0) as f64;
-    let crops: Vec<CellBox<D>> = changed
+    // A box edited twice in one batch is re-prepared once.
+    let mut boxes: Vec<CellBox<D>> = changed.iter().filter(|b| !b.is_empty()).copied().collect();
+    boxes.sort_unstable_by_key(|b| (b.lo, b.hi));
+    boxes.dedup();
+    let crops: Vec<CellBox<D>> = boxes
         .iter()
-        .filter(|b| !b.is_empty())
         .map(|b| b.grown(2 * reach_cells.min(longest) as usize, size))
         .collect();
     let crop_cells: usize = crops.iter().map(CellBox::cells).sum();
+    // Crop by crop, memory stays that of the largest crop; past twice the
+    // map's cells, the whole map at once is the cheaper work.
     if !(reach_cells.is_finite() && 2.0 * reach_cells < longest)
-        || crop_cells > base.cell_count() / 2
+        || crop_cells > base.cell_count().saturating_mul(2)
     {
         *grid = prepare_within(base, opts, budget)?;
         return Ok(());
     }
     let reach = reach_cells as usize;
-    for (b, crop) in changed.iter().filter(|b| !b.is_empty()).zip(&crops) {
+    for (b, crop) in boxes.iter().zip(&crops) {
         budget.check("re-inflating the edited cells")?;
         let part = prepare_within(&base.crop(crop)?, opts, budget)?;
         let target = b.grown(reach, size);
@@ -569,6 +575,9 @@ mod tests {
                 }
                 base.compact_costs();
                 boxes.push(b);
+            }
+            if rng.next() % 2 == 0 {
+                boxes.push(boxes[0]); // the same box twice in a batch
             }
             reprepare_within(&base, &mut grid, opts, &boxes, &WorkBudget::unlimited()).unwrap();
             let want = prepare(&base, opts);
