@@ -303,10 +303,16 @@ mod tests {
             .iter()
             .any(|v| v["enum"] == json!([0, 1])));
         let map_get = &doc["paths"]["/v1/maps/{id}"]["get"]["parameters"];
-        assert!(map_get.as_array().unwrap().iter().any(|p| p["name"] == "id"
-            && p["schema"]["pattern"] == "^[A-Za-z0-9._-]{1,128}$"));
-        assert!(map_get.as_array().unwrap().iter().any(|p| p["name"] == "include"
-            && p["schema"]["enum"] == json!(["map"])));
+        assert!(map_get
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["name"] == "id" && p["schema"]["pattern"] == "^[A-Za-z0-9._-]{1,128}$"));
+        assert!(map_get
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["name"] == "include" && p["schema"]["enum"] == json!(["map"])));
         assert!(s["MapRef"]["properties"]["id"]["pattern"].is_string());
         let enc = &doc["paths"]["/v1/plan"]["post"]["parameters"][0];
         assert_eq!(enc["schema"]["enum"], json!(["gzip", "identity"]));

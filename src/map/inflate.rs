@@ -576,7 +576,7 @@ mod tests {
                 base.compact_costs();
                 boxes.push(b);
             }
-            if rng.next() % 2 == 0 {
+            if rng.next().is_multiple_of(2) {
                 boxes.push(boxes[0]); // the same box twice in a batch
             }
             reprepare_within(&base, &mut grid, opts, &boxes, &WorkBudget::unlimited()).unwrap();
