@@ -463,6 +463,16 @@ async fn get_with_include_map_returns_the_current_map_with_its_version() {
     .await;
     assert_eq!(status, StatusCode::BAD_REQUEST);
     assert_eq!(bad["code"], "INVALID_REQUEST");
+    // A malformed query string is a problem too, not axum's plain text
+    // (`send` parses the body as JSON; schemathesis found this one).
+    let (status, dup) = send(
+        &app,
+        request(Method::GET, &format!("{uri}?include=map&include=map"), None, None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert_eq!(dup["code"], "INVALID_REQUEST");
+    assert!(dup["detail"].as_str().unwrap().contains("include"), "{dup}");
 }
 
 #[tokio::test]

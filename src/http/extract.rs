@@ -2,13 +2,14 @@
 //! bodies (with the size limit applied to the *decompressed* bytes too), the
 //! budget of body bytes in flight, parsing large bodies off the async
 //! threads, and rejections in the service's problem format, never axum's
-//! plain text.
+//! plain text; and [`QueryParams`], the query string the same way.
 
 use std::io::Read;
 use std::sync::{Arc, Mutex};
 
 use axum::body::Bytes;
-use axum::extract::{FromRequest, Request};
+use axum::extract::{FromRequest, FromRequestParts, Query, Request};
+use axum::http::request::Parts;
 use axum::http::header;
 use futures_util::StreamExt;
 use serde::de::DeserializeOwned;
@@ -84,6 +85,27 @@ impl BodyReservation {
 /// Largest body, also after decompression (set by the router).
 #[derive(Debug, Clone, Copy)]
 pub struct BodyLimit(pub usize);
+
+/// A query string of type `T`; a malformed one (e.g. a parameter given
+/// twice: schemathesis sent `?include=null&include=null`) is a 400
+/// `INVALID_REQUEST` problem, not axum's plain-text rejection.
+#[derive(Debug)]
+pub struct QueryParams<T>(pub T);
+
+impl<S, T> FromRequestParts<S> for QueryParams<T>
+where
+    S: Send + Sync,
+    T: DeserializeOwned,
+{
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Self::Rejection> {
+        Query::<T>::from_request_parts(parts, state)
+            .await
+            .map(|Query(q)| QueryParams(q))
+            .map_err(|e| ApiError::new(ErrorCode::InvalidRequest, e.body_text()))
+    }
+}
 
 /// A JSON request body of type `T`.
 #[derive(Debug)]

@@ -6,13 +6,13 @@ use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
-use axum::extract::{Path, Query, State};
+use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Deserialize;
 
-use super::extract::JsonBody;
+use super::extract::{JsonBody, QueryParams};
 use super::responses::{
     BadRequest, Conflict, Internal, NotFound, Overloaded, PayloadTooLarge, PreconditionFailed,
     Unauthorized, Unprocessable, UnsupportedMediaType,
@@ -173,7 +173,7 @@ pub struct GetMapQuery {
 pub async fn get_map(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    Query(query): Query<GetMapQuery>,
+    QueryParams(query): QueryParams<GetMapQuery>,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let with_map = include_map(query.include.as_deref())?;

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use axum::extract::{Path, Query, State};
+use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
@@ -20,7 +20,7 @@ use crate::api::problem::{ApiError, ErrorCode};
 use crate::api::request::PlanRequest;
 use crate::api::session::{SessionCreated, SessionInfo, Update, UpdateBatch, UpdateResult};
 use crate::engine::PlanContext;
-use crate::http::extract::JsonBody;
+use crate::http::extract::{JsonBody, QueryParams};
 use crate::http::responses::{
     BadRequest, Conflict, Internal, NotFound, Overloaded, PayloadTooLarge, TooManyRequests,
     Unauthorized, Unprocessable, UnsupportedMediaType,
@@ -124,7 +124,7 @@ pub async fn get(
     State(state): State<AppState>,
     headers: HeaderMap,
     Path(id): Path<String>,
-    Query(query): Query<GetSessionQuery>,
+    QueryParams(query): QueryParams<GetSessionQuery>,
 ) -> Result<Json<SessionInfo>, ApiError> {
     let with_map = crate::http::maps::include_map(query.include.as_deref())?;
     let handle = state.sessions.get(&id, &state.owner_of(&headers))?;
