@@ -467,7 +467,12 @@ async fn get_with_include_map_returns_the_current_map_with_its_version() {
     // (`send` parses the body as JSON; schemathesis found this one).
     let (status, dup) = send(
         &app,
-        request(Method::GET, &format!("{uri}?include=map&include=map"), None, None),
+        request(
+            Method::GET,
+            &format!("{uri}?include=map&include=map"),
+            None,
+            None,
+        ),
     )
     .await;
     assert_eq!(status, StatusCode::BAD_REQUEST);
