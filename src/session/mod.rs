@@ -68,7 +68,7 @@ use crate::engine::{
     planner_for, resolve_map, with_request_deadline, EngineError, PlanContext, PlanJob,
 };
 use crate::map::inflate::{prepare_within, reprepare_within};
-use crate::map::{AnyGrid, Grid, MapOptions};
+use crate::map::{AnyGrid, Grid, MapError, MapOptions};
 use crate::planning::Changed;
 
 /// Default budget of one re-plan (and of one improvement), ms.
@@ -406,7 +406,14 @@ impl<const D: usize> Session<D> {
         }
         if changes.obstacles {
             if let Some(set) = &world.obstacles {
-                world.base = set.rasterize(&ctx.map).map_err(SessionError::Obstacles)?;
+                world.base = set
+                    .rasterize(&ctx.map, &ctx.work_budget())
+                    .map_err(|e| match e {
+                        MapError::OutOfTime { .. } | MapError::Cancelled => {
+                            SessionError::MapWork(e)
+                        }
+                        e => SessionError::Obstacles(e),
+                    })?;
             }
         }
         if changes.map() {

@@ -246,12 +246,13 @@ impl<const D: usize> ObstacleSet<D> {
     }
 
     /// The obstacle map of the current set, not inflated, built like the
-    /// initial `obstacles` map.
+    /// initial `obstacles` map, within `budget`.
     ///
     /// # Errors
-    /// As [`rasterize`] (not expected: the bounds built the initial map and
-    /// every shape was checked).
-    pub fn rasterize(&self, limits: &MapLimits) -> Result<Grid<D>, MapError> {
+    /// As [`rasterize`]: [`MapError::TooComplex`] when the shapes added
+    /// since cover more than `limits.max_raster_cells`, and `budget`'s
+    /// [`MapError::OutOfTime`] / [`MapError::Cancelled`].
+    pub fn rasterize(&self, limits: &MapLimits, budget: &WorkBudget) -> Result<Grid<D>, MapError> {
         let mut balls = Vec::new();
         let mut boxes = Vec::new();
         for s in &self.shapes {
@@ -260,14 +261,7 @@ impl<const D: usize> ObstacleSet<D> {
                 Geometry::Aabb { corner, extent } => boxes.push((corner, extent)),
             }
         }
-        rasterize(
-            self.bounds,
-            self.resolution,
-            &balls,
-            &boxes,
-            limits,
-            &WorkBudget::unlimited(),
-        )
+        rasterize(self.bounds, self.resolution, &balls, &boxes, limits, budget)
     }
 }
 
@@ -384,7 +378,9 @@ mod tests {
     #[test]
     fn rasterize_reflects_the_edits() {
         let mut s = set();
-        let before = s.rasterize(&MapLimits::default()).unwrap();
+        let before = s
+            .rasterize(&MapLimits::default(), &WorkBudget::unlimited())
+            .unwrap();
         assert!(before.is_blocked([5, 6]) && before.is_blocked([2, 2]));
         s.remove("rectangles/0").unwrap();
         s.add(&NamedObstacle {
@@ -392,7 +388,9 @@ mod tests {
             ..named("shelf")
         })
         .unwrap();
-        let after = s.rasterize(&MapLimits::default()).unwrap();
+        let after = s
+            .rasterize(&MapLimits::default(), &WorkBudget::unlimited())
+            .unwrap();
         assert!(!after.is_blocked([5, 6]));
         assert!(after.is_blocked([2, 2]) && after.is_blocked([1, 8]));
     }
@@ -417,7 +415,7 @@ mod tests {
         };
         let again = ObstacleSet::<3>::from_spec(&spec)
             .unwrap()
-            .rasterize(&MapLimits::default())
+            .rasterize(&MapLimits::default(), &WorkBudget::unlimited())
             .unwrap();
         assert_eq!(again.size(), initial.size());
         assert_eq!(again.blocked_cells(), initial.blocked_cells());

@@ -475,4 +475,19 @@ fn an_update_past_its_deadline_changes_nothing() {
     );
     assert_eq!(s.map_version(), 0);
     assert!(!s.grid().is_blocked([10, 4]));
+    // An obstacles session: re-rasterising is bounded the same way.
+    let mut s = open(&obstacles_request(), None);
+    let add = Update::Obstacles {
+        remove: Vec::new(),
+        add: vec![NamedObstacle {
+            id: "late".into(),
+            circle: Some(vec![15.0, 7.0, 1.0]),
+            rectangle: None,
+            sphere: None,
+            cuboid: None,
+        }],
+    };
+    let e = s.apply(&[add], &UpdateLimits::default(), &ctx).unwrap_err();
+    assert!(matches!(e, SessionError::MapWork(_)), "{e:?}");
+    assert_eq!(s.map_version(), 0);
 }
