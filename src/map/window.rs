@@ -141,19 +141,24 @@ impl<const D: usize> Grid<D> {
         let src = CellBox::new(at, std::array::from_fn(|a| at[a] + b.hi[a] - b.lo[a]));
         debug_assert!((0..D).all(|a| b.hi[a] <= size[a] && src.hi[a] <= from_size[a]));
         let row = b.hi[0].saturating_sub(b.lo[0]);
-        let mut starts = Vec::new();
-        b.for_each_row(size, |i| starts.push(i));
-        let mut from_starts = Vec::with_capacity(starts.len());
-        src.for_each_row(from_size, |i| from_starts.push(i));
+        // The two boxes have the same shape: their rows pair up in order.
+        let mut pairs = Vec::new();
+        b.for_each_row(size, |d| pairs.push((d, 0)));
+        let mut k = 0;
+        src.for_each_row(from_size, |s| {
+            pairs[k].1 = s;
+            k += 1;
+        });
         let blocked = self.blocked_cells_mut();
-        for (&d, &s) in starts.iter().zip(&from_starts) {
+        for &(d, s) in &pairs {
             blocked[d..d + row].copy_from_slice(&from.blocked_cells()[s..s + row]);
         }
         if self.has_costs() || from.has_costs() {
             let costs = self.costs_mut();
-            for (&d, &s) in starts.iter().zip(&from_starts) {
-                for k in 0..row {
-                    costs[d + k] = from.cost_at(s + k);
+            for &(d, s) in &pairs {
+                match from.costs() {
+                    Some(c) => costs[d..d + row].copy_from_slice(&c[s..s + row]),
+                    None => costs[d..d + row].fill(0),
                 }
             }
             self.compact_costs();
