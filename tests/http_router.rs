@@ -567,6 +567,36 @@ async fn gzip_bodies_are_accepted() {
 }
 
 #[tokio::test]
+async fn responses_are_gzipped_for_clients_that_accept_it() {
+    let app = router();
+    let raw = serde_json::to_vec(&plan_body(3)).unwrap();
+    let plain = body_json(send(&app, post_json("/v1/plan", raw.clone())).await).await;
+
+    let mut req = post_json("/v1/plan", raw);
+    req.headers_mut()
+        .insert(header::ACCEPT_ENCODING, "gzip".parse().unwrap());
+    let resp = send(&app, req).await;
+    assert_eq!(resp.status(), StatusCode::OK);
+    assert_eq!(header_str(&resp, "content-encoding"), Some("gzip"));
+    assert!(header_str(&resp, "x-request-id").is_some());
+    let zipped = body_bytes(resp).await;
+    let mut unzipped = Vec::new();
+    std::io::Read::read_to_end(
+        &mut flate2::read::GzDecoder::new(zipped.as_slice()),
+        &mut unzipped,
+    )
+    .unwrap();
+    let value: Value = serde_json::from_slice(&unzipped).unwrap();
+    assert_eq!(value["path"], plain["path"]);
+    assert_valid_solution(&value, [2.5, 2.5], [17.5, 2.5]);
+
+    // Without `Accept-Encoding` the body is plain JSON (above), and so is
+    // a problem.
+    let resp = send(&app, get("/v1/nope")).await;
+    assert!(header_str(&resp, "content-encoding").is_none());
+}
+
+#[tokio::test]
 async fn payload_too_large_raw_and_after_decompression() {
     let limit = 2048;
     let app = app_with(Config {

@@ -5,7 +5,8 @@
 use super::problem::{ApiError, ErrorCode};
 
 /// A planner a request can ask for by name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::IntoStaticStr)]
+#[strum(serialize_all = "snake_case")]
 pub enum PlannerKind {
     /// RRT* with goal-biased uniform sampling.
     RrtStar,
@@ -44,13 +45,10 @@ impl PlannerKind {
     /// The default when no learned model for the map's dimension is loaded.
     pub const FALLBACK_DEFAULT: PlannerKind = PlannerKind::RrtStar;
 
-    /// The request name.
+    /// The request name: the variant in snake case (`rrt_star`,
+    /// `informed_rrt_star`, `rrt_star_former`).
     pub fn name(self) -> &'static str {
-        match self {
-            PlannerKind::RrtStar => "rrt_star",
-            PlannerKind::InformedRrtStar => "informed_rrt_star",
-            PlannerKind::RrtStarFormer => "rrt_star_former",
-        }
+        self.into()
     }
 
     /// One-line description.
@@ -303,4 +301,23 @@ pub fn parameters() -> Vec<ParameterSpec> {
             "RNG seed",
         ),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn planner_names_are_the_wire_names_and_round_trip() {
+        let names = PlannerKind::ALL.map(PlannerKind::name);
+        assert_eq!(names, ["rrt_star_former", "rrt_star", "informed_rrt_star"]);
+        for kind in PlannerKind::ALL {
+            assert_eq!(PlannerKind::from_name(kind.name()), Ok(kind));
+        }
+        let err = PlannerKind::from_name("RRTstar").unwrap_err();
+        assert_eq!(err.code, ErrorCode::UnknownPlanner);
+        assert!(err
+            .detail
+            .contains("rrt_star_former, rrt_star, informed_rrt_star"));
+    }
 }

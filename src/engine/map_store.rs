@@ -10,9 +10,9 @@
 //! least recently used maps are evicted, and an evicted id answers like an
 //! unknown one. Ids are per owner (API key), as sessions are.
 
-use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use lru::LruCache;
 use sha2::{Digest, Sha256};
 
 use crate::api::map_spec::MapSpec;
@@ -121,7 +121,6 @@ struct Entry {
     info: MapInfo,
     spec_bytes: u64,
     prepared: Vec<Prepared>,
-    last_used: u64,
 }
 
 impl Entry {
@@ -130,11 +129,12 @@ impl Entry {
     }
 }
 
-#[derive(Default)]
+/// The entries in recency order: a plan, batch or session that resolves
+/// an id (and a `PUT`) makes it the most recently used; reading its
+/// metadata does not.
 struct Inner {
-    entries: HashMap<(Owner, String), Entry>,
+    entries: LruCache<(Owner, String), Entry>,
     bytes: u64,
-    clock: u64,
 }
 
 /// The stored maps of a service (see the module docs).
@@ -199,7 +199,10 @@ impl MapStore {
     /// An empty store holding at most `budget` bytes.
     pub fn new(budget: u64) -> Self {
         Self {
-            inner: Mutex::new(Inner::default()),
+            inner: Mutex::new(Inner {
+                entries: LruCache::unbounded(),
+                bytes: 0,
+            }),
             budget,
         }
     }
@@ -257,7 +260,6 @@ impl MapStore {
                 bytes: grid_bytes(&grid),
                 grid,
             }],
-            last_used: 0,
         };
         let bytes = entry.bytes();
         if bytes > self.budget {
@@ -268,12 +270,10 @@ impl MapStore {
         }
         let mut inner = self.lock();
         let key = (owner, id.to_string());
-        condition.check(inner.entries.get(&key).map(|e| e.info.digest.as_str()))?;
-        inner.clock += 1;
-        entry.last_used = inner.clock;
+        condition.check(inner.entries.peek(&key).map(|e| e.info.digest.as_str()))?;
         entry.info.bytes = bytes;
         let info = entry.info.clone();
-        let created = match inner.entries.insert(key.clone(), entry) {
+        let created = match inner.entries.put(key.clone(), entry) {
             Some(old) => {
                 inner.bytes -= old.bytes();
                 false
@@ -293,7 +293,7 @@ impl MapStore {
         let inner = self.lock();
         let entry = inner
             .entries
-            .get(&(owner, id.to_string()))
+            .peek(&(owner, id.to_string()))
             .ok_or_else(|| StoreError::NotFound(id.to_string()))?;
         Ok(entry.info.clone())
     }
@@ -306,7 +306,7 @@ impl MapStore {
         let inner = self.lock();
         let entry = inner
             .entries
-            .get(&(owner, id.to_string()))
+            .peek(&(owner, id.to_string()))
             .ok_or_else(|| StoreError::NotFound(id.to_string()))?;
         Ok((entry.info.clone(), entry.spec.clone()))
     }
@@ -323,12 +323,12 @@ impl MapStore {
     ) -> Result<(), StoreError> {
         let mut inner = self.lock();
         let key = (owner, id.to_string());
-        let digest = inner.entries.get(&key).map(|e| e.info.digest.clone());
+        let digest = inner.entries.peek(&key).map(|e| e.info.digest.clone());
         let Some(digest) = digest else {
             return Err(StoreError::NotFound(id.to_string()));
         };
         condition.check(Some(&digest))?;
-        if let Some(old) = inner.entries.remove(&key) {
+        if let Some(old) = inner.entries.pop(&key) {
             inner.bytes -= old.bytes();
         }
         Ok(())
@@ -365,8 +365,6 @@ impl MapStore {
         let key = (owner, r.id.clone());
         let (spec, digest) = {
             let mut inner = self.lock();
-            inner.clock += 1;
-            let now = inner.clock;
             let entry = inner
                 .entries
                 .get_mut(&key)
@@ -379,7 +377,6 @@ impl MapStore {
                     });
                 }
             }
-            entry.last_used = now;
             if let Some(p) = entry.prepared.iter().find(|p| p.options == *options) {
                 return Ok((entry.spec.clone(), p.grid.clone()));
             }
@@ -388,7 +385,7 @@ impl MapStore {
         let grid = build(&spec, options, limits, budget)?;
         let mut inner = self.lock();
         // Keep it only if the map was not replaced or removed meanwhile.
-        if let Some(entry) = inner.entries.get_mut(&key) {
+        if let Some(entry) = inner.entries.peek_mut(&key) {
             if entry.info.digest == digest && !entry.prepared.iter().any(|p| p.options == *options)
             {
                 let bytes = grid_bytes(&grid);
@@ -415,20 +412,16 @@ impl MapStore {
 /// its budget; then, if `keep` alone is over it, its extra planning grids
 /// (all but the first).
 fn evict(inner: &mut Inner, budget: u64, keep: &(Owner, String)) {
-    while inner.bytes > budget {
-        let oldest = inner
-            .entries
-            .iter()
-            .filter(|(k, _)| *k != keep)
-            .min_by_key(|(_, e)| e.last_used)
-            .map(|(k, _)| k.clone());
-        match oldest.and_then(|k| inner.entries.remove(&k)) {
-            Some(old) => inner.bytes -= old.bytes(),
+    // `keep` is the most recently used from here on, so it is the last to go.
+    inner.entries.promote(keep);
+    while inner.bytes > budget && inner.entries.len() > 1 {
+        match inner.entries.pop_lru() {
+            Some((_, old)) => inner.bytes -= old.bytes(),
             None => break,
         }
     }
     if inner.bytes > budget {
-        if let Some(entry) = inner.entries.get_mut(keep) {
+        if let Some(entry) = inner.entries.peek_mut(keep) {
             while inner.bytes > budget && entry.prepared.len() > 1 {
                 if let Some(p) = entry.prepared.pop() {
                     inner.bytes -= p.bytes;

@@ -351,5 +351,10 @@ pub fn app(state: AppState) -> Router {
         // Our extractor enforces the limit (also on gzip output); disable
         // axum's default 2 MB cap so it does not answer first.
         .layer(axum::extract::DefaultBodyLimit::disable())
+        // Responses to a client that accepts gzip are compressed (plans
+        // with trees, stored maps, the docs bundle). Request bodies are
+        // decompressed by `extract::JsonBody` instead: it reserves their
+        // bytes against the shared body budget while it reads.
+        .layer(tower_http::compression::CompressionLayer::new())
         .with_state(state)
 }

@@ -48,7 +48,8 @@ answers with a collision-checked path and run statistics. \
 
 **Request bodies** must be `Content-Type: application/json`. `/v1/plan` also \
 accepts `Content-Encoding: gzip` (or `identity`); the body-size limit \
-(`max_body_bytes`, default 64 MiB) applies to the decompressed bytes as well.
+(`max_body_bytes`, default 64 MiB) applies to the decompressed bytes as well. \
+Responses are gzip-compressed when the request sends `Accept-Encoding: gzip`.
 
 **Errors** are RFC 9457 `application/problem+json` objects with a stable \
 machine-readable `code`; each response below lists the codes its status \

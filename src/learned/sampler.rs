@@ -71,6 +71,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use rand::Rng;
+use rand_distr::StandardNormal;
 
 use super::guide::Guide;
 use super::model::{Features, LearnedModel, Mixture};
@@ -93,7 +94,7 @@ pub use config::{
     DEFAULT_MAX_UNPRODUCTIVE_CALLS, DEFAULT_MIN_SPREAD_STEPS, DEFAULT_REUSE_RADIUS_STEPS,
     DEFAULT_STALL_PAUSE,
 };
-use draws::{pick_component, standard_normal};
+use draws::pick_component;
 
 /// Counters of one sampler's work.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -528,7 +529,7 @@ impl<const D: usize> LearnedSampler<D> {
             // floor that widens with each failed draw from the same node
             // lets retries explore instead of repeating the collision.
             let sd = (m.log_stds[at + a] as f64).exp().max(floor);
-            u[a] += mean + sd * standard_normal(rng);
+            u[a] += mean + sd * rng.sample::<f64, _>(StandardNormal);
         }
         let p = self.to_world(&u);
         p.iter().all(|v| v.is_finite()).then_some(p)

@@ -7,6 +7,7 @@
 
 use nalgebra::SMatrix;
 use rand::Rng;
+use rand_distr::StandardNormal;
 
 use super::tree::Tree;
 use super::{Bounds, PlannerRng, Point};
@@ -162,7 +163,7 @@ fn sample_unit_ball<const D: usize>(rng: &mut PlannerRng) -> Point<D> {
     loop {
         let mut v = Point::<D>::zeros();
         for a in 0..D {
-            v[a] = standard_normal(rng);
+            v[a] = rng.sample(StandardNormal);
         }
         let n = v.norm();
         if n > 1e-12 {
@@ -170,13 +171,6 @@ fn sample_unit_ball<const D: usize>(rng: &mut PlannerRng) -> Point<D> {
             return v * (r / n);
         }
     }
-}
-
-/// Box–Muller standard normal (avoids a rand_distr dependency).
-fn standard_normal(rng: &mut PlannerRng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// Volume of the unit ball in `d` dimensions (d = 1, 2, 3).

@@ -9,8 +9,9 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Why planning stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, strum::IntoStaticStr)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum StopReason {
     /// The time budget ran out.
     TimeBudget,
@@ -32,15 +33,7 @@ pub enum StopReason {
 impl StopReason {
     /// The stable snake_case name (as serialised, e.g. `time_budget`).
     pub fn name(self) -> &'static str {
-        match self {
-            StopReason::TimeBudget => "time_budget",
-            StopReason::MaxIterations => "max_iterations",
-            StopReason::MaxNodes => "max_nodes",
-            StopReason::FirstSolution => "first_solution",
-            StopReason::CostThreshold => "cost_threshold",
-            StopReason::Cancelled => "cancelled",
-            StopReason::NoValidPath => "no_valid_path",
-        }
+        self.into()
     }
 }
 

@@ -23,7 +23,6 @@ pub mod hard;
 pub mod indoor;
 pub mod reference;
 
-use std::fmt;
 use std::str::FromStr;
 
 use crate::map::Grid;
@@ -34,7 +33,8 @@ pub use indoor::{large2d, maze2d, rooms2d, warehouse2d};
 pub use reference::{astar, line_of_sight, theta_star};
 
 /// A benchmark scene family (see `BENCHMARK.md`, "Scene families").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, strum::IntoStaticStr, strum::Display)]
+#[strum(serialize_all = "kebab-case")]
 pub enum Family {
     /// 100×100 cells, 16–20 random circles, random start/goal.
     Paper2d,
@@ -89,39 +89,15 @@ impl Family {
 
     /// The family's stable name (`paper2d`, `paper2d-fixed`, `paper3d`,
     /// `nav2-real`, `nav2-costs`, `gaps2d`, `trap-start2d`, `trap-goal2d`, `rooms2d`,
-    /// `warehouse2d`, `maze2d`, `large2d`, `gaps3d`).
+    /// `warehouse2d`, `maze2d`, `large2d`, `gaps3d`): the variant in kebab case.
     pub fn name(self) -> &'static str {
-        match self {
-            Family::Paper2d => "paper2d",
-            Family::Paper2dFixed => "paper2d-fixed",
-            Family::Paper3d => "paper3d",
-            Family::Nav2Real => "nav2-real",
-            Family::Nav2Costs => "nav2-costs",
-            Family::Gaps2d => "gaps2d",
-            Family::TrapStart2d => "trap-start2d",
-            Family::TrapGoal2d => "trap-goal2d",
-            Family::Rooms2d => "rooms2d",
-            Family::Warehouse2d => "warehouse2d",
-            Family::Maze2d => "maze2d",
-            Family::Large2d => "large2d",
-            Family::Gaps3d => "gaps3d",
-        }
-    }
-}
-
-impl fmt::Display for Family {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        self.into()
     }
 }
 
 /// A string that names no [`Family`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "unknown scene family {0:?} (expected paper2d, paper2d-fixed, paper3d, nav2-real, nav2-costs, \
-     gaps2d, \
-     trap-start2d, trap-goal2d, rooms2d, warehouse2d, maze2d, large2d or gaps3d)"
-)]
+#[error("unknown scene family {0:?} (expected one of {known})", known = Family::ALL.map(Family::name).join(", "))]
 pub struct ParseFamilyError(pub String);
 
 impl FromStr for Family {
@@ -228,6 +204,24 @@ mod tests {
         for f in Family::ALL {
             assert_eq!(f.to_string().parse::<Family>(), Ok(f));
         }
+        assert_eq!(
+            Family::ALL.map(Family::name),
+            [
+                "paper2d",
+                "paper2d-fixed",
+                "paper3d",
+                "nav2-real",
+                "nav2-costs",
+                "gaps2d",
+                "trap-start2d",
+                "trap-goal2d",
+                "rooms2d",
+                "warehouse2d",
+                "maze2d",
+                "large2d",
+                "gaps3d"
+            ]
+        );
         assert_eq!("paper2d-fixed".parse(), Ok(Family::Paper2dFixed));
         assert_eq!("nav2-real".parse(), Ok(Family::Nav2Real));
         assert!("Paper2d".parse::<Family>().is_err());

@@ -38,8 +38,9 @@ use crate::scenes::theta_star;
 pub const SALT_SIM: u64 = u64::from_be_bytes(*b"rrtfsim\0");
 
 /// Which scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, strum::IntoStaticStr)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum ScenarioKind {
     /// The paper's TurtleBot world.
     Turtlebot,
@@ -55,11 +56,7 @@ impl ScenarioKind {
 
     /// Its name on the command line and in reports.
     pub fn name(self) -> &'static str {
-        match self {
-            Self::Turtlebot => "turtlebot",
-            Self::Paper2d => "paper2d",
-            Self::Nav2 => "nav2",
-        }
+        self.into()
     }
 
     /// One scenario by name, or `all` of them.
@@ -336,6 +333,17 @@ fn nav2(seed: u64, rng: &mut ChaCha8Rng, maps_dir: &Path) -> Result<Scenario, Si
 mod tests {
     use super::*;
     use crate::validate::segment_is_free;
+
+    #[test]
+    fn scenario_names_round_trip() {
+        assert_eq!(
+            ScenarioKind::ALL.map(ScenarioKind::name),
+            ["turtlebot", "paper2d", "nav2"]
+        );
+        for k in ScenarioKind::ALL {
+            assert_eq!(k.name().parse::<ScenarioKind>(), Ok(k));
+        }
+    }
 
     #[test]
     fn turtlebot_start_and_goal_are_free_and_the_box_is_clear_of_them() {

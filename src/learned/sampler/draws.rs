@@ -1,4 +1,4 @@
-//! The sampler's random draws: a mixture component, a standard normal.
+//! The sampler's random draws: a mixture component.
 
 use rand::Rng;
 
@@ -21,11 +21,4 @@ pub(super) fn pick_component(logits: &[f32], rng: &mut PlannerRng) -> Option<usi
         r -= w;
     }
     Some(weights.len() - 1)
-}
-
-/// Box–Muller standard normal.
-pub(super) fn standard_normal(rng: &mut PlannerRng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
