@@ -17,7 +17,8 @@ use crate::api::request::{
 };
 use crate::engine::{solve, PlanContext, PlanJob};
 use crate::learned::ModelRegistry;
-use crate::map::{Grid, MapLimits, MapOptions};
+use crate::map::{ByDim, Grid, MapLimits, MapOptions};
+use crate::on_dim;
 use crate::scenes::{cost_reference, generate, reference, Family, Scene};
 use crate::validate::validate_plan;
 
@@ -160,10 +161,7 @@ pub fn needs_models(planners: &[String]) -> bool {
         .any(|p| PlannerSpec::parse(p).is_ok_and(|s| s.kind.learned()))
 }
 
-enum AnyScene {
-    D2(Scene<2>),
-    D3(Scene<3>),
-}
+type AnyScene = ByDim<Scene<2>, Scene<3>>;
 
 /// Loads the nav2 maps as `map_server` reads them; the default folder
 /// (`assets/maps/nav2`) is found from any working directory.
@@ -260,10 +258,7 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
     }
     let scenes = make_scenes(config)?;
     if let Some(learned) = ours.iter().find(|p| p.kind.learned()) {
-        let dim = match scenes.first() {
-            Some(AnyScene::D3(_)) => 3,
-            _ => 2,
-        };
+        let dim = scenes.first().map_or(2, AnyScene::dimension);
         if config
             .models
             .as_ref()
@@ -285,10 +280,7 @@ pub fn run(config: &BenchConfig) -> Result<Vec<ResultRow>, BenchError> {
     let worker = |w: usize| -> Result<Vec<(usize, Vec<ResultRow>)>, BenchError> {
         let mut out = Vec::new();
         for (i, scene) in scenes.iter().enumerate().skip(w).step_by(jobs) {
-            let rows = match scene {
-                AnyScene::D2(s) => scene_rows(s, &ours, &grid_planners, config, &limits)?,
-                AnyScene::D3(s) => scene_rows(s, &ours, &grid_planners, config, &limits)?,
-            };
+            let rows = on_dim!(scene, s => scene_rows(s, &ours, &grid_planners, config, &limits)?);
             out.push((i, rows));
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             if config.progress && (n.is_multiple_of(10) || n == scenes.len()) {
@@ -574,10 +566,7 @@ fn run_ompl(
     {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&scenes_path)?);
         for s in scenes {
-            let line = match s {
-                AnyScene::D2(s) => scene_json(s, config.budget_ms),
-                AnyScene::D3(s) => scene_json(s, config.budget_ms),
-            };
+            let line = on_dim!(s, s => scene_json(s, config.budget_ms));
             writeln!(f, "{line}")?;
         }
     }
@@ -616,10 +605,7 @@ fn run_ompl(
         let Some(scene) = scenes.get(idx) else {
             continue;
         };
-        rows.push(match scene {
-            AnyScene::D2(s) => peer_row(s, peer),
-            AnyScene::D3(s) => peer_row(s, peer),
-        });
+        rows.push(on_dim!(scene, s => peer_row(s, peer)));
     }
     Ok(rows)
 }

@@ -19,6 +19,7 @@ use crate::api::map_spec::MapSpec;
 use crate::api::maps::{valid_map_id, MapInfo, MapRef};
 use crate::api::problem::{ApiError, ErrorCode};
 use crate::map::{AnyGrid, MapError, MapLimits, MapOptions, WorkBudget};
+use crate::on_dim;
 
 /// Whose map: the sha256 of the caller's API key, `None` without auth.
 pub type Owner = Option<[u8; 32]>;
@@ -154,10 +155,7 @@ impl std::fmt::Debug for MapStore {
 /// Bytes a planning grid holds: a flag per cell, a cost per cell when it
 /// has costs, and its component labels (4 bytes a cell).
 fn grid_bytes(grid: &AnyGrid) -> u64 {
-    let (cells, costs) = match grid {
-        AnyGrid::D2(g) => (g.cell_count(), g.has_costs()),
-        AnyGrid::D3(g) => (g.cell_count(), g.has_costs()),
-    };
+    let (cells, costs) = on_dim!(grid, g => (g.cell_count(), g.has_costs()));
     cells as u64 * if costs { 6 } else { 5 }
 }
 
@@ -171,10 +169,7 @@ fn build(
     budget: &WorkBudget,
 ) -> Result<Arc<AnyGrid>, StoreError> {
     let grid = spec.to_grid_within(options, limits, budget)?;
-    match &grid {
-        AnyGrid::D2(g) => warm(g),
-        AnyGrid::D3(g) => warm(g),
-    }
+    on_dim!(&grid, g => warm(g));
     Ok(Arc::new(grid))
 }
 

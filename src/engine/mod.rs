@@ -57,6 +57,7 @@ use crate::api::request::{
 };
 use crate::api::response::PlanResponse;
 use crate::map::{AnyGrid, Grid, MapOptions};
+use crate::on_dim;
 use std::sync::Arc;
 
 /// A finished request: the response plus what a drawing needs.
@@ -120,10 +121,7 @@ pub fn execute_with(
     ctx: &PlanContext,
 ) -> Result<PlanRun, ApiError> {
     let kind = planner_for(req.planner_name(), req.params, grid.dimension(), ctx)?;
-    let response = match &*grid {
-        AnyGrid::D2(g) => execute_on(req, spec, kind, g, ctx)?,
-        AnyGrid::D3(g) => execute_on(req, spec, kind, g, ctx)?,
-    };
+    let response = on_dim!(&*grid, g => execute_on(req, spec, kind, g, ctx)?);
     Ok(PlanRun {
         tree_edges: response.1,
         response: response.0,

@@ -143,10 +143,7 @@ pub fn decode(
     check_robot_radius(opts.robot_radius)?;
     let raw = decode_uninflated(fields, opts, limits, budget)?;
     budget.check("inflating")?;
-    Ok(match raw {
-        AnyGrid::D2(g) => AnyGrid::D2(prepare_within(&g, opts, budget)?),
-        AnyGrid::D3(g) => AnyGrid::D3(prepare_within(&g, opts, budget)?),
-    })
+    Ok(crate::map_dim!(raw, g => prepare_within(&g, opts, budget)?))
 }
 
 /// [`decode`] without the inflation (`opts.robot_radius` is ignored):

@@ -366,24 +366,10 @@ impl<const D: usize> Grid<D> {
     }
 }
 
-/// A grid of either supported dimension, as produced by the map parsers.
-#[derive(Clone, Debug, PartialEq)]
-pub enum AnyGrid {
-    /// A 2D map (grid, OccupancyGrid, image or 2D obstacles).
-    D2(Grid<2>),
-    /// A 3D map (grid or 3D obstacles).
-    D3(Grid<3>),
-}
-
-impl AnyGrid {
-    /// 2 or 3.
-    pub fn dimension(&self) -> usize {
-        match self {
-            AnyGrid::D2(_) => 2,
-            AnyGrid::D3(_) => 3,
-        }
-    }
-}
+/// A grid of either supported dimension, as produced by the map parsers: a
+/// 2D map (grid, OccupancyGrid, costmap, image or 2D obstacles) or a 3D one
+/// (grid or 3D obstacles).
+pub type AnyGrid = super::ByDim<Grid<2>, Grid<3>>;
 
 #[cfg(test)]
 mod tests {

@@ -4,6 +4,7 @@
 //!
 //! Layout:
 //! - [`grid`]: the grid type and world ↔ cell coordinates.
+//! - [`dim`]: [`ByDim`], the one dispatch over the dimension (2D or 3D).
 //! - [`values`]: ROS `nav_msgs/OccupancyGrid` values (−1, 0–100) → obstacles
 //!   and costs.
 //! - [`inflate`]: exact Euclidean inflation by the robot radius, and Nav2's
@@ -19,6 +20,7 @@
 pub mod budget;
 pub mod connectivity;
 pub mod decode;
+pub mod dim;
 pub mod grid;
 pub mod image;
 pub mod inflate;
@@ -27,6 +29,7 @@ pub mod values;
 pub mod window;
 
 pub use budget::WorkBudget;
+pub use dim::ByDim;
 pub use grid::{cost_fraction, AnyGrid, Grid, MAX_CELL_COST};
 pub use window::CellBox;
 

@@ -10,6 +10,8 @@ use super::update::World;
 use super::{AnySession, Session, Settings};
 use crate::api::request::PlanParams;
 use crate::engine::{Plan, PlanContext};
+use crate::map::ByDim;
+use crate::map_dim;
 use crate::planning::{Changed, Tree};
 
 /// A pending improvement (see [`Session::improvement`]): a copy of the
@@ -111,48 +113,30 @@ impl<const D: usize> Session<D> {
 }
 
 /// An [`Improvement`] of either dimension.
-#[derive(Debug, Clone)]
-pub enum AnyImprovement {
-    /// Of a 2D session.
-    D2(Improvement<2>),
-    /// Of a 3D session.
-    D3(Improvement<3>),
-}
+pub type AnyImprovement = ByDim<Improvement<2>, Improvement<3>>;
 
 /// An [`Improved`] of either dimension.
-#[derive(Debug)]
-pub enum AnyImproved {
-    /// Of a 2D session.
-    D2(Improved<2>),
-    /// Of a 3D session.
-    D3(Improved<3>),
-}
+pub type AnyImproved = ByDim<Improved<2>, Improved<3>>;
 
 impl AnyImprovement {
     /// [`Improvement::run`].
     pub fn run(self, ctx: &PlanContext) -> Option<AnyImproved> {
-        match self {
-            AnyImprovement::D2(j) => j.run(ctx).map(AnyImproved::D2),
-            AnyImprovement::D3(j) => j.run(ctx).map(AnyImproved::D3),
-        }
+        Some(map_dim!(self, j => j.run(ctx)?))
     }
 }
 
 impl AnySession {
     /// [`Session::improvement`].
     pub fn improvement(&self) -> Option<AnyImprovement> {
-        match self {
-            AnySession::D2(s) => s.improvement().map(AnyImprovement::D2),
-            AnySession::D3(s) => s.improvement().map(AnyImprovement::D3),
-        }
+        Some(map_dim!(self, s => s.improvement()?))
     }
 
     /// [`Session::finish_improvement`]; `false` for an improvement of the
     /// other dimension.
     pub fn finish_improvement(&mut self, done: AnyImproved) -> bool {
         match (self, done) {
-            (AnySession::D2(s), AnyImproved::D2(d)) => s.finish_improvement(d),
-            (AnySession::D3(s), AnyImproved::D3(d)) => s.finish_improvement(d),
+            (ByDim::D2(s), ByDim::D2(d)) => s.finish_improvement(d),
+            (ByDim::D3(s), ByDim::D3(d)) => s.finish_improvement(d),
             _ => false,
         }
     }

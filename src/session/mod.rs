@@ -68,8 +68,9 @@ use crate::engine::{
     planner_for, resolve_map, with_request_deadline, EngineError, PlanContext, PlanJob,
 };
 use crate::map::inflate::{prepare_within, reprepare_within};
-use crate::map::{AnyGrid, Grid, MapError, MapOptions};
+use crate::map::{ByDim, Grid, MapError, MapOptions};
 use crate::planning::Changed;
+use crate::{map_dim, on_dim};
 
 /// Default budget of one re-plan (and of one improvement), ms.
 pub const DEFAULT_REPLAN_TIME_MS: f64 = 50.0;
@@ -155,13 +156,7 @@ pub struct Session<const D: usize> {
 
 /// A session of either dimension: the dimension is the map's, known only
 /// once the create request's map is decoded.
-#[derive(Debug, Clone)]
-pub enum AnySession {
-    /// On a 2D map.
-    D2(Session<2>),
-    /// On a 3D map.
-    D3(Session<3>),
-}
+pub type AnySession = ByDim<Session<2>, Session<3>>;
 
 /// What a batch does to the plan.
 enum Change<const D: usize> {
@@ -195,10 +190,7 @@ pub fn footprint_bytes(cells: u64) -> u64 {
 impl AnySession {
     /// [`footprint_bytes`] of this session's map.
     pub fn footprint_bytes(&self) -> u64 {
-        let cells = match self {
-            AnySession::D2(s) => s.world.grid.cell_count(),
-            AnySession::D3(s) => s.world.grid.cell_count(),
-        };
+        let cells = on_dim!(self, s => s.world.grid.cell_count());
         footprint_bytes(cells as u64)
     }
 
@@ -248,16 +240,10 @@ impl AnySession {
         };
         // The first plan: errors (start occupied, ...) reject the session,
         // as `POST /v1/plan` answers them.
-        Ok(match base {
-            AnyGrid::D2(g) => {
-                let settings = settings(g.resolution());
-                AnySession::D2(Session::open_on(g, &spec, req, settings, ctx)?)
-            }
-            AnyGrid::D3(g) => {
-                let settings = settings(g.resolution());
-                AnySession::D3(Session::open_on(g, &spec, req, settings, ctx)?)
-            }
-        })
+        Ok(map_dim!(base, g => {
+            let settings = settings(g.resolution());
+            Session::open_on(g, &spec, req, settings, ctx)?
+        }))
     }
 
     /// [`Session::apply`].
@@ -270,18 +256,12 @@ impl AnySession {
         update_limits: &UpdateLimits,
         ctx: &PlanContext,
     ) -> Result<Applied, SessionError> {
-        match self {
-            AnySession::D2(s) => s.apply(updates, update_limits, ctx),
-            AnySession::D3(s) => s.apply(updates, update_limits, ctx),
-        }
+        on_dim!(self, s => s.apply(updates, update_limits, ctx))
     }
 
     /// [`Session::map_version`].
     pub fn map_version(&self) -> u64 {
-        match self {
-            AnySession::D2(s) => s.map_version(),
-            AnySession::D3(s) => s.map_version(),
-        }
+        on_dim!(self, s => s.map_version())
     }
 }
 

@@ -1039,10 +1039,7 @@ mod tests {
             let grid = spec
                 .to_grid(&MapOptions::default(), &MapLimits::default())
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let dim = match &grid {
-                AnyGrid::D2(_) => 2,
-                AnyGrid::D3(_) => 3,
-            };
+            let dim = grid.dimension();
             let points: Vec<Vec<f64>> = ["start", "goal"]
                 .iter()
                 .map(|k| {

@@ -15,6 +15,7 @@ use crate::api::session::{ReplanReason as WireReason, SessionInfo};
 use crate::engine;
 use crate::map::values::occupancy_to_cost;
 use crate::map::{Grid, MAX_CELL_COST};
+use crate::on_dim;
 use crate::session::{AnySession, PlanStop, ReplanReason, Session, SessionError, SessionPlan};
 
 /// The response body of a session's current plan.
@@ -81,10 +82,7 @@ pub fn stop_reason(stop: PlanStop) -> &'static str {
 
 /// The response body of the current plan of `s`.
 pub fn plan_of(s: &AnySession) -> PlanResponse {
-    match s {
-        AnySession::D2(s) => plan_dto(s.plan()),
-        AnySession::D3(s) => plan_dto(s.plan()),
-    }
+    on_dim!(s, s => plan_dto(s.plan()))
 }
 
 /// `GET /v1/sessions/{id}` of `s`, with `plan` its [`plan_of`].
@@ -102,10 +100,7 @@ pub fn info_of(id: String, s: &AnySession, plan: PlanResponse) -> SessionInfo {
             map: None,
         }
     }
-    match s {
-        AnySession::D2(s) => of(id, s, plan),
-        AnySession::D3(s) => of(id, s, plan),
-    }
+    on_dim!(s, s => of(id, s, plan))
 }
 
 /// The ROS value of a blocked cell in [`map_of`].
@@ -157,10 +152,7 @@ pub fn map_of(s: &AnySession) -> MapSpec {
             cells_base64: Some(base64::engine::general_purpose::STANDARD.encode(bytes)),
         }
     }
-    MapSpec::Grid(match s {
-        AnySession::D2(s) => grid(s.grid()),
-        AnySession::D3(s) => grid(s.grid()),
-    })
+    MapSpec::Grid(on_dim!(s, s => grid(s.grid())))
 }
 
 impl From<ReplanReason> for WireReason {
