@@ -363,10 +363,6 @@ fn step_cells<const D: usize>(src: [usize; D], model: [usize; D]) -> f64 {
         * STEP_CELLS
 }
 
-fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
-    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
-}
-
 /// Normalised `f32` of a source point, and that value in model cells.
 fn to_model<const D: usize>(
     p: [f64; D],

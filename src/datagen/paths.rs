@@ -1,7 +1,8 @@
 //! Training paths on the model grid: a source-grid polyline resampled by
 //! arc length, with corners kept where a chord is not free.
 
-use super::{dist, to_model};
+use super::to_model;
+use crate::map::distance;
 use crate::map::Grid;
 use crate::validate::segment_is_free;
 
@@ -20,7 +21,7 @@ pub(super) fn resample<const D: usize>(
     // Cumulative arc length at each vertex.
     let mut cum = vec![0.0];
     for w in poly.windows(2) {
-        cum.push(cum.last()? + dist(w[0], w[1]));
+        cum.push(cum.last()? + distance(w[0], w[1]));
     }
     let total = *cum.last()?;
     let point_at = |t: f64| -> [f64; D] {

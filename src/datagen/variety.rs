@@ -32,7 +32,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 use crate::scenes::clearance;
 use crate::scenes::generate::PAIR_TRIES;
 use crate::scenes::reference::astar;
@@ -192,10 +192,6 @@ pub fn rasterise<const D: usize>(size: [usize; D], shapes: &[Shape<D>]) -> Optio
     Some(grid)
 }
 
-fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
-    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
-}
-
 /// The variety scene of `seed` (see the module docs), `None` when no
 /// acceptable start/goal pair was found in [`VARIETY_REDRAWS`] draws.
 pub fn variety<const D: usize>(params: &VarietyParams<D>, seed: u64) -> Option<VarietyScene<D>> {
@@ -261,7 +257,7 @@ pub fn variety<const D: usize>(params: &VarietyParams<D>, seed: u64) -> Option<V
             for a in 0..D {
                 goal[a] = rng.random_range(0.0..size[a] as f64);
             }
-            if dist(start, goal) < min_distance
+            if distance(start, goal) < min_distance
                 || clearance(&grid, start, params.min_clearance) < params.min_clearance
                 || clearance(&grid, goal, params.min_clearance) < params.min_clearance
             {

@@ -1,7 +1,7 @@
 //! Resampling for the model: occupancy grids to the model's size
 //! (conservatively) and branches to the training step.
 
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 
 /// Resamples a grid's occupancy to the model's size (`model_size`, x
 /// first), conservatively: a model cell is blocked iff any source cell it
@@ -74,7 +74,7 @@ pub(crate) fn resample_polyline<const D: usize>(pts: &[[f64; D]], step: f64) -> 
     let mut since = 0.0; // arc length since the last emitted point
     for w in pts.windows(2) {
         let (a, b) = (w[0], w[1]);
-        let len = dist(&a, &b);
+        let len = distance(a, b);
         let mut t = 0.0; // distance along this segment already consumed
         while since + (len - t) >= step {
             t += step - since;
@@ -89,16 +89,12 @@ pub(crate) fn resample_polyline<const D: usize>(pts: &[[f64; D]], step: f64) -> 
         since += len - t;
     }
     let last = pts[pts.len() - 1];
-    if dist(out.last().expect("non-empty"), &last) > 1e-6 * step {
+    if distance(*out.last().expect("non-empty"), last) > 1e-6 * step {
         out.push(last);
     } else {
         *out.last_mut().expect("non-empty") = last;
     }
     out
-}
-
-pub(crate) fn dist<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
-    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //!
 //! Layout:
 //! - [`grid`]: the grid type and world ↔ cell coordinates.
+//! - [`point`]: world points as `[f64; D]` and their distance.
 //! - [`dim`]: [`ByDim`], the one dispatch over the dimension (2D or 3D).
 //! - [`values`]: ROS `nav_msgs/OccupancyGrid` values (−1, 0–100) → obstacles
 //!   and costs.
@@ -24,6 +25,7 @@ pub mod dim;
 pub mod grid;
 pub mod image;
 pub mod inflate;
+pub mod point;
 pub mod rasterize;
 pub mod values;
 pub mod window;
@@ -31,6 +33,7 @@ pub mod window;
 pub use budget::WorkBudget;
 pub use dim::ByDim;
 pub use grid::{cost_fraction, AnyGrid, Grid, MAX_CELL_COST};
+pub use point::distance;
 pub use window::CellBox;
 
 /// Why a map was rejected.

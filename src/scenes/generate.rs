@@ -29,7 +29,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::reference::{astar, free_components, los_cells, BLOCKED};
 use super::{clearance, Family, Scene};
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 
 /// RNG salt of `paper2d` (`b"paper2d\0"`).
 pub const SALT_PAPER2D: u64 = u64::from_be_bytes(*b"paper2d\0");
@@ -142,10 +142,6 @@ fn rasterise<const D: usize>(side: usize, balls: &[Ball<D>]) -> Grid<D> {
     })
 }
 
-fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
-    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
-}
-
 /// Whether [`astar`] connects the cells containing two world points.
 fn solvable<const D: usize>(grid: &Grid<D>, a: [f64; D], b: [f64; D]) -> bool {
     match (
@@ -185,7 +181,7 @@ fn random_pair_scene<const D: usize>(
             for c in goal.iter_mut() {
                 *c = rng.random_range(0.0..side);
             }
-            if dist(start, goal) >= fam.min_distance
+            if distance(start, goal) >= fam.min_distance
                 && clearance(&grid, start, fam.min_clearance) >= fam.min_clearance
                 && clearance(&grid, goal, fam.min_clearance) >= fam.min_clearance
                 && solvable(&grid, start, goal)
@@ -372,7 +368,7 @@ pub fn nav2_real(maps: &[Grid<2>], seed: u64) -> Option<Scene<2>> {
             hi[axis] = hi[axis].max(cell[axis] as f64 + 1.0);
         }
     }
-    let min_distance = NAV2_MIN_DISTANCE_FRACTION * dist(lo, hi) * grid.resolution();
+    let min_distance = NAV2_MIN_DISTANCE_FRACTION * distance(lo, hi) * grid.resolution();
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ SALT_NAV2_REAL);
     let sample = |rng: &mut ChaCha8Rng| {
         let cell = grid.cell_of_index(free[rng.random_range(0..free.len())]);
@@ -390,7 +386,7 @@ pub fn nav2_real(maps: &[Grid<2>], seed: u64) -> Option<Scene<2>> {
     for _ in 0..NAV2_TRIES {
         let start = sample(&mut rng);
         let goal = sample(&mut rng);
-        if dist(start, goal) < min_distance
+        if distance(start, goal) < min_distance
             || clearance(grid, start, NAV2_MIN_CLEARANCE) < NAV2_MIN_CLEARANCE
             || clearance(grid, goal, NAV2_MIN_CLEARANCE) < NAV2_MIN_CLEARANCE
         {
@@ -494,7 +490,7 @@ mod tests {
             assert_eq!(s.grid, rasterise(100, &balls));
             assert!(clearance(&s.grid, s.start, 2.0) >= 2.0);
             assert!(clearance(&s.grid, s.goal, 2.0) >= 2.0);
-            assert!(dist(s.start, s.goal) >= 50.0);
+            assert!(distance(s.start, s.goal) >= 50.0);
             let a = astar(&s.grid, cell_of(&s.grid, s.start), cell_of(&s.grid, s.goal));
             assert!(a.is_some(), "seed {seed}");
         }
@@ -560,7 +556,7 @@ mod tests {
             }
             assert!(clearance(&s.grid, s.start, 2.0) >= 2.0);
             assert!(clearance(&s.grid, s.goal, 2.0) >= 2.0);
-            assert!(dist(s.start, s.goal) >= 40.0);
+            assert!(distance(s.start, s.goal) >= 40.0);
             assert!(astar(&s.grid, cell_of(&s.grid, s.start), cell_of(&s.grid, s.goal)).is_some());
         }
     }
@@ -577,12 +573,13 @@ mod tests {
             }
             let (cs, cg) = (cell_of(&s.grid, s.start), cell_of(&s.grid, s.goal));
             let (_, ac) = astar(&s.grid, cs, cg).unwrap();
-            let offs = dist(s.start, s.grid.cell_center(cs)) + dist(s.goal, s.grid.cell_center(cg));
+            let offs = distance(s.start, s.grid.cell_center(cs))
+                + distance(s.goal, s.grid.cell_center(cg));
             assert!(
                 cost <= ac * s.grid.resolution() + offs + 1e-9,
                 "seed {seed}"
             );
-            assert!(cost >= dist(s.start, s.goal) - 1e-9);
+            assert!(cost >= distance(s.start, s.goal) - 1e-9);
         }
         let s = paper3d(0);
         let (path, cost) = theta_star(&s.grid, s.start, s.goal).expect("solvable");
@@ -591,7 +588,8 @@ mod tests {
         }
         let (cs, cg) = (cell_of(&s.grid, s.start), cell_of(&s.grid, s.goal));
         let (_, ac) = astar(&s.grid, cs, cg).unwrap();
-        let offs = dist(s.start, s.grid.cell_center(cs)) + dist(s.goal, s.grid.cell_center(cg));
+        let offs =
+            distance(s.start, s.grid.cell_center(cs)) + distance(s.goal, s.grid.cell_center(cg));
         assert!(cost <= ac + offs + 1e-9);
     }
 
@@ -640,7 +638,7 @@ mod tests {
             assert_eq!(s.grid, maps[(seed % 3) as usize]);
             let g = &s.grid;
             let (lo, hi) = g.world_bounds();
-            assert!(dist(s.start, s.goal) >= 0.4 * dist(lo, hi));
+            assert!(distance(s.start, s.goal) >= 0.4 * distance(lo, hi));
             assert!(clearance(g, s.start, 0.3) >= 0.3);
             assert!(clearance(g, s.goal, 0.3) >= 0.3);
             assert!(astar(g, cell_of(g, s.start), cell_of(g, s.goal)).is_some());

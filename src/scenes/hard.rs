@@ -38,7 +38,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::reference::{astar, line_of_sight};
 use super::{clearance, Family, Scene};
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 
 /// RNG salt of `gaps2d` (`b"gaps2d\0\0"`).
 pub const SALT_GAPS2D: u64 = u64::from_be_bytes(*b"gaps2d\0\0");
@@ -160,11 +160,6 @@ pub(super) fn draw_point<const D: usize>(
         p[axis] = rng.random_range(lo[axis]..hi[axis]);
     }
     p
-}
-
-/// Euclidean distance.
-pub(super) fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
-    (0..D).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
 }
 
 /// Whether [`astar`] connects the cells containing two world points.
@@ -371,7 +366,7 @@ fn trap_scene(seed: u64, salt: u64, family: Family) -> (Scene<2>, Trap) {
             );
             let outside = draw_point(&mut rng, [1.0, 1.0], [20.0, sf - 1.0]);
             let (p, q) = (rotate(inside, k, sf), rotate(outside, k, sf));
-            if dist(p, q) >= 40.0 && clear_pair(&grid, p, q, 1.0) && solvable(&grid, p, q) {
+            if distance(p, q) >= 40.0 && clear_pair(&grid, p, q, 1.0) && solvable(&grid, p, q) {
                 let (start, goal) = if family == Family::TrapStart2d {
                     (p, q)
                 } else {
@@ -671,7 +666,7 @@ mod tests {
             assert_eq!(s.grid.resolution(), 1.0);
             assert_valid(&s, 1.0);
             assert!(!line_of_sight(&s.grid, s.start, s.goal), "seed {seed}");
-            assert!(dist(s.start, s.goal) >= 76.0, "seed {seed}");
+            assert!(distance(s.start, s.goal) >= 76.0, "seed {seed}");
             // Wall lines: columns (or rows) with at most 6 free cells. There
             // are 2–12 of them (2–4 walls, 1–3 thick), each with 2–6 free
             // cells (1–2 gaps of 2–3), and they separate start from goal.
@@ -740,7 +735,7 @@ mod tests {
             assert_eq!((s.family, s.seed), (Family::TrapStart2d, seed));
             assert_eq!(s.grid.size(), [100, 100]);
             assert_valid(&s, 1.0);
-            assert!(dist(s.start, s.goal) >= 40.0);
+            assert!(distance(s.start, s.goal) >= 40.0);
             assert_trapped(&s, &trap, s.start, s.goal);
             let (s, trap) = trap_goal2d_with_trap(seed);
             assert_eq!((s.family, s.seed), (Family::TrapGoal2d, seed));
@@ -764,7 +759,7 @@ mod tests {
             assert_eq!(s.grid.size(), [50, 50, 50]);
             assert_valid(&s, 1.0);
             assert!(!line_of_sight(&s.grid, s.start, s.goal), "seed {seed}");
-            assert!(dist(s.start, s.goal) >= 36.0, "seed {seed}");
+            assert!(distance(s.start, s.goal) >= 36.0, "seed {seed}");
             // 2–3 slabs: planes with at most 2·16 free cells.
             let mut planes = 0;
             for axis in 0..3 {

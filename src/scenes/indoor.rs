@@ -27,12 +27,10 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::hard::{
-    clear_pair, dist, draw_point, fallback, solvable, Canvas, MAX_REDRAWS, PAIR_TRIES,
-};
+use super::hard::{clear_pair, draw_point, fallback, solvable, Canvas, MAX_REDRAWS, PAIR_TRIES};
 use super::reference::line_of_sight;
 use super::{Family, Scene};
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 
 /// RNG salt of `rooms2d` (`b"rooms2d\0"`).
 pub const SALT_ROOMS2D: u64 = u64::from_be_bytes(*b"rooms2d\0");
@@ -175,7 +173,7 @@ fn far_hidden_clear_and_joined(
     goal: [f64; 2],
     min_distance: f64,
 ) -> bool {
-    dist(start, goal) >= min_distance
+    distance(start, goal) >= min_distance
         && !line_of_sight(grid, start, goal)
         && clear_pair(grid, start, goal, INDOOR_CLEARANCE)
         && solvable(grid, start, goal)
@@ -655,7 +653,7 @@ mod tests {
         );
         let (lo, hi) = g.world_bounds();
         assert!(
-            dist(s.start, s.goal) >= min_fraction * dist(lo, hi),
+            distance(s.start, s.goal) >= min_fraction * distance(lo, hi),
             "seed {seed}"
         );
         let path = astar(g, cell_of(g, s.start), cell_of(g, s.goal));

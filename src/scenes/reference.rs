@@ -24,7 +24,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 use crate::planning::checker::{for_each_touched_cell, GridChecker, CONTACT_EPS};
 
 /// How far (cells) every cell's closed square is grown by the line-of-sight
@@ -354,15 +354,6 @@ pub fn free_components<const D: usize>(grid: &Grid<D>) -> Vec<usize> {
     label
 }
 
-fn dist<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
-    let mut s = 0.0;
-    for axis in 0..D {
-        let d = a[axis] - b[axis];
-        s += d * d;
-    }
-    s.sqrt()
-}
-
 fn centre<const D: usize>(cell: [usize; D]) -> [f64; D] {
     let mut c = [0.0; D];
     for axis in 0..D {
@@ -400,7 +391,7 @@ pub fn theta_star<const D: usize>(
     let sc = grid.world_to_cell(start);
     let gc = grid.world_to_cell(goal);
     if los_cells(grid, sc, gc) {
-        return Some((vec![start, goal], dist(sc, gc) * res));
+        return Some((vec![start, goal], distance(sc, gc) * res));
     }
     let s0 = grid.containing_cell(sc)?;
     let t0 = grid.containing_cell(gc)?;
@@ -426,10 +417,10 @@ pub fn theta_star<const D: usize>(
     let mut closed = vec![false; n];
     let mut nbhd = vec![false; neighbourhood_len::<D>()];
     let mut heap = BinaryHeap::new();
-    g[s] = dist(sc, centre(s0));
+    g[s] = distance(sc, centre(s0));
     parent[s] = vstart;
     heap.push(Open {
-        f: g[s] + dist(centre(s0), goal_centre),
+        f: g[s] + distance(centre(s0), goal_centre),
         g: g[s],
         idx: s,
     });
@@ -477,12 +468,12 @@ pub fn theta_star<const D: usize>(
                 continue;
             }
             let c = centre(nbc);
-            let cand = gp + dist(pp, c);
+            let cand = gp + distance(pp, c);
             if cand < g[nb] {
                 g[nb] = cand;
                 parent[nb] = p;
                 heap.push(Open {
-                    f: cand + dist(c, goal_centre),
+                    f: cand + distance(c, goal_centre),
                     g: cand,
                     idx: nb,
                 });
@@ -509,7 +500,7 @@ pub fn theta_star<const D: usize>(
     chain.reverse();
     chain.push(gc);
     let pulled = string_pull(grid, &chain);
-    let cost: f64 = pulled.windows(2).map(|w| dist(w[0], w[1])).sum::<f64>() * res;
+    let cost: f64 = pulled.windows(2).map(|w| distance(w[0], w[1])).sum::<f64>() * res;
     let last = pulled.len() - 1;
     let path = pulled
         .iter()
@@ -846,17 +837,17 @@ mod tests {
                 let ast = astar(&g, ca, cb);
                 assert_eq!(th.is_some(), ast.is_some(), "{a:?} {b:?}");
                 if let (Some((path, tc)), Some((_, ac))) = (th, ast) {
-                    let offs = dist(a, g.cell_center(ca)) + dist(b, g.cell_center(cb));
+                    let offs = distance(a, g.cell_center(ca)) + distance(b, g.cell_center(cb));
                     assert!(tc <= ac + offs + 1e-9, "{tc} > {ac} + {offs}");
                     assert_eq!(path[0], a);
                     assert_eq!(*path.last().unwrap(), b);
                     for w in path.windows(2) {
                         assert!(line_of_sight(&g, w[0], w[1]));
                     }
-                    let len: f64 = path.windows(2).map(|w| dist(w[0], w[1])).sum();
+                    let len: f64 = path.windows(2).map(|w| distance(w[0], w[1])).sum();
                     assert!((len - tc).abs() < 1e-9);
                     // Never shorter than the straight line.
-                    assert!(tc >= dist(a, b) - 1e-9);
+                    assert!(tc >= distance(a, b) - 1e-9);
                 }
             }
         }

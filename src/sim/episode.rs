@@ -10,6 +10,7 @@ use super::client::{Endpoint, Plan, ServerMessage, Stream};
 use super::scenarios::Scenario;
 use super::world::World;
 use super::SimError;
+use crate::map::distance;
 use crate::validate::segment_is_free;
 
 /// How far (world units) a plan's first point may be from the robot's
@@ -150,10 +151,6 @@ pub struct Driver {
     pub counters: Counters,
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
 fn point(p: &[f64]) -> Option<[f64; 2]> {
     <[f64; 2]>::try_from(p).ok()
 }
@@ -172,7 +169,7 @@ fn nearest_on(path: &[[f64; 2]], from: [f64; 2]) -> (f64, usize, [f64; 2]) {
             0.0
         };
         let q = [a[0] + t * d[0], a[1] + t * d[1]];
-        let dq = dist(q, from);
+        let dq = distance(q, from);
         if dq < best.0 {
             best = (dq, i, q);
         }
@@ -194,7 +191,7 @@ pub fn advance(path: &[[f64; 2]], from: [f64; 2], length: f64) -> (Vec<[f64; 2]>
     }
     waypoints.extend_from_slice(&path[(seg + 1).min(path.len())..]);
     for w in waypoints {
-        let l = dist(cur, w);
+        let l = distance(cur, w);
         if l <= left {
             left -= l;
             cur = w;
@@ -225,7 +222,7 @@ fn rest_of(path: &[[f64; 2]], from: [f64; 2], swept: &[[f64; 2]]) -> Vec<[f64; 2
     let next = (best + 1 + reached).min(path.len());
     let mut out = vec![end];
     for &p in &path[next..] {
-        if dist(p, end) > SAME_POINT {
+        if distance(p, end) > SAME_POINT {
             out.push(p);
         }
     }
@@ -291,7 +288,7 @@ impl Driver {
 
     /// Whether the robot is at the goal.
     pub fn at_goal(&self) -> bool {
-        dist(self.robot, self.goal) <= SAME_POINT
+        distance(self.robot, self.goal) <= SAME_POINT
     }
 
     /// Whether `plan` starts where the robot was reported (or has no path).
@@ -301,7 +298,7 @@ impl Driver {
                 .path
                 .first()
                 .and_then(|p| point(p))
-                .is_some_and(|p| dist(p, self.robot) <= SAME_POINT)
+                .is_some_and(|p| distance(p, self.robot) <= SAME_POINT)
     }
 
     /// One tick (see the module docs of [`crate::sim`]).
@@ -354,7 +351,7 @@ impl Driver {
                 }
                 let rest = rest_of(&path, self.robot, &swept);
                 for w in swept.windows(2) {
-                    self.counters.travelled += dist(w[0], w[1]);
+                    self.counters.travelled += distance(w[0], w[1]);
                     if !segment_is_free(self.world.truth(), w[0], w[1]) {
                         collided = true;
                     }

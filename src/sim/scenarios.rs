@@ -31,7 +31,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::world::{rasterise, Mover, Shape, World};
 use super::SimError;
-use crate::map::{Grid, MapLimits, MapOptions};
+use crate::map::{distance, Grid, MapLimits, MapOptions};
 use crate::scenes::theta_star;
 
 /// RNG salt of the sim scenarios (`b"rrtfsim\0"`).
@@ -125,10 +125,6 @@ impl Scenario {
     }
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
-}
-
 /// A random direction scaled to `speed`.
 fn heading(rng: &mut ChaCha8Rng, speed: f64) -> [f64; 2] {
     let a = rng.random_range(0.0..std::f64::consts::TAU);
@@ -151,7 +147,8 @@ fn place(
             rng.random_range(lo[0]..hi[0]),
             rng.random_range(lo[1]..hi[1]),
         ];
-        let ok = world.fits(shape, c) && dist(c, start) > keep_off && dist(c, goal) > keep_off;
+        let ok =
+            world.fits(shape, c) && distance(c, start) > keep_off && distance(c, goal) > keep_off;
         ok.then_some(c)
     })
 }
@@ -281,7 +278,7 @@ fn nav2(seed: u64, rng: &mut ChaCha8Rng, maps_dir: &Path) -> Result<Scenario, Si
     let along = |fraction: f64| {
         let mut walked = 0.0;
         for w in path.windows(2) {
-            let l = dist(w[0], w[1]);
+            let l = distance(w[0], w[1]);
             if walked + l >= cost * fraction && l > 0.0 {
                 let t = (cost * fraction - walked) / l;
                 let mid = [
@@ -311,7 +308,9 @@ fn nav2(seed: u64, rng: &mut ChaCha8Rng, maps_dir: &Path) -> Result<Scenario, Si
                 .into_iter()
                 .map(|d| [mid[0] - d * normal[0], mid[1] - d * normal[1]])
                 .find(|&c| {
-                    world.fits(shape, c) && dist(c, scene.start) > 0.6 && dist(c, scene.goal) > 0.6
+                    world.fits(shape, c)
+                        && distance(c, scene.start) > 0.6
+                        && distance(c, scene.goal) > 0.6
                 })
                 .map(|c| (c, normal))
         })
