@@ -61,7 +61,7 @@ planning worker is busy and the queue is full, the service answers 503 \
 **Authentication** is off by default. When the service is started with API \
 keys (`api_keys` in the configuration file or `RRTFORMER_API_KEYS`), every \
 `/v1` route needs `Authorization: Bearer <key>`; `/healthz`, `/readyz`, \
-`/metrics`, `/openapi.json` and `/docs` stay open unless `auth_exempt` says \
+`/metrics`, `/openapi.json`, `/docs` and `/viewer` stay open unless `auth_exempt` says \
 otherwise.
 
 Every response carries an `x-request-id` header (the request's own, when it \
