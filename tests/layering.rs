@@ -31,6 +31,15 @@ struct Source {
     lines_before_tests: usize,
 }
 
+/// The lines before a file's unit tests (`#[cfg(test)]` at the start of a
+/// line), or all of them.
+fn before_tests(lines: &[&str]) -> usize {
+    lines
+        .iter()
+        .position(|l| l.starts_with("#[cfg(test)]"))
+        .unwrap_or(lines.len())
+}
+
 fn sources_of(module: &str) -> Vec<Source> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let dir = root.join(module);
@@ -45,10 +54,7 @@ fn sources_of(module: &str) -> Vec<Source> {
         .map(|path| {
             let text = std::fs::read_to_string(&path).unwrap();
             let lines: Vec<&str> = text.lines().collect();
-            let lines_before_tests = lines
-                .iter()
-                .position(|l| l.starts_with("#[cfg(test)]"))
-                .unwrap_or(lines.len());
+            let lines_before_tests = before_tests(&lines);
             let code = lines
                 .iter()
                 .map(|l| l.trim())
@@ -154,11 +160,7 @@ fn no_file_grows_past_700_lines_and_main_stays_thin() {
     let mut long = Vec::new();
     for path in rust_files(&root) {
         let text = std::fs::read_to_string(&path).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
-        let before_tests = lines
-            .iter()
-            .position(|l| l.starts_with("#[cfg(test)]"))
-            .unwrap_or(lines.len());
+        let before_tests = before_tests(&text.lines().collect::<Vec<_>>());
         if before_tests > 700 {
             long.push(format!("{}: {before_tests}", path.display()));
         }
