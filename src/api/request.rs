@@ -259,7 +259,7 @@ pub struct PlanParams {
     /// if the thread is slower). Iteration counts, not timing, decide, so a
     /// seed still gives the same plan. A map whose encoder features are not
     /// cached is encoded on that thread first, and its first prediction is
-    /// used after twice the lag. 0 runs the encoder and the model on the
+    /// used after three times the lag. 0 runs the encoder and the model on the
     /// planner's thread and waits for every call. Default 320.
     #[serde(
         default,

@@ -26,12 +26,23 @@ pub(super) struct Pending {
     pub(super) node: u32,
     pub(super) anchor: Vec<f64>,
     pub(super) requested_at: u64,
-    /// Iterations until its prediction is used: `inference_lag`, twice
-    /// that for the first request of a map whose encoder runs on the
-    /// thread first (a 2D encoder pass costs about one call; waiting for
-    /// it would stall the planner, uniform samples meanwhile do not).
+    /// Iterations until its prediction is used: `inference_lag`,
+    /// [`FIRST_REPLY_LAGS`] times that for the first request of a map whose
+    /// encoder runs on the thread first.
     pub(super) lag: u64,
 }
+
+/// The first request of a map whose encoder (and, in 2D, cost-to-go guide)
+/// runs on the inference thread before the call is used after this many
+/// lags: that reply costs the encoder and the call, and a planner that
+/// reaches the reply's iteration before the thread does waits for it,
+/// while uniform samples meanwhile cost it nothing. Measured (13 families,
+/// 60 scenes, three runs each, learned ÷ uniform first-solution time): 2×
+/// gave a geometric mean of 0.931 and a worst family of 1.157 (`gaps3d`,
+/// the slower 3D encoder), 3× 0.919 and 1.069, 4× 0.927 and 1.077; 3×
+/// costs `large2d` (0.617 → 0.694), where the model's early samples pay
+/// most. See docs/benchmarks.md, "The first reply".
+pub(super) const FIRST_REPLY_LAGS: u64 = 3;
 
 impl<const D: usize> LearnedSampler<D> {
     /// Submits a request to the inference thread (started on first use):
@@ -62,7 +73,7 @@ impl<const D: usize> LearnedSampler<D> {
         if self.worker.is_none() {
             if matches!(self.features, Some(FeatureSource::Deferred(_))) {
                 // Saturating: the lag is the client's number (up to u64::MAX).
-                lag = lag.saturating_mul(2);
+                lag = lag.saturating_mul(FIRST_REPLY_LAGS);
             }
             let Some(features) = self.features.take() else {
                 self.stats.last_error = Some("the inference thread stopped".into());
