@@ -34,10 +34,10 @@ impl PlannerKind {
     /// the map's dimension is loaded: `rrt_star`, by measurement. In the
     /// benchmark suite (`rrtformer bench --suite`, docs/benchmarks.md) the
     /// bundled models (the guided 2D version 5), engaged after 500
-    /// iterations, took 0.61–0.98 × `rrt_star`'s first-solution time on
-    /// large maps, aisles, mazes, gaps, the nav2 maps and the goal trap,
-    /// 0.94–1.05 × where it rarely engages, but 1.16 × on rooms and 1.22 ×
-    /// on 3D gaps, and an engaged plan keeps a second thread busy; `informed_rrt_star` ties with `rrt_star`
+    /// iterations, took 0.67–0.90 × `rrt_star`'s first-solution time on
+    /// large maps, aisles, mazes, gaps and the nav2 maps, but 0.98–1.06 ×
+    /// on the traps, rooms, 3D gaps and the `paper2d` families (40 scenes
+    /// each), and an engaged plan keeps a second thread busy; `informed_rrt_star` ties with `rrt_star`
     /// to the first solution (it is the same search until then). Name
     /// `rrt_star_former` to use the learned sampler.
     pub const DEFAULT: PlannerKind = PlannerKind::RrtStar;
