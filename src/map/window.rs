@@ -154,9 +154,10 @@ impl<const D: usize> Grid<D> {
             blocked[d..d + row].copy_from_slice(&from.blocked_cells()[s..s + row]);
         }
         if self.has_costs() || from.has_costs() {
+            let from_costs = from.costs();
             let costs = self.costs_mut();
             for &(d, s) in &pairs {
-                match from.costs() {
+                match from_costs {
                     Some(c) => costs[d..d + row].copy_from_slice(&c[s..s + row]),
                     None => costs[d..d + row].fill(0),
                 }

@@ -9,7 +9,7 @@
 //! server said.
 
 use crate::map::inflate::inflate;
-use crate::map::Grid;
+use crate::map::{distance, Grid};
 
 /// ROS value of a free cell.
 pub const FREE: i8 = 0;
@@ -44,9 +44,7 @@ impl Shape {
                 let dy = ((p[1] - centre[1]).abs() - half[1]).max(0.0);
                 dx.hypot(dy)
             }
-            Shape::Circle { radius } => {
-                ((p[0] - centre[0]).hypot(p[1] - centre[1]) - radius).max(0.0)
-            }
+            Shape::Circle { radius } => (distance(p, centre) - radius).max(0.0),
         }
     }
 

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use super::{LearnedSampler, OrdF64};
 use crate::learned::guide::Guide;
+use crate::map::distance;
 use crate::planning::{Point, Tree};
 
 impl<const D: usize> LearnedSampler<D> {
@@ -24,7 +25,7 @@ impl<const D: usize> LearnedSampler<D> {
     /// straight-line distance otherwise.
     pub(super) fn goal_distance(&self, p: &Point<D>, goal: &Point<D>) -> f64 {
         let (u, g) = (self.to_norm(p), self.to_norm(goal));
-        let straight = (0..D).map(|a| (u[a] - g[a]).powi(2)).sum::<f64>().sqrt();
+        let straight = distance(u, g);
         match &self.guide {
             Some(guide) => f64::from(guide.at(&u)) + 1e-3 * straight,
             None => straight,
