@@ -25,6 +25,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 uniform_ratio: 1.0,
                 engage_after: 0,
                 inference_lag: 0,
+                guided_draws: true,
             };
             let job = PlanJob::new(
                 &s.grid,

@@ -617,6 +617,16 @@ components:
           - number
           - 'null'
           format: double
+        guided_samples:
+          description: |-
+            `rrt_star_former`: draws down the cost-to-go guide while a model
+            prediction was on its way (see `params.guided_draws`); neither
+            learned nor uniform.
+          type:
+          - integer
+          - 'null'
+          format: int64
+          minimum: 0
         inference_calls:
           description: |-
             `rrt_star_former`: sampler-graph runs (one prediction serves many

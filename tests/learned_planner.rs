@@ -16,7 +16,7 @@ use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
 use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
 use rrtformer::learned::{LearnedError, ModelRegistry};
-use rrtformer::scenes::{gaps3d, generate, Scene};
+use rrtformer::scenes::{gaps3d, generate, maze2d, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
 
@@ -61,6 +61,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
         uniform_ratio,
         engage_after: 0,
         inference_lag: 320,
+        guided_draws: true,
     }
 }
 
@@ -104,6 +105,57 @@ fn paths_pass_the_validator_on_many_2d_seeds() {
         calls += plan_and_validate(&generate::paper2d_fixed(seed), 0.5, 20_000);
     }
     assert!(calls > 0, "the model never ran");
+}
+
+#[test]
+fn guided_draws_walk_down_the_cost_to_go_and_solve_mazes_in_fewer_iterations() {
+    // The same seeds with and without draws down the guide (engaged after
+    // 500 iterations, concurrent inference, as by default): both find valid
+    // paths, only the guided run makes guided draws, and it needs far fewer
+    // iterations (measured on maze2d: about a fifth).
+    let mut iterations = [0u64; 2];
+    for seed in 0..4 {
+        let scene = maze2d(seed);
+        let step = 4.0 * scene.grid.resolution();
+        for (k, guided) in [true, false].into_iter().enumerate() {
+            let params = ResolvedParams {
+                stop_on_first_solution: true,
+                engage_after: 500,
+                guided_draws: guided,
+                ..params(seed, step, 0.5, 200_000)
+            };
+            let job = PlanJob::new(
+                &scene.grid,
+                scene.start,
+                scene.goal,
+                PlannerKind::RrtStarFormer,
+                params,
+                false,
+            )
+            .expect("free ends");
+            let sol = solve(&job, &limits(), None).expect("plans");
+            let out = sol.outcome;
+            let stats = sol.learned.expect("learned report").stats;
+            assert!(out.solved(), "seed {seed} guided {guided}: {stats:?}");
+            let path: Vec<[f64; 2]> = out.path.iter().map(|p| (*p).into()).collect();
+            validate_path(
+                &scene.grid,
+                scene.start,
+                scene.goal,
+                &path,
+                out.cost.unwrap(),
+            )
+            .unwrap_or_else(|d| panic!("seed {seed} guided {guided}: {d}"));
+            assert_eq!(stats.guided_samples > 0, guided, "seed {seed}: {stats:?}");
+            iterations[k] += out.stats.iterations_to_first_solution.unwrap();
+        }
+    }
+    assert!(
+        iterations[0] * 2 < iterations[1],
+        "guided {} against unguided {} iterations",
+        iterations[0],
+        iterations[1]
+    );
 }
 
 #[test]
@@ -155,7 +207,10 @@ fn non_square_request(planner: Option<&str>, params: Value) -> PlanRequest {
 fn non_square_map_plans_and_names_the_model() {
     let req = non_square_request(
         Some("rrt_star_former"),
-        json!({"seed": 4, "max_time_ms": 200, "engage_after": 0, "inference_lag": 100}),
+        // Without draws down the guide, which solve this map before the
+        // model's first reply.
+        json!({"seed": 4, "max_time_ms": 200, "engage_after": 0, "inference_lag": 100,
+               "guided_draws": false}),
     );
     let r = execute(&req, &limits()).unwrap().response;
     assert_eq!(r.status, PlanStatus::Solved);
@@ -276,8 +331,23 @@ fn a_map_encoded_on_the_inference_thread_gives_the_same_plan_every_run() {
     let req = non_square_request(
         Some("rrt_star_former"),
         json!({"seed": 5, "max_time_ms": 20000, "max_iterations": 1500,
+               "engage_after": 0, "inference_lag": 100, "guided_draws": false}),
+    );
+    // With draws down the guide (computed at the hand-over) too: the same
+    // plan from two fresh registries.
+    let guided = non_square_request(
+        Some("rrt_star_former"),
+        json!({"seed": 5, "max_time_ms": 20000, "max_iterations": 1500,
                "engage_after": 0, "inference_lag": 100}),
     );
+    let (g1, g2) = (
+        execute(&guided, &fresh()).unwrap().response,
+        execute(&guided, &fresh()).unwrap().response,
+    );
+    assert_eq!(g1.status, PlanStatus::Solved);
+    assert!(g1.stats.guided_samples.unwrap() > 0, "{:?}", g1.stats);
+    assert_eq!(g1.path, g2.path);
+    assert_eq!(g1.stats.nodes, g2.stats.nodes);
     let first = execute(&req, &a).unwrap().response;
     let other = execute(&req, &b).unwrap().response;
     assert_eq!(first.status, PlanStatus::Solved);
@@ -392,6 +462,11 @@ fn learned_planner_errors_are_documented_codes() {
         execute(&req, &limits()).unwrap_err().code,
         ErrorCode::InvalidParameter
     );
+    // guided_draws likewise.
+    let req = non_square_request(Some("rrt_star"), json!({"guided_draws": false}));
+    let e = execute(&req, &limits()).unwrap_err();
+    assert_eq!(e.code, ErrorCode::InvalidParameter);
+    assert!(e.detail.contains("guided_draws"), "{}", e.detail);
     // Out of range.
     let req = non_square_request(Some("rrt_star_former"), json!({"uniform_ratio": 1.5}));
     assert_eq!(

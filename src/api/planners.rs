@@ -163,6 +163,16 @@ pub fn parameters_of(kind: PlannerKind) -> Vec<ParameterSpec> {
                           and its use (uniform samples meanwhile; rrt_star_former only; \
                           0 = on the planner's thread, waiting for every call)",
         });
+        all.push(ParameterSpec {
+            name: "guided_draws",
+            r#type: "boolean",
+            default: "true",
+            minimum: None,
+            maximum: None,
+            description: "while a prediction is on its way, learned draws walk one training \
+                          step down the cost-to-go guide instead of sampling uniformly \
+                          (rrt_star_former only; false = the model alone)",
+        });
     }
     all
 }

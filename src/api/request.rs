@@ -268,6 +268,13 @@ pub struct PlanParams {
     )]
     #[schema(minimum = 0, example = 320)]
     pub inference_lag: Option<u64>,
+    /// `rrt_star_former` only: while a prediction is on its way (concurrent
+    /// inference), a learned draw walks one training step down the
+    /// cost-to-go guide (the geodesic distance to the goal over the model's
+    /// grid) from its node instead of sampling uniformly. Default true;
+    /// false leaves those draws uniform (an ablation: the model alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guided_draws: Option<bool>,
     /// Planning sessions only (`POST /v1/sessions`): the time budget of
     /// each re-plan after an update, ms. Default 50. Ignored by `/v1/plan`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -331,6 +338,8 @@ pub struct ResolvedParams {
     pub engage_after: u64,
     /// See [`PlanParams::inference_lag`].
     pub inference_lag: u64,
+    /// See [`PlanParams::guided_draws`].
+    pub guided_draws: bool,
 }
 
 fn invalid(detail: String) -> ApiError {
@@ -472,6 +481,7 @@ impl PlanParams {
             uniform_ratio,
             engage_after: self.engage_after.unwrap_or(DEFAULT_ENGAGE_AFTER),
             inference_lag: self.inference_lag.unwrap_or(DEFAULT_INFERENCE_LAG),
+            guided_draws: self.guided_draws.unwrap_or(true),
         })
     }
 }

@@ -140,6 +140,11 @@ pub struct ResponseStats {
     /// are neither learned nor uniform.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub uniform_samples: Option<u64>,
+    /// `rrt_star_former`: draws down the cost-to-go guide while a model
+    /// prediction was on its way (see `params.guided_draws`); neither
+    /// learned nor uniform.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guided_samples: Option<u64>,
     /// `rrt_star_former`: sampler-graph runs (one prediction serves many
     /// draws until the branch it conditions on changes).
     #[serde(default, skip_serializing_if = "Option::is_none")]

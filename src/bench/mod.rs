@@ -119,6 +119,9 @@ pub struct LearnedRow {
     pub learned_samples: u64,
     /// Uniform samples.
     pub uniform_samples: u64,
+    /// Draws down the cost-to-go guide.
+    #[serde(default)]
+    pub guided_samples: u64,
     /// Sampler-graph runs.
     pub inference_calls: u64,
     /// Time in the sampler graph, ms (on the inference thread).

@@ -94,8 +94,11 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
         return;
     }
     let _ = writeln!(s, "\n## Learned sampler work (means over all scenes)\n");
-    let _ = writeln!(s, "| method | α | engage after | engaged | learned samples | uniform samples | inference calls | inference (ms, own thread) | planner waited (ms) | model stalls | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| method | α | engage after | engaged | learned samples | guided samples | uniform samples | inference calls | inference (ms, own thread) | planner waited (ms) | model stalls | encoder (ms) | set-up incl. encoder (ms) | median inference per call (ms) |");
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for name in &learned {
         let ls: Vec<&super::LearnedRow> = rows
             .iter()
@@ -113,11 +116,12 @@ fn learned_sections(s: &mut String, rows: &[ResultRow], names: &[String], prov: 
         let engaged = ls.iter().filter(|l| l.engaged_at.is_some()).count();
         let _ = writeln!(
             s,
-            "| {name} | {} | {} | {engaged}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {engaged}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             fmt(ls.first().map(|l| l.uniform_ratio), 2),
             ls.first().map_or(0, |l| l.engage_after),
             ls.len(),
             fmt(m(&|l| l.learned_samples as f64), 1),
+            fmt(m(&|l| l.guided_samples as f64), 1),
             fmt(m(&|l| l.uniform_samples as f64), 1),
             fmt(m(&|l| l.inference_calls as f64), 1),
             fmt(m(&|l| l.inference_time_ms), 3),
@@ -393,6 +397,7 @@ pub(crate) mod tests {
             uniform_ratio: alpha,
             learned_samples: 10,
             uniform_samples: 10,
+            guided_samples: 0,
             inference_calls: 4,
             inference_time_ms: 0.8,
             inference_wait_ms: 0.1,

@@ -72,7 +72,8 @@ pub struct BenchConfig {
 /// `rrt_star_former`, `rrt_star_former@A` for α = A, and for learned
 /// planners an optional `#N` for `engage_after` = N and `~L` for
 /// `inference_lag` = L (`rrt_star_former#0`, `rrt_star_former@0.3#1000`,
-/// `rrt_star_former#0~0` for synchronous inference).
+/// `rrt_star_former#0~0` for synchronous inference), and a trailing `!`
+/// for no draws down the cost-to-go guide (`rrt_star_former!`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerSpec {
     /// The column name (the name as given).
@@ -87,19 +88,27 @@ pub struct PlannerSpec {
     /// Iterations between a prediction's request and its use (learned
     /// planners; 0 = synchronous).
     pub inference_lag: u64,
+    /// Draws down the cost-to-go guide while a prediction is on its way
+    /// (learned planners; a trailing `!` turns them off).
+    pub guided_draws: bool,
 }
 
 impl PlannerSpec {
-    /// Parses `name[@alpha][#engage_after][~inference_lag]`.
+    /// Parses `name[@alpha][#engage_after][~inference_lag][!]`.
     ///
     /// # Errors
     /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α`,
-    /// `#N` or `~L` on a planner that is not learned, or α outside [0, 1].
+    /// `#N`, `~L` or `!` on a planner that is not learned, or α outside
+    /// [0, 1].
     pub fn parse(label: &str) -> Result<Self, BenchError> {
         let bad = || BenchError::UnknownPlanner(label.to_string());
-        let (rest, lag) = match label.split_once('~') {
+        let (rest, unguided) = match label.strip_suffix('!') {
+            Some(r) => (r, true),
+            None => (label, false),
+        };
+        let (rest, lag) = match rest.split_once('~') {
             Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
-            None => (label, None),
+            None => (rest, None),
         };
         let (rest, engage) = match rest.split_once('#') {
             Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
@@ -111,7 +120,7 @@ impl PlannerSpec {
         };
         let kind = PlannerKind::from_name(name).map_err(|_| bad())?;
         if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a))
-            || ((engage.is_some() || lag.is_some()) && !kind.learned())
+            || ((engage.is_some() || lag.is_some() || unguided) && !kind.learned())
         {
             return Err(bad());
         }
@@ -121,6 +130,7 @@ impl PlannerSpec {
             uniform_ratio: alpha.unwrap_or(DEFAULT_UNIFORM_RATIO),
             engage_after: engage.unwrap_or(DEFAULT_ENGAGE_AFTER),
             inference_lag: lag.unwrap_or(DEFAULT_INFERENCE_LAG),
+            guided_draws: !unguided,
         })
     }
 }
@@ -385,6 +395,7 @@ fn scene_rows<const D: usize>(
             uniform_ratio: spec.uniform_ratio,
             engage_after: spec.engage_after,
             inference_lag: spec.inference_lag,
+            guided_draws: spec.guided_draws,
         };
         let job = PlanJob::new(grid, scene.start, scene.goal, spec.kind, params, false)
             .map_err(|e| BenchError::Scene(format!("seed {}: {e}", scene.seed)))?;
@@ -396,6 +407,7 @@ fn scene_rows<const D: usize>(
             uniform_ratio: spec.uniform_ratio,
             learned_samples: l.stats.learned_samples,
             uniform_samples: l.stats.uniform_samples,
+            guided_samples: l.stats.guided_samples,
             inference_calls: l.stats.inference_calls,
             inference_time_ms: l.stats.inference_time.as_secs_f64() * 1e3,
             inference_wait_ms: l.stats.inference_wait.as_secs_f64() * 1e3,
@@ -672,7 +684,11 @@ mod tests {
         assert_eq!(all.uniform_ratio, 0.3);
         assert_eq!((all.engage_after, all.inference_lag), (1000, 0));
         assert_eq!(all.label, "rrt_star_former@0.3#1000~0");
+        assert!(all.guided_draws);
+        let unguided = PlannerSpec::parse("rrt_star_former#200!").unwrap();
+        assert_eq!((unguided.engage_after, unguided.guided_draws), (200, false));
         for bad in [
+            "rrt_star!",
             "rrt_star~5",
             "rrt_star#5",
             "rrt_star@0.5",

@@ -305,6 +305,7 @@ mod tests {
             uniform_ratio: 0.5,
             learned_samples: 1,
             uniform_samples: 1,
+            guided_samples: 0,
             inference_calls: 1,
             inference_time_ms: 0.1,
             inference_wait_ms: 0.0,

@@ -131,6 +131,7 @@ pub fn planner_for(
         ("uniform_ratio", params.uniform_ratio.is_some()),
         ("engage_after", params.engage_after.is_some()),
         ("inference_lag", params.inference_lag.is_some()),
+        ("guided_draws", params.guided_draws.is_some()),
     ];
     if let Some((name, _)) = learned_only.iter().find(|(_, set)| *set && !kind.learned()) {
         return Err(ApiError::new(

@@ -46,6 +46,7 @@ pub fn plan_response<const D: usize>(plan: &Plan<D>) -> PlanResponse {
             stop_reason: plan.stop_reason.name().to_string(),
             learned_samples: learned.map(|l| l.stats.learned_samples),
             uniform_samples: learned.map(|l| l.stats.uniform_samples),
+            guided_samples: learned.map(|l| l.stats.guided_samples),
             inference_calls: learned.map(|l| l.stats.inference_calls),
             inference_time_ms: learned.map(|l| ms(l.stats.inference_time)),
             inference_wait_ms: learned.map(|l| ms(l.stats.inference_wait)),

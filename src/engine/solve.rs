@@ -167,6 +167,7 @@ fn solve_learned<const D: usize>(
         let config = LearnedSamplerConfig {
             uniform_ratio: params.uniform_ratio,
             inference_lag: params.inference_lag,
+            guided_draws: params.guided_draws,
             ..LearnedSamplerConfig::default()
         };
         let unavailable = |e: LearnedError| EngineError::ModelUnavailable(e.to_string());
@@ -199,12 +200,19 @@ fn solve_learned<const D: usize>(
                         true,
                     )
                 }
-                Prepared::Encode(job) => {
+                Prepared::Encode(mut job) => {
+                    // The guide (a fraction of a model call) here, so the
+                    // sampler draws down it while the encoder runs.
+                    let guide = job.guide(model);
                     let (registry, m) = (registry.clone(), model.clone());
                     let encode = move || registry.encode(&m, job);
                     let s =
                         LearnedSampler::with_deferred_features(model.clone(), encode, grid, config);
-                    (s.map_err(unavailable)?, Duration::ZERO, false)
+                    (
+                        s.map_err(unavailable)?.with_guide(guide),
+                        Duration::ZERO,
+                        false,
+                    )
                 }
             }
         };

@@ -60,10 +60,10 @@ impl Guide {
         let source: usize = (0..dim)
             .map(|a| cell_of(goal[a], size[a]) * strides[a])
             .sum();
-        let dist = if dim == 2 {
-            distances_2d(&free, size[0], size[1], source)
-        } else {
-            distances(&free, size, &strides, &sizes, source)
+        let dist = match dim {
+            2 => distances_2d(&free, size[0], size[1], source),
+            3 => distances_padded(&free, size, source),
+            _ => distances(&free, size, &strides, &sizes, source),
         };
         let scale = *size.iter().max().expect("at least one axis") as f64;
         let values = dist
@@ -150,6 +150,58 @@ fn distances(
         }
     }
     dist
+}
+
+/// [`distances`] on a copy of the grid with a blocked border, so no move
+/// needs a bounds check (3D: 26 moves per cell, 125 000 cells at 50³): the
+/// same relaxations in the same order, so the same distances, bit for bit.
+fn distances_padded(free: &[bool], size: &[usize], source: usize) -> Vec<f64> {
+    let dim = size.len();
+    let padded: Vec<usize> = size.iter().map(|n| n + 2).collect();
+    let mut strides = [0usize; 3];
+    let mut stride = 1usize;
+    for a in 0..dim {
+        strides[a] = stride;
+        stride *= padded[a];
+    }
+    let pad = |i: usize| {
+        let (mut rest, mut j) = (i, 0usize);
+        for a in 0..dim {
+            j += (rest % size[a] + 1) * strides[a];
+            rest /= size[a];
+        }
+        j
+    };
+    let mut pfree = vec![false; stride];
+    for (i, &f) in free.iter().enumerate() {
+        pfree[pad(i)] = f;
+    }
+    let moves = moves(dim, &strides);
+    let mut dist = vec![f64::INFINITY; stride];
+    let ps = pad(source);
+    dist[ps] = 0.0;
+    let mut queues: Vec<VecDeque<(f64, u32)>> = vec![VecDeque::new(); dim];
+    queues[0].push_back((0.0, ps as u32));
+    while let Some(q) = smallest_front(&queues) {
+        let (d, i) = queues[q].pop_front().expect("the queue is not empty");
+        let i = i as usize;
+        if d > dist[i] {
+            continue;
+        }
+        for m in &moves {
+            let j = (i as isize + m.offset) as usize;
+            let nd = d + m.length;
+            if !pfree[j] || nd >= dist[j] {
+                continue;
+            }
+            if m.corners.iter().any(|&c| !pfree[(i as isize + c) as usize]) {
+                continue;
+            }
+            dist[j] = nd;
+            queues[m.class].push_back((nd, j as u32));
+        }
+    }
+    (0..free.len()).map(|i| dist[pad(i)]).collect()
 }
 
 /// [`distances`] for 2D, on a copy of the grid with a blocked border (no
@@ -245,6 +297,79 @@ impl Guide {
             }
         }
         best.min(GUIDE_CLIP)
+    }
+
+    /// The cell reached from normalised `u` by walking at most `cells`
+    /// cells down the field (each move to the lowest neighbour, a diagonal
+    /// only between two free cells, as the field itself was computed), as
+    /// its row-major coordinates; `None` when `u`'s cell is blocked or cut
+    /// off from the goal, so the field says nothing about the way on.
+    pub fn descend(&self, u: &[f64], cells: usize) -> Option<[usize; 3]> {
+        let dim = self.size.len();
+        let mut coord = [0i64; 3];
+        for a in 0..dim {
+            coord[a] = cell_of(u[a], self.size[a]) as i64;
+        }
+        let index = |c: &[i64; 3]| -> Option<usize> {
+            let mut j = 0usize;
+            let mut stride = 1usize;
+            for a in 0..dim {
+                if c[a] < 0 || c[a] >= self.size[a] as i64 {
+                    return None;
+                }
+                j += c[a] as usize * stride;
+                stride *= self.size[a];
+            }
+            Some(j)
+        };
+        let free = |c: &[i64; 3]| index(c).is_some_and(|j| self.values[j] < GUIDE_CLIP);
+        let mut here = self.values[index(&coord)?];
+        if here >= GUIDE_CLIP {
+            return None;
+        }
+        let offsets = neighbour_offsets(dim);
+        for _ in 0..cells {
+            let mut best: Option<([i64; 3], f32)> = None;
+            for (delta, _) in &offsets {
+                let mut next = coord;
+                for a in 0..dim {
+                    next[a] += delta[a];
+                }
+                let Some(j) = index(&next) else { continue };
+                let v = self.values[j];
+                if v >= here || best.is_some_and(|(_, b)| v >= b) {
+                    continue;
+                }
+                // No corner cutting: every axis-aligned part of the move
+                // must be free too.
+                let axes: Vec<usize> = (0..dim).filter(|&a| delta[a] != 0).collect();
+                let corners_free = (1..(1usize << axes.len()) - 1).all(|mask| {
+                    let mut part = coord;
+                    for (k, &a) in axes.iter().enumerate() {
+                        if mask >> k & 1 == 1 {
+                            part[a] += delta[a];
+                        }
+                    }
+                    free(&part)
+                });
+                if corners_free {
+                    best = Some((next, v));
+                }
+            }
+            let Some((next, v)) = best else { break };
+            coord = next;
+            here = v;
+        }
+        let mut out = [0usize; 3];
+        for a in 0..dim {
+            out[a] = coord[a] as usize;
+        }
+        Some(out)
+    }
+
+    /// Cells per axis (x first).
+    pub fn size(&self) -> &[usize] {
+        &self.size
     }
 }
 
@@ -384,6 +509,54 @@ mod tests {
             let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&general), bits(&fast), "{w}x{h} from {source}");
         }
+    }
+
+    #[test]
+    fn descending_walks_around_a_wall_towards_the_goal() {
+        // A wall at x = 5 from y = 0 to 7: the way from the left half to a
+        // goal at the bottom right goes over its top.
+        let blocked: Vec<(usize, usize)> = (0..8).map(|y| (5, y)).collect();
+        let occ = grid(10, 10, &blocked);
+        let g = Guide::compute(&occ, &[10, 10], &[0.95, 0.05]);
+        let at = |c: [usize; 3]| [(c[0] as f64 + 0.5) / 10.0, (c[1] as f64 + 0.5) / 10.0];
+        let from = [0.35, 0.15]; // cell (3, 1), left of the wall
+        let one = g.descend(&from, 1).expect("a way on");
+        assert!(g.at(&at(one)) < g.at(&from), "one cell downhill");
+        // Three cells up along the wall, not through it.
+        let three = g.descend(&from, 3).expect("a way on");
+        assert!(three[0] <= 4 && three[1] >= 3, "{three:?}");
+        // Far enough, it reaches the goal's cell and stops there.
+        assert_eq!(g.descend(&from, 100), Some([9, 0, 0]));
+        // A blocked cell has no way on.
+        assert_eq!(g.descend(&[0.55, 0.15], 3), None);
+    }
+
+    #[test]
+    fn descending_never_cuts_a_corner() {
+        // Two blocked cells touching at a corner: (4, 4) and (5, 5). The
+        // diagonal (4, 5) -> (5, 4) would pass between them.
+        let occ = grid(10, 10, &[(4, 4), (5, 5)]);
+        let g = Guide::compute(&occ, &[10, 10], &[0.55, 0.45]);
+        let next = g.descend(&[0.45, 0.55], 1).expect("a way on");
+        assert_ne!(next, [5, 4, 0], "cut the corner");
+    }
+
+    #[test]
+    fn the_padded_3d_path_equals_the_general_one_bit_for_bit() {
+        let size = [9usize, 7, 5];
+        let occ: Vec<f32> = (0..size.iter().product::<usize>())
+            .map(|i| if (i * 7919) % 5 == 0 { 1.0 } else { 0.0 })
+            .collect();
+        let free: Vec<bool> = occ.iter().map(|&v| v < 0.5).collect();
+        let (strides, sizes) = ([1, 9, 63], [9i64, 7, 5]);
+        let source = 4 + 3 * 9 + 2 * 63;
+        let general = distances(&free, &size, &strides, &sizes, source);
+        let padded = distances_padded(&free, &size, source);
+        assert_eq!(general.len(), padded.len());
+        for (a, b) in general.iter().zip(&padded) {
+            assert!(a.to_bits() == b.to_bits(), "{a} against {b}");
+        }
+        assert!(general.iter().filter(|d| d.is_finite()).count() > 100);
     }
 
     #[test]

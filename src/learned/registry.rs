@@ -75,6 +75,8 @@ pub enum Prepared {
 pub struct EncodeJob {
     occupancy: Vec<f32>,
     goal: Option<Vec<f64>>,
+    /// The guide, once computed ([`EncodeJob::guide`]).
+    guide: Option<Arc<Guide>>,
     key: Option<[u8; 32]>,
 }
 
@@ -94,20 +96,31 @@ impl EncodeJob {
         Self {
             occupancy: resample_occupancy(grid, &info.model_size),
             goal: info.guided.then(|| normalised(grid, goal).to_vec()),
+            guide: None,
             key: None,
         }
+    }
+
+    /// Computes the guide now (a guided model's), for a sampler that draws
+    /// down it before the encoder has run; [`EncodeJob::run`] reuses it.
+    pub fn guide(&mut self, model: &LearnedModel) -> Option<Arc<Guide>> {
+        if self.guide.is_none() {
+            let size = &model.info().model_size;
+            self.guide = self
+                .goal
+                .as_ref()
+                .map(|g| Arc::new(Guide::compute(&self.occupancy, size, g)));
+        }
+        self.guide.clone()
     }
 
     /// Computes the guide (a guided model's) and runs the encoder.
     ///
     /// # Errors
     /// Encoder errors ([`LearnedError::Shape`], [`LearnedError::Inference`]).
-    pub(crate) fn run(self, model: &LearnedModel) -> Result<Encoded, LearnedError> {
+    pub(crate) fn run(mut self, model: &LearnedModel) -> Result<Encoded, LearnedError> {
+        let guide = self.guide(model);
         let mut input = self.occupancy;
-        let size = &model.info().model_size;
-        let guide = self
-            .goal
-            .map(|g| Arc::new(Guide::compute(&input, size, &g)));
         if let Some(g) = &guide {
             input.extend_from_slice(g.values());
         }

@@ -81,6 +81,7 @@ use pipeline::{Pending, Take};
 mod backoff;
 mod config;
 mod draws;
+mod guided;
 mod pipeline;
 mod ranking;
 use super::registry::{EncodeJob, Encoded};
@@ -111,6 +112,9 @@ pub struct LearnedStats {
     pub encoder_calls: u64,
     /// Total time in the encoder.
     pub encoder_time: Duration,
+    /// Draws down the cost-to-go guide while a model reply was on its way
+    /// (not counted in `learned_samples` or `uniform_samples`).
+    pub guided_samples: u64,
     /// Learned samples that fell back to uniform (inference error or a
     /// non-finite prediction); included in `uniform_samples`.
     pub fallbacks: u64,
@@ -607,6 +611,9 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
                     Take::Ready => {}
                     Take::Waiting => {
                         self.prediction = None;
+                        if let Some(p) = self.guided_draw(id, u, ctx, rng) {
+                            return p;
+                        }
                         self.stats.uniform_samples += 1;
                         return ctx.bounds.sample_uniform(rng);
                     }
@@ -614,6 +621,9 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
                         self.prediction = None;
                         if !self.stalled(ctx) {
                             self.request(id, false, ctx);
+                        }
+                        if let Some(p) = self.guided_draw(id, u, ctx, rng) {
+                            return p;
                         }
                         self.stats.uniform_samples += 1;
                         return ctx.bounds.sample_uniform(rng);

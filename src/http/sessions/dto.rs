@@ -58,6 +58,7 @@ fn no_run<const D: usize>(plan: &SessionPlan<D>) -> PlanResponse {
             stop_reason: stop_reason(plan.stop()).to_string(),
             learned_samples: None,
             uniform_samples: None,
+            guided_samples: None,
             inference_calls: None,
             inference_time_ms: None,
             inference_wait_ms: None,

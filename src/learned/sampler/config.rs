@@ -38,6 +38,10 @@ pub struct LearnedSamplerConfig {
     /// waits twice as long. 0 runs the model on the planner's thread and
     /// waits for every call.
     pub inference_lag: u64,
+    /// Concurrent mode with a cost-to-go guide: a learned draw that finds
+    /// no usable prediction walks one training step down the guide from
+    /// its node instead of sampling uniformly (see `guided.rs`).
+    pub guided_draws: bool,
 }
 
 impl Default for LearnedSamplerConfig {
@@ -51,6 +55,7 @@ impl Default for LearnedSamplerConfig {
             max_unproductive_calls: DEFAULT_MAX_UNPRODUCTIVE_CALLS,
             stall_pause: DEFAULT_STALL_PAUSE,
             inference_lag: DEFAULT_INFERENCE_LAG,
+            guided_draws: true,
         }
     }
 }

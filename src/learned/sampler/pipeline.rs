@@ -143,7 +143,9 @@ impl<const D: usize> LearnedSampler<D> {
             self.stats.encoder_time += encoder;
         }
         if let Some(guide) = reply.guide {
-            self.set_guide(guide);
+            if self.guide.is_none() {
+                self.set_guide(guide);
+            }
         }
         match reply
             .result

@@ -1,0 +1,57 @@
+//! Draws down the cost-to-go [`Guide`] while the model's reply is on its
+//! way.
+//!
+//! In concurrent mode a learned draw that finds no usable prediction (the
+//! request is still within its lag, or a new one was just submitted) used
+//! to be uniform: about `inference_lag` of them per model call, so on the
+//! hard maps the model shaped only a few per cent of the samples. With a
+//! guide at hand the draw instead walks a few model cells down the field
+//! from the draw's node (the way to the goal around the obstacles the
+//! model grid shows) and samples inside the cell reached, widened per
+//! failed draw like a model draw. It is booked as a learned draw, so a
+//! node whose guided draws keep failing becomes a dead end and the next
+//! node by the guide is tried. It costs about a microsecond, no inference.
+
+use rand::Rng;
+
+use super::LearnedSampler;
+use crate::planning::{PlannerRng, Point, SampleContext};
+
+impl<const D: usize> LearnedSampler<D> {
+    /// A draw from node `id` (at normalised `u`) down the guide, or `None`
+    /// without a guide, with guided draws off, or where the guide has no
+    /// way on from `u`'s cell.
+    pub(super) fn guided_draw(
+        &mut self,
+        id: u32,
+        u: [f64; D],
+        ctx: &SampleContext<'_, D>,
+        rng: &mut PlannerRng,
+    ) -> Option<Point<D>> {
+        if !self.config.guided_draws {
+            return None;
+        }
+        let guide = self.guide.as_ref()?;
+        let size = guide.size();
+        let longest = *size.iter().max()? as f64;
+        // One training step ahead: where the model's next node would be.
+        let cells = (self.model.info().step * longest).round().max(1.0) as usize;
+        let cell = guide.descend(&u, cells)?;
+        let spread =
+            self.model.info().step * self.config.min_spread_steps * f64::from(self.failures);
+        let mut v = [0.0; D];
+        for a in 0..D {
+            let n = size[a] as f64;
+            let inside = (cell[a] as f64 + rng.random::<f64>()) / n;
+            v[a] = inside + spread * (2.0 * rng.random::<f64>() - 1.0);
+        }
+        let mut p = self.to_world(&v);
+        for a in 0..D {
+            p[a] = p[a].clamp(ctx.bounds.lo[a], ctx.bounds.hi[a]);
+        }
+        self.from = Some((id, u));
+        self.pending = Some(ctx.tree.id_count());
+        self.stats.guided_samples += 1;
+        Some(p)
+    }
+}
