@@ -107,55 +107,68 @@ fn paths_pass_the_validator_on_many_2d_seeds() {
     assert!(calls > 0, "the model never ran");
 }
 
+/// Iterations to the first solution of `scene` with and without draws down
+/// the guide (engaged after 500 iterations, concurrent inference, as by
+/// default), each path checked by the validator; the guided run makes
+/// guided draws and the other none.
+fn iterations_with_and_without_guide<const D: usize>(scene: &Scene<D>) -> [u64; 2] {
+    let step = 4.0 * scene.grid.resolution();
+    [true, false].map(|guided| {
+        let params = ResolvedParams {
+            stop_on_first_solution: true,
+            engage_after: 500,
+            guided_draws: guided,
+            ..params(scene.seed, step, 0.5, 200_000)
+        };
+        let job = PlanJob::new(
+            &scene.grid,
+            scene.start,
+            scene.goal,
+            PlannerKind::RrtStarFormer,
+            params,
+            false,
+        )
+        .expect("free ends");
+        let sol = solve(&job, &limits(), None).expect("plans");
+        let out = sol.outcome;
+        let stats = sol.learned.expect("learned report").stats;
+        let seed = scene.seed;
+        assert!(out.solved(), "seed {seed} guided {guided}: {stats:?}");
+        let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
+        validate_path(
+            &scene.grid,
+            scene.start,
+            scene.goal,
+            &path,
+            out.cost.unwrap(),
+        )
+        .unwrap_or_else(|d| panic!("seed {seed} guided {guided}: {d}"));
+        assert_eq!(stats.guided_samples > 0, guided, "seed {seed}: {stats:?}");
+        out.stats.iterations_to_first_solution.unwrap()
+    })
+}
+
 #[test]
 fn guided_draws_walk_down_the_cost_to_go_and_solve_mazes_in_fewer_iterations() {
-    // The same seeds with and without draws down the guide (engaged after
-    // 500 iterations, concurrent inference, as by default): both find valid
-    // paths, only the guided run makes guided draws, and it needs far fewer
-    // iterations (measured on maze2d: about a fifth).
-    let mut iterations = [0u64; 2];
+    // Measured on maze2d: about a fifth of the iterations.
+    let mut sum = [0u64; 2];
     for seed in 0..4 {
-        let scene = maze2d(seed);
-        let step = 4.0 * scene.grid.resolution();
-        for (k, guided) in [true, false].into_iter().enumerate() {
-            let params = ResolvedParams {
-                stop_on_first_solution: true,
-                engage_after: 500,
-                guided_draws: guided,
-                ..params(seed, step, 0.5, 200_000)
-            };
-            let job = PlanJob::new(
-                &scene.grid,
-                scene.start,
-                scene.goal,
-                PlannerKind::RrtStarFormer,
-                params,
-                false,
-            )
-            .expect("free ends");
-            let sol = solve(&job, &limits(), None).expect("plans");
-            let out = sol.outcome;
-            let stats = sol.learned.expect("learned report").stats;
-            assert!(out.solved(), "seed {seed} guided {guided}: {stats:?}");
-            let path: Vec<[f64; 2]> = out.path.iter().map(|p| (*p).into()).collect();
-            validate_path(
-                &scene.grid,
-                scene.start,
-                scene.goal,
-                &path,
-                out.cost.unwrap(),
-            )
-            .unwrap_or_else(|d| panic!("seed {seed} guided {guided}: {d}"));
-            assert_eq!(stats.guided_samples > 0, guided, "seed {seed}: {stats:?}");
-            iterations[k] += out.stats.iterations_to_first_solution.unwrap();
-        }
+        let [guided, alone] = iterations_with_and_without_guide(&maze2d(seed));
+        sum = [sum[0] + guided, sum[1] + alone];
     }
-    assert!(
-        iterations[0] * 2 < iterations[1],
-        "guided {} against unguided {} iterations",
-        iterations[0],
-        iterations[1]
-    );
+    assert!(sum[0] * 2 < sum[1], "guided {} against {}", sum[0], sum[1]);
+}
+
+#[test]
+fn guided_draws_find_the_holes_of_3d_walls_in_fewer_iterations() {
+    // The 3D model takes no guide; its draws use the six-neighbour field
+    // (Guide::compute_for_draws). Measured on gaps3d: about an eighth.
+    let mut sum = [0u64; 2];
+    for seed in 0..3 {
+        let [guided, alone] = iterations_with_and_without_guide(&gaps3d(seed));
+        sum = [sum[0] + guided, sum[1] + alone];
+    }
+    assert!(sum[0] * 2 < sum[1], "guided {} against {}", sum[0], sum[1]);
 }
 
 #[test]
@@ -277,6 +290,9 @@ fn one_trajectory_call_serves_several_learned_samples() {
         let step = 4.0 * scene.grid.resolution();
         let mut p = params(seed, step, 0.5, 60_000);
         p.stop_on_first_solution = true;
+        // The model alone: draws down the guide solve gaps3d before the
+        // first trajectory arrives.
+        p.guided_draws = false;
         let job = PlanJob::new(
             &scene.grid,
             scene.start,

@@ -191,7 +191,10 @@ fn solve_learned<const D: usize>(
             // Concurrent inference: a map not in the cache is encoded on
             // the inference thread, and the planner samples uniformly
             // meanwhile instead of waiting for the encoder.
-            match registry.prepare(model, grid, &goal, ctx.cache_features) {
+            // Draws down the guide need one, whatever the model's inputs
+            // (the 3D model takes none).
+            let with_guide = params.guided_draws;
+            match registry.prepare(model, grid, &goal, ctx.cache_features, with_guide) {
                 Prepared::Cached(f, guide) => {
                     let s = LearnedSampler::with_features(model.clone(), f, grid, config);
                     (

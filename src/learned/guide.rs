@@ -84,6 +84,75 @@ impl Guide {
     }
 }
 
+impl Guide {
+    /// A field for draws down it only, never a model's input: in 2D
+    /// [`Guide::compute`]'s own; in 3D the geodesic over the six face
+    /// neighbours (a breadth-first search, unit steps), because the exact
+    /// 26-neighbour field costs about 10 ms at the 3D model's 50³ (more
+    /// than `rrt_star` needs for most 3D queries) and this one about
+    /// 1–2 ms. Its distances are longer off the axes, but it has the same
+    /// blocked and unreachable cells and leads the same way round them,
+    /// which is what a draw down it needs.
+    pub fn compute_for_draws(occupancy: &[f32], size: &[usize], goal: &[f64]) -> Self {
+        if size.len() != 3 {
+            return Self::compute(occupancy, size, goal);
+        }
+        let cells: usize = size.iter().product();
+        assert_eq!(occupancy.len(), cells, "occupancy matches the size");
+        assert_eq!(goal.len(), 3, "goal matches the dimension");
+        let (w, h, d) = (size[0], size[1], size[2]);
+        let (pw, ph) = (w + 2, h + 2);
+        let pad = |x: usize, y: usize, z: usize| ((z + 1) * ph + y + 1) * pw + x + 1;
+        let mut pfree = vec![false; pw * ph * (d + 2)];
+        for z in 0..d {
+            for y in 0..h {
+                for x in 0..w {
+                    pfree[pad(x, y, z)] = occupancy[(z * h + y) * w + x] < 0.5;
+                }
+            }
+        }
+        let goal_cell = [0, 1, 2].map(|a| cell_of(goal[a], size[a]));
+        let source = pad(goal_cell[0], goal_cell[1], goal_cell[2]);
+        let mut dist = vec![u32::MAX; pfree.len()];
+        dist[source] = 0;
+        let mut queue = Vec::with_capacity(cells);
+        queue.push(source as u32);
+        let steps = [1isize, -1, pw as isize, -(pw as isize), (pw * ph) as isize];
+        let steps = [steps[0], steps[1], steps[2], steps[3], steps[4], -steps[4]];
+        let mut head = 0;
+        while head < queue.len() {
+            let i = queue[head] as usize;
+            head += 1;
+            let nd = dist[i] + 1;
+            for s in steps {
+                let j = (i as isize + s) as usize;
+                if pfree[j] && dist[j] == u32::MAX {
+                    dist[j] = nd;
+                    queue.push(j as u32);
+                }
+            }
+        }
+        let scale = w.max(h).max(d) as f64;
+        let mut values = Vec::with_capacity(cells);
+        for z in 0..d {
+            for y in 0..h {
+                for x in 0..w {
+                    let v = dist[pad(x, y, z)];
+                    values.push(if v == u32::MAX {
+                        GUIDE_CLIP
+                    } else {
+                        ((f64::from(v) / scale) as f32).min(GUIDE_CLIP)
+                    });
+                }
+            }
+        }
+        Self {
+            size: size.to_vec(),
+            values,
+        }
+    }
+}
+
 /// The smallest of the queues' fronts (see [`distances`]).
 fn smallest_front(queues: &[VecDeque<(f64, u32)>]) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
@@ -557,6 +626,35 @@ mod tests {
             assert!(a.to_bits() == b.to_bits(), "{a} against {b}");
         }
         assert!(general.iter().filter(|d| d.is_finite()).count() > 100);
+    }
+
+    #[test]
+    fn the_3d_field_for_draws_has_the_same_way_round_a_wall() {
+        // 8³ with a wall at x = 4 except a hole at (4, 6, 6): both fields
+        // are finite exactly on the same cells, and descending either from
+        // behind the wall heads for the hole.
+        let n = 8;
+        let mut occ = vec![0.0f32; n * n * n];
+        for z in 0..n {
+            for y in 0..n {
+                if (y, z) != (6, 6) {
+                    occ[(z * n + y) * n + 4] = 1.0;
+                }
+            }
+        }
+        let size = [n, n, n];
+        let goal = [0.9, 0.1, 0.1];
+        let exact = Guide::compute(&occ, &size, &goal);
+        let fast = Guide::compute_for_draws(&occ, &size, &goal);
+        for (a, b) in exact.values().iter().zip(fast.values()) {
+            assert_eq!(*a < GUIDE_CLIP, *b < GUIDE_CLIP);
+            assert!(b >= a, "a longer metric never shortens a way");
+        }
+        let from = [0.1, 0.1, 0.1];
+        for g in [&exact, &fast] {
+            let c = g.descend(&from, 3).expect("a way on");
+            assert!(c[1] >= 2 && c[2] >= 2, "towards the hole: {c:?}");
+        }
     }
 
     #[test]

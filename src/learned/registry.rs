@@ -69,8 +69,10 @@ pub enum Prepared {
     Encode(EncodeJob),
 }
 
-/// A map resampled to a model's size, waiting for the encoder (and, for a
-/// guided model, the guide towards `goal`, normalised, computed first).
+/// A map resampled to a model's size, waiting for the encoder (and the
+/// guide towards `goal`, normalised, computed first: a guided model's
+/// second channel, or for draws down it, see
+/// [`LearnedSamplerConfig::guided_draws`](super::LearnedSamplerConfig::guided_draws)).
 #[derive(Debug)]
 pub struct EncodeJob {
     occupancy: Vec<f32>,
@@ -87,29 +89,39 @@ pub type Encoded = (Arc<Features>, Option<Arc<Guide>>);
 impl EncodeJob {
     /// `grid` resampled to `model`'s size, for queries towards `goal`
     /// (uncached).
+    /// A guide is computed for a guided model, and for any model when
+    /// `with_guide`.
     pub(crate) fn new<const D: usize>(
         model: &LearnedModel,
         grid: &Grid<D>,
         goal: &Point<D>,
+        with_guide: bool,
     ) -> Self {
         let info = model.info();
         Self {
             occupancy: resample_occupancy(grid, &info.model_size),
-            goal: info.guided.then(|| normalised(grid, goal).to_vec()),
+            goal: (info.guided || with_guide).then(|| normalised(grid, goal).to_vec()),
             guide: None,
             key: None,
         }
     }
 
-    /// Computes the guide now (a guided model's), for a sampler that draws
-    /// down it before the encoder has run; [`EncodeJob::run`] reuses it.
+    /// Computes the guide now (if the job has one), for a sampler that
+    /// draws down it before the encoder has run; [`EncodeJob::run`] reuses
+    /// it.
     pub fn guide(&mut self, model: &LearnedModel) -> Option<Arc<Guide>> {
         if self.guide.is_none() {
-            let size = &model.info().model_size;
-            self.guide = self
-                .goal
-                .as_ref()
-                .map(|g| Arc::new(Guide::compute(&self.occupancy, size, g)));
+            let info = model.info();
+            let size = &info.model_size;
+            // A guided model's channel is the field it was trained on; for
+            // draws alone a cheaper one does.
+            self.guide = self.goal.as_ref().map(|g| {
+                Arc::new(if info.guided {
+                    Guide::compute(&self.occupancy, size, g)
+                } else {
+                    Guide::compute_for_draws(&self.occupancy, size, g)
+                })
+            });
         }
         self.guide.clone()
     }
@@ -121,7 +133,8 @@ impl EncodeJob {
     pub(crate) fn run(mut self, model: &LearnedModel) -> Result<Encoded, LearnedError> {
         let guide = self.guide(model);
         let mut input = self.occupancy;
-        if let Some(g) = &guide {
+        // Only a guided model takes the guide as a channel.
+        if let Some(g) = guide.as_ref().filter(|_| model.info().guided) {
             input.extend_from_slice(g.values());
         }
         Ok((Arc::new(model.encode(&input)?), guide))
@@ -201,7 +214,7 @@ impl ModelRegistry {
         goal: &Point<D>,
         use_cache: bool,
     ) -> Result<MapFeatures, LearnedError> {
-        match self.prepare(model, grid, goal, use_cache) {
+        match self.prepare(model, grid, goal, use_cache, false) {
             Prepared::Cached(features, guide) => Ok(MapFeatures {
                 features,
                 encoder_time: Duration::ZERO,
@@ -225,15 +238,18 @@ impl ModelRegistry {
     /// runs the encoder elsewhere (the learned sampler's inference thread):
     /// resamples `grid` to the model's size and looks it up in the cache (a
     /// guided model's features depend on the goal's model cell too, so they
-    /// are cached per map and goal cell, with their guide).
+    /// are cached per map and goal cell, with their guide). `with_guide`
+    /// asks for the guide of a model that does not take it as a channel
+    /// (for draws down it); that entry is then per goal cell too.
     pub fn prepare<const D: usize>(
         &self,
         model: &LearnedModel,
         grid: &Grid<D>,
         goal: &Point<D>,
         use_cache: bool,
+        with_guide: bool,
     ) -> Prepared {
-        let mut job = EncodeJob::new(model, grid, goal);
+        let mut job = EncodeJob::new(model, grid, goal, with_guide);
         if use_cache {
             let info = model.info();
             let cell = job.goal.as_ref().map(|g| cell_index(g, &info.model_size));
@@ -278,8 +294,8 @@ pub(crate) fn normalised<const D: usize>(grid: &Grid<D>, p: &Point<D>) -> [f64; 
     std::array::from_fn(|a| (p[a] - origin[a]) / (size[a] as f64 * grid.resolution()))
 }
 
-/// SHA-256 over the model id, the resampled occupancy bits and, for a
-/// guided model, the goal's model cell.
+/// SHA-256 over the model id, the resampled occupancy bits and, when a
+/// guide is computed with the features, the goal's model cell.
 fn content_key(model_id: &str, occupancy: &[f32], goal_cell: Option<usize>) -> [u8; 32] {
     let mut h = Sha256::new();
     h.update(model_id.as_bytes());

@@ -212,7 +212,7 @@ impl<const D: usize> LearnedSampler<D> {
         config: LearnedSamplerConfig,
     ) -> Result<Self, LearnedError> {
         check_dim::<D>(&model)?;
-        let job = EncodeJob::new(&model, grid, goal);
+        let job = EncodeJob::new(&model, grid, goal, false);
         let m = model.clone();
         Self::encoded_here(model, move || job.run(&m), grid, config)
     }
