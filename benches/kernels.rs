@@ -3,8 +3,9 @@
 //! connectivity check, one RRT* iteration (as a
 //! 1000-iteration run), a session edit's map work (the whole map prepared
 //! again against only the cells around the edit), the map resampling for
-//! the model, the cost-to-go guide, the encoder and one sampler call (2D
-//! and 3D).
+//! the model, the cost-to-go guide (2D; 3D exact and for draws) and one
+//! guided draw's walk down it, the encoder and one sampler call (2D and
+//! 3D).
 //!
 //! `cargo bench --bench kernels` (the learned kernels need the ONNX Runtime
 //! library: `bash scripts/fetch_onnxruntime.sh`; they are skipped without it).
@@ -25,7 +26,7 @@ use rrtformer::planning::{
     plan, Bounds, GoalBiased, GridChecker, MotionValidator, PathLength, PlannerRng, Point, Problem,
     RrtStarConfig, Termination, UniformSampler,
 };
-use rrtformer::scenes::{gaps2d, large2d, paper2d};
+use rrtformer::scenes::{gaps2d, gaps3d, large2d, paper2d};
 
 fn nearest_neighbour(c: &mut Criterion) {
     let mut rng = PlannerRng::seed_from_u64(1);
@@ -152,7 +153,34 @@ fn learned_kernels(c: &mut Criterion) {
         c.bench_function(&format!("cost-to-go guide 100x100 ({name})"), |b| {
             b.iter(|| Guide::compute(&occupancy, &[100, 100], &goal))
         });
+        // One guided draw's walk: a training step (4 model cells) down
+        // the field from random free cells.
+        let guide = Guide::compute(&occupancy, &[100, 100], &goal);
+        let mut rng = PlannerRng::seed_from_u64(5);
+        c.bench_function(&format!("guided draw, 4 cells down ({name})"), |b| {
+            b.iter_batched(
+                || [rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)],
+                |u| guide.descend(&u, 4),
+                BatchSize::SmallInput,
+            )
+        });
     }
+    // The 3D model takes no guide: its draws use the six-neighbour field.
+    let scene = gaps3d(0);
+    let occupancy = resample_occupancy(&scene.grid, &[50, 50, 50]);
+    let (lo, hi) = scene.grid.world_bounds();
+    let goal: Vec<f64> = (0..3)
+        .map(|a| (scene.goal[a] - lo[a]) / (hi[a] - lo[a]))
+        .collect();
+    let mut group = c.benchmark_group("cost-to-go guide 50x50x50 (gaps3d seed 0)");
+    group.sample_size(10);
+    group.bench_function("exact, 26 neighbours", |b| {
+        b.iter(|| Guide::compute(&occupancy, &[50, 50, 50], &goal))
+    });
+    group.bench_function("for draws, 6 neighbours", |b| {
+        b.iter(|| Guide::compute_for_draws(&occupancy, &[50, 50, 50], &goal))
+    });
+    group.finish();
     if onnxruntime::load_or_fetch().is_err() {
         eprintln!("ONNX Runtime not available: skipping the encoder and sampler benches");
         return;

@@ -205,8 +205,10 @@ fn solve_learned<const D: usize>(
                 }
                 Prepared::Encode(mut job) => {
                     // The guide (a fraction of a model call) here, so the
-                    // sampler draws down it while the encoder runs.
-                    let guide = job.guide(model);
+                    // sampler draws down it while the encoder runs; without
+                    // guided draws a guided model's comes with the first
+                    // reply, as before them.
+                    let guide = with_guide.then(|| job.guide(model)).flatten();
                     let (registry, m) = (registry.clone(), model.clone());
                     let encode = move || registry.encode(&m, job);
                     let s =
