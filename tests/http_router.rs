@@ -172,12 +172,12 @@ async fn with_models_the_learned_planner_is_listed_and_observed() {
         .iter()
         .find(|p| p["name"] == "rrt_star_former")
         .unwrap();
-    // Listed for both dimensions, but not the default (PlannerKind::DEFAULT
-    // is rrt_star by measurement).
+    // Listed for both dimensions, and with the models loaded the default
+    // for both (PlannerKind::DEFAULT, by measurement).
     assert_eq!(former["dimensions"], json!([2, 3]));
-    assert_eq!(former["default_for"], json!([]));
+    assert_eq!(former["default_for"], json!([2, 3]));
     let uniform = planners.iter().find(|p| p["name"] == "rrt_star").unwrap();
-    assert_eq!(uniform["default_for"], json!([2, 3]));
+    assert_eq!(uniform["default_for"], json!([]));
     for name in ["uniform_ratio", "engage_after", "guided_draws"] {
         assert!(former["parameters"]
             .as_array()
@@ -196,15 +196,16 @@ async fn with_models_the_learned_planner_is_listed_and_observed() {
     let ready = body_json(send(&app, get("/readyz")).await).await;
     assert_eq!(ready["models"], json!(["rrtformer2d", "rrtformer3d"]));
 
-    // A request naming no planner runs the measured default (rrt_star, see
-    // PlannerKind::DEFAULT); naming the learned one runs it and says so.
-    let resp = send(&app, plan_req(&plan_body(3))).await;
+    // A request naming no planner runs the measured default
+    // (rrt_star_former, see PlannerKind::DEFAULT); naming another runs it.
+    let mut body = plan_body(3);
+    body["planner"] = json!("rrt_star");
+    let resp = send(&app, plan_req(&body)).await;
     assert_eq!(resp.status(), StatusCode::OK);
     let v = body_json(resp).await;
     assert_eq!(v["planner"], "rrt_star");
-    let mut body = plan_body(3);
-    body["planner"] = json!("rrt_star_former");
-    let resp = send(&app, plan_req(&body)).await;
+    assert!(v.get("model").is_none(), "{v}");
+    let resp = send(&app, plan_req(&plan_body(3))).await;
     assert_eq!(resp.status(), StatusCode::OK);
     let v = body_json(resp).await;
     assert_valid_solution(&v, [2.5, 2.5], [17.5, 2.5]);

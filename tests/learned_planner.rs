@@ -259,17 +259,26 @@ fn uniform_ratio_one_makes_no_inference_calls() {
 
 #[test]
 fn the_default_planner_is_the_measured_best_with_or_without_models() {
-    // The suite showed the bundled models slower than rrt_star on most hard
-    // families (PlannerKind::DEFAULT), so loading them does not change the
-    // default; naming rrt_star_former still runs them.
+    // The suite showed the bundled models with guided draws faster than
+    // rrt_star on every hard family and level elsewhere
+    // (PlannerKind::DEFAULT): with them loaded a request naming no planner
+    // gets rrt_star_former; without them, rrt_star; naming one runs it.
     let req = non_square_request(None, json!({"seed": 1, "max_time_ms": 30}));
     let with = execute(&req, &limits()).unwrap().response;
     assert_eq!(with.planner, PlannerKind::DEFAULT.name());
-    assert_eq!(with.planner, "rrt_star");
-    assert!(with.model.is_none() && with.stats.inference_calls.is_none());
+    assert_eq!(with.planner, "rrt_star_former");
+    assert_eq!(
+        with.model.as_ref().map(|m| m.name.as_str()),
+        Some("rrtformer2d")
+    );
     let without = execute(&req, &PlanContext::default()).unwrap().response;
     assert_eq!(without.planner, "rrt_star");
+    assert!(without.model.is_none() && without.stats.inference_calls.is_none());
     let mut named = req.clone();
+    named.planner = Some("rrt_star".into());
+    let uniform = execute(&named, &limits()).unwrap().response;
+    assert_eq!(uniform.planner, "rrt_star");
+    assert!(uniform.model.is_none());
     named.planner = Some("rrt_star_former".into());
     let learned = execute(&named, &limits()).unwrap().response;
     assert_eq!(learned.planner, "rrt_star_former");

@@ -31,16 +31,19 @@ impl PlannerKind {
     ];
 
     /// The default when a request names no planner and a learned model for
-    /// the map's dimension is loaded: `rrt_star`, by measurement. In the
-    /// benchmark suite (`rrtformer bench --suite`, docs/benchmarks.md) the
-    /// bundled models (the guided 2D version 5), engaged after 500
-    /// iterations, took 0.67–0.90 × `rrt_star`'s first-solution time on
-    /// large maps, aisles, mazes, gaps and the nav2 maps, but 0.98–1.06 ×
-    /// on the traps, rooms, 3D gaps and the `paper2d` families (40 scenes
-    /// each), and an engaged plan keeps a second thread busy; `informed_rrt_star` ties with `rrt_star`
-    /// to the first solution (it is the same search until then). Name
-    /// `rrt_star_former` to use the learned sampler.
-    pub const DEFAULT: PlannerKind = PlannerKind::RrtStar;
+    /// the map's dimension is loaded: `rrt_star_former`, by measurement. In
+    /// the benchmark suite (`rrtformer bench --suite --scenes 40`,
+    /// docs/benchmarks.md), engaged after 500 iterations with draws down
+    /// the cost-to-go guide, it took 0.07–0.83 × `rrt_star`'s median
+    /// first-solution time on every hard family (mazes 0.07, 3D gaps 0.20,
+    /// gaps 0.30, large maps 0.42, rooms 0.47, cost maps 0.55, aisles 0.56,
+    /// the trap round the goal 0.83) and 0.72 on the real nav2 maps, with
+    /// 100 % success at 1 s and more plans solved by 50 ms, and 1.00–1.06 ×
+    /// (the spread of identical runs: it rarely engages there) on the
+    /// `paper2d` families, `paper3d` and the trap round the start.
+    /// `informed_rrt_star` ties with `rrt_star` to the first solution (it
+    /// is the same search until then).
+    pub const DEFAULT: PlannerKind = PlannerKind::RrtStarFormer;
 
     /// The default when no learned model for the map's dimension is loaded.
     pub const FALLBACK_DEFAULT: PlannerKind = PlannerKind::RrtStar;
