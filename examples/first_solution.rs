@@ -26,6 +26,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 engage_after: 0,
                 inference_lag: 0,
                 guided_draws: true,
+                engage_on_stall: true,
             };
             let job = PlanJob::new(
                 &s.grid,

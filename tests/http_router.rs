@@ -178,7 +178,12 @@ async fn with_models_the_learned_planner_is_listed_and_observed() {
     assert_eq!(former["default_for"], json!([2, 3]));
     let uniform = planners.iter().find(|p| p["name"] == "rrt_star").unwrap();
     assert_eq!(uniform["default_for"], json!([]));
-    for name in ["uniform_ratio", "engage_after", "guided_draws"] {
+    for name in [
+        "uniform_ratio",
+        "engage_after",
+        "guided_draws",
+        "engage_on_stall",
+    ] {
         assert!(former["parameters"]
             .as_array()
             .unwrap()

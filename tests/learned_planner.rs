@@ -16,7 +16,7 @@ use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
 use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
 use rrtformer::learned::{LearnedError, ModelRegistry};
-use rrtformer::scenes::{gaps3d, generate, maze2d, Scene};
+use rrtformer::scenes::{gaps3d, generate, maze2d, trap_goal2d, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
 
@@ -62,6 +62,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
         engage_after: 0,
         inference_lag: 320,
         guided_draws: true,
+        engage_on_stall: true,
     }
 }
 
@@ -169,6 +170,66 @@ fn guided_draws_find_the_holes_of_3d_walls_in_fewer_iterations() {
         sum = [sum[0] + guided, sum[1] + alone];
     }
     assert!(sum[0] * 2 < sum[1], "guided {} against {}", sum[0], sum[1]);
+}
+
+/// The iteration at which the model engaged on `scene` (default settings,
+/// engaged after 500, first solution), the path checked by the validator.
+fn engaged_at<const D: usize>(scene: &Scene<D>, engage_on_stall: bool) -> Option<u64> {
+    let step = 4.0 * scene.grid.resolution();
+    let params = ResolvedParams {
+        stop_on_first_solution: true,
+        engage_after: 500,
+        engage_on_stall,
+        ..params(scene.seed, step, 0.5, 200_000)
+    };
+    let job = PlanJob::new(
+        &scene.grid,
+        scene.start,
+        scene.goal,
+        PlannerKind::RrtStarFormer,
+        params,
+        false,
+    )
+    .expect("free ends");
+    let sol = solve(&job, &limits(), None).expect("plans");
+    let out = sol.outcome;
+    let seed = scene.seed;
+    assert!(out.solved(), "seed {seed}");
+    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
+    validate_path(
+        &scene.grid,
+        scene.start,
+        scene.goal,
+        &path,
+        out.cost.unwrap(),
+    )
+    .unwrap_or_else(|d| panic!("seed {seed}: {d}"));
+    sol.learned.expect("learned report").engaged_at
+}
+
+#[test]
+fn a_tree_stalled_at_a_trap_around_the_goal_engages_before_engage_after() {
+    // trap-goal2d: the tree reaches the trap's wall near the goal and
+    // stalls there (measured: 57 of 60 scenes engage, against 45 at 500).
+    let mut early = 0;
+    for seed in 0..6 {
+        let scene = trap_goal2d(seed);
+        if engaged_at(&scene, true).is_some_and(|i| i < 500) {
+            early += 1;
+        }
+        let late = engaged_at(&scene, false);
+        assert!(late.is_none_or(|i| i >= 500), "seed {seed}: {late:?}");
+    }
+    assert!(early >= 3, "{early} of 6 engaged early");
+}
+
+#[test]
+fn the_stall_trigger_leaves_3d_maps_alone() {
+    // In 3D the hand-over costs more than most plans (see the engine).
+    for seed in 0..3 {
+        let at = engaged_at(&gaps3d(seed), true);
+        assert!(at.is_none_or(|i| i >= 500), "seed {seed}: {at:?}");
+    }
 }
 
 #[test]
@@ -492,6 +553,10 @@ fn learned_planner_errors_are_documented_codes() {
     let e = execute(&req, &limits()).unwrap_err();
     assert_eq!(e.code, ErrorCode::InvalidParameter);
     assert!(e.detail.contains("guided_draws"), "{}", e.detail);
+    let req = non_square_request(Some("rrt_star"), json!({"engage_on_stall": true}));
+    let e = execute(&req, &limits()).unwrap_err();
+    assert_eq!(e.code, ErrorCode::InvalidParameter);
+    assert!(e.detail.contains("engage_on_stall"), "{}", e.detail);
     // Out of range.
     let req = non_square_request(Some("rrt_star_former"), json!({"uniform_ratio": 1.5}));
     assert_eq!(

@@ -176,6 +176,17 @@ pub fn parameters_of(kind: PlannerKind) -> Vec<ParameterSpec> {
                           step down the cost-to-go guide instead of sampling uniformly \
                           (rrt_star_former only; false = the model alone)",
         });
+        all.push(ParameterSpec {
+            name: "engage_on_stall",
+            r#type: "boolean",
+            default: "true",
+            minimum: None,
+            maximum: None,
+            description: "2D maps: also engage before engage_after once the tree stalls near \
+                          the goal (from iteration 150, 100 iterations without a node half a \
+                          step nearer while the nearest is within 0.7 x the start-goal \
+                          distance; rrt_star_former only; false = at engage_after alone)",
+        });
     }
     all
 }

@@ -275,6 +275,13 @@ pub struct PlanParams {
     /// false leaves those draws uniform (an ablation: the model alone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub guided_draws: Option<bool>,
+    /// `rrt_star_former` only, 2D maps: also engage the model before
+    /// `engage_after` when the tree stalls near the goal (from iteration 150,
+    /// after 100 iterations that brought no node half a step nearer the goal
+    /// while the nearest is within 0.7 × the start-to-goal distance of it).
+    /// Default true; false engages at `engage_after` alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engage_on_stall: Option<bool>,
     /// Planning sessions only (`POST /v1/sessions`): the time budget of
     /// each re-plan after an update, ms. Default 50. Ignored by `/v1/plan`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -340,6 +347,8 @@ pub struct ResolvedParams {
     pub inference_lag: u64,
     /// See [`PlanParams::guided_draws`].
     pub guided_draws: bool,
+    /// See [`PlanParams::engage_on_stall`].
+    pub engage_on_stall: bool,
 }
 
 fn invalid(detail: String) -> ApiError {
@@ -482,6 +491,7 @@ impl PlanParams {
             engage_after: self.engage_after.unwrap_or(DEFAULT_ENGAGE_AFTER),
             inference_lag: self.inference_lag.unwrap_or(DEFAULT_INFERENCE_LAG),
             guided_draws: self.guided_draws.unwrap_or(true),
+            engage_on_stall: self.engage_on_stall.unwrap_or(true),
         })
     }
 }

@@ -91,20 +91,27 @@ pub struct PlannerSpec {
     /// Draws down the cost-to-go guide while a prediction is on its way
     /// (learned planners; a trailing `!` turns them off).
     pub guided_draws: bool,
+    /// Engages early when the tree stalls near the goal (learned planners;
+    /// a trailing `-` turns it off).
+    pub engage_on_stall: bool,
 }
 
 impl PlannerSpec {
-    /// Parses `name[@alpha][#engage_after][~inference_lag][!]`.
+    /// Parses `name[@alpha][#engage_after][~inference_lag][!][-]`.
     ///
     /// # Errors
     /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α`,
-    /// `#N`, `~L` or `!` on a planner that is not learned, or α outside
+    /// `#N`, `~L`, `!` or `-` on a planner that is not learned, or α outside
     /// [0, 1].
     pub fn parse(label: &str) -> Result<Self, BenchError> {
         let bad = || BenchError::UnknownPlanner(label.to_string());
-        let (rest, unguided) = match label.strip_suffix('!') {
+        let (rest, no_stall) = match label.strip_suffix('-') {
             Some(r) => (r, true),
             None => (label, false),
+        };
+        let (rest, unguided) = match rest.strip_suffix('!') {
+            Some(r) => (r, true),
+            None => (rest, false),
         };
         let (rest, lag) = match rest.split_once('~') {
             Some((r, n)) => (r, Some(n.parse::<u64>().map_err(|_| bad())?)),
@@ -120,7 +127,7 @@ impl PlannerSpec {
         };
         let kind = PlannerKind::from_name(name).map_err(|_| bad())?;
         if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a))
-            || ((engage.is_some() || lag.is_some() || unguided) && !kind.learned())
+            || ((engage.is_some() || lag.is_some() || unguided || no_stall) && !kind.learned())
         {
             return Err(bad());
         }
@@ -131,6 +138,7 @@ impl PlannerSpec {
             engage_after: engage.unwrap_or(DEFAULT_ENGAGE_AFTER),
             inference_lag: lag.unwrap_or(DEFAULT_INFERENCE_LAG),
             guided_draws: !unguided,
+            engage_on_stall: !no_stall,
         })
     }
 }
@@ -396,6 +404,7 @@ fn scene_rows<const D: usize>(
             engage_after: spec.engage_after,
             inference_lag: spec.inference_lag,
             guided_draws: spec.guided_draws,
+            engage_on_stall: spec.engage_on_stall,
         };
         let job = PlanJob::new(grid, scene.start, scene.goal, spec.kind, params, false)
             .map_err(|e| BenchError::Scene(format!("seed {}: {e}", scene.seed)))?;
@@ -687,7 +696,12 @@ mod tests {
         assert!(all.guided_draws);
         let unguided = PlannerSpec::parse("rrt_star_former#200!").unwrap();
         assert_eq!((unguided.engage_after, unguided.guided_draws), (200, false));
+        assert!(unguided.engage_on_stall);
+        let quiet = PlannerSpec::parse("rrt_star_former!-").unwrap();
+        assert!(!quiet.guided_draws && !quiet.engage_on_stall);
+        assert!(PlannerSpec::parse("rrt_star_former-").unwrap().guided_draws);
         for bad in [
+            "rrt_star-",
             "rrt_star!",
             "rrt_star~5",
             "rrt_star#5",

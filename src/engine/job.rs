@@ -132,6 +132,7 @@ pub fn planner_for(
         ("engage_after", params.engage_after.is_some()),
         ("inference_lag", params.inference_lag.is_some()),
         ("guided_draws", params.guided_draws.is_some()),
+        ("engage_on_stall", params.engage_on_stall.is_some()),
     ];
     if let Some((name, _)) = learned_only.iter().find(|(_, set)| *set && !kind.learned()) {
         return Err(ApiError::new(

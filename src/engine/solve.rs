@@ -17,8 +17,8 @@ use crate::learned::{
 use crate::map::Grid;
 use crate::planning::{
     self, Bounds, CostWeightedLength, Engaging, GoalBiased, GridChecker, InformedSampler, Outcome,
-    PlannerRng, Point, Problem, RrtStarConfig, SampleContext, Sampler, Termination, Tree,
-    UniformSampler,
+    PlannerRng, Point, Problem, RrtStarConfig, SampleContext, Sampler, StallTrigger, Termination,
+    Tree, UniformSampler,
 };
 
 /// Tree size cap of every plan (about 150 MB of tree and index): long
@@ -235,7 +235,13 @@ fn solve_learned<const D: usize>(
         inner: UniformSampler,
         bias: params.goal_bias,
     };
-    let mut sampler = Engaging::new(plain, params.engage_after, Box::new(build));
+    // In 3D the hand-over costs several times a typical plan (the draws'
+    // guide alone ~1.3 ms at 50³), so only the iteration threshold engages
+    // there (docs/benchmarks.md: paper3d went 1.00 → 1.28 with the trigger).
+    let stall =
+        (params.engage_on_stall && D == 2).then(|| StallTrigger::for_step(params.step_size));
+    let mut sampler =
+        Engaging::new(plain, params.engage_after, Box::new(build)).with_stall_trigger(stall);
     let outcome = run(&mut sampler);
     if let Some(e) = sampler.error() {
         return Err(e.clone());

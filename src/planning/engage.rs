@@ -9,7 +9,9 @@
 //! `after_iterations` samples have gone by without a solution, and only
 //! then builds the expensive sampler (lazily: a query that never engages
 //! never pays its set-up either) and draws from it from then on. Once a
-//! solution exists before that point it never engages.
+//! solution exists before that point it never engages. A [`StallTrigger`]
+//! may engage it earlier, when the tree stops closing in on the goal near
+//! it.
 //!
 //! Before the hand-over the cheap sampler sees exactly the samples and the
 //! random stream it would see alone, so a run that never engages is the
@@ -31,6 +33,57 @@ pub struct Engaging<'a, C, S, E> {
     error: Option<E>,
     engaged_at: Option<u64>,
     cheap_samples: u64,
+    stall: Option<StallTrigger>,
+    progress: Progress,
+}
+
+/// Engages before `after_iterations` when the tree has stopped closing in
+/// on the goal near it: from iteration `after_iterations` of the trigger on,
+/// once `window` iterations have added no node `min_progress` nearer the
+/// goal (Euclidean) than the nearest before, while that nearest node is
+/// within `near_fraction` × the start-to-goal distance of the goal.
+///
+/// Why near the goal only: a tree held up close to the goal is held up by
+/// obstacles around it (a trap, a room with one door, a gap), which is
+/// where the cost-to-go guide and the model pay; a tree held up far from
+/// the goal is usually still escaping the start's surroundings, which
+/// uniform sampling does cheaply (the `trap-start2d` figures in
+/// docs/benchmarks.md: engaging there doubled plans of 0.25 ms).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallTrigger {
+    /// Iterations before which it never fires.
+    pub after_iterations: u64,
+    /// Iterations without progress that fire it.
+    pub window: u64,
+    /// How much nearer than the nearest node so far counts as progress
+    /// (world units).
+    pub min_progress: f64,
+    /// The nearest node must be within this fraction of the start-to-goal
+    /// distance of the goal.
+    pub near_fraction: f64,
+}
+
+impl StallTrigger {
+    /// The measured setting (docs/benchmarks.md, "Engaging when the tree
+    /// stalls near the goal"): from iteration 150, 100 iterations without
+    /// coming half a step nearer, within 0.7 × the start-to-goal distance.
+    pub fn for_step(step_size: f64) -> Self {
+        Self {
+            after_iterations: 150,
+            window: 100,
+            min_progress: 0.5 * step_size,
+            near_fraction: 0.7,
+        }
+    }
+}
+
+/// The nearest any node has come to the goal, and when it last improved.
+#[derive(Debug, Clone)]
+struct Progress {
+    /// Node ids below this have been looked at.
+    seen: usize,
+    nearest: f64,
+    improved_at: u64,
 }
 
 impl<'a, C, S, E> Engaging<'a, C, S, E> {
@@ -47,7 +100,20 @@ impl<'a, C, S, E> Engaging<'a, C, S, E> {
             error: None,
             engaged_at: None,
             cheap_samples: 0,
+            stall: None,
+            progress: Progress {
+                seen: 0,
+                nearest: f64::INFINITY,
+                improved_at: 0,
+            },
         }
+    }
+
+    /// Also engages before `after_iterations` when the tree stalls near the
+    /// goal (see [`StallTrigger`]; `None`: only at `after_iterations`).
+    pub fn with_stall_trigger(mut self, stall: Option<StallTrigger>) -> Self {
+        self.stall = stall;
+        self
     }
 
     /// The iteration at which the expensive sampler took over (`None`: it
@@ -71,14 +137,43 @@ impl<'a, C, S, E> Engaging<'a, C, S, E> {
         self.cheap_samples
     }
 
-    fn engage_now(&self, iteration: u64, solved: bool) -> bool {
-        self.build.is_some() && !solved && iteration >= self.after_iterations
+    fn engage_now<const D: usize>(&self, ctx: &SampleContext<'_, D>) -> bool {
+        self.build.is_some()
+            && ctx.best_cost.is_none()
+            && (ctx.iteration >= self.after_iterations || self.stalled(ctx))
+    }
+
+    fn stalled<const D: usize>(&self, ctx: &SampleContext<'_, D>) -> bool {
+        self.stall.is_some_and(|t| {
+            ctx.iteration >= t.after_iterations
+                && ctx.iteration.saturating_sub(self.progress.improved_at) >= t.window
+                && self.progress.nearest <= t.near_fraction * (ctx.start - ctx.goal).norm()
+        })
+    }
+
+    /// Looks at the nodes added since the last sample (one or none per
+    /// iteration, so this is O(1) per sample). Before a solution nothing is
+    /// pruned, so every id below `id_count` is a live node.
+    fn track_progress<const D: usize>(&mut self, ctx: &SampleContext<'_, D>) {
+        let Some(t) = self.stall else { return };
+        let tree = ctx.tree;
+        for id in self.progress.seen..tree.id_count() {
+            let d = (tree.pos(id as u32) - ctx.goal).norm();
+            if d < self.progress.nearest - t.min_progress {
+                self.progress.nearest = d;
+                self.progress.improved_at = ctx.iteration;
+            }
+        }
+        self.progress.seen = tree.id_count();
     }
 }
 
 impl<const D: usize, C: Sampler<D>, S: Sampler<D>, E> Sampler<D> for Engaging<'_, C, S, E> {
     fn sample(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Point<D> {
-        if self.engage_now(ctx.iteration, ctx.best_cost.is_some()) {
+        if self.build.is_some() {
+            self.track_progress(ctx);
+        }
+        if self.engage_now(ctx) {
             if let Some(build) = self.build.take() {
                 self.engaged_at = Some(ctx.iteration);
                 match build() {
@@ -225,5 +320,92 @@ mod tests {
         assert_eq!(engaging.engaged_at(), None);
         assert_eq!(engaging.cheap_samples(), 3000);
         assert!(out.solved());
+    }
+
+    /// The goal inside a pocket open away from the start: the tree reaches
+    /// the pocket's back wall near the goal and stalls there.
+    fn pocket() -> Grid<2> {
+        let mut g = Grid::<2>::empty([40, 40], 1.0, [0.0, 0.0]).unwrap();
+        for i in 24..38 {
+            g.set_blocked([24, i], true); // the back wall, facing the start
+            g.set_blocked([i, 24], true); // the bottom
+            g.set_blocked([i, 37], true); // the top; open at x = 38..40
+        }
+        g
+    }
+
+    fn run_on(grid: &Grid<2>, start: Point<2>, goal: Point<2>, sampler: &mut dyn Sampler<2>) {
+        let checker = GridChecker::new(grid);
+        let problem = Problem {
+            start,
+            goal,
+            bounds: Bounds::new([0.0, 0.0], [40.0, 40.0]),
+            free_volume: 1600.0,
+            objective: crate::planning::PathLength,
+        };
+        let term = Termination::default()
+            .with_max_iterations(Some(3000))
+            .stop_on_first_solution(true);
+        let mut rng = PlannerRng::seed_from_u64(5);
+        plan(
+            &problem,
+            &checker,
+            sampler,
+            &RrtStarConfig::new(2.0),
+            &term,
+            &mut rng,
+        );
+    }
+
+    fn stall_engaging<'a>() -> Engaging<'a, GoalBiased<UniformSampler>, Fixed, ()> {
+        Engaging::new(
+            cheap(),
+            2000,
+            Box::new(|| Ok(Fixed(Point::<2>::new(39.0, 30.0), 0))),
+        )
+        .with_stall_trigger(Some(StallTrigger::for_step(2.0)))
+    }
+
+    #[test]
+    fn the_stall_trigger_engages_a_tree_held_up_near_the_goal() {
+        let mut engaging = stall_engaging();
+        let (start, goal) = (Point::<2>::new(3.0, 30.0), Point::<2>::new(30.0, 30.0));
+        run_on(&pocket(), start, goal, &mut engaging);
+        let at = engaging.engaged_at().expect("the stalled tree engaged");
+        assert!((150..2000).contains(&at), "engaged at {at}");
+
+        // Without the trigger the same run engages only at 2000 (if at all).
+        let mut plain = Engaging::<_, Fixed, ()>::new(
+            cheap(),
+            2000,
+            Box::new(|| Ok(Fixed(Point::<2>::new(39.0, 30.0), 0))),
+        );
+        run_on(&pocket(), start, goal, &mut plain);
+        assert!(plain.engaged_at().is_none_or(|i| i >= 2000));
+    }
+
+    #[test]
+    fn the_stall_trigger_stays_quiet_while_the_tree_closes_in_or_is_far_off() {
+        // An open map: the tree closes in on the goal and solves it.
+        let open = Grid::<2>::empty([40, 40], 1.0, [0.0, 0.0]).unwrap();
+        let mut engaging = stall_engaging();
+        run_on(
+            &open,
+            Point::<2>::new(3.0, 3.0),
+            Point::<2>::new(36.0, 36.0),
+            &mut engaging,
+        );
+        assert_eq!(engaging.engaged_at(), None);
+
+        // The start inside the pocket, the goal far outside: the tree is
+        // held up, but far from the goal, so it stays uniform until 2000.
+        let mut engaging = stall_engaging();
+        run_on(
+            &pocket(),
+            Point::<2>::new(30.0, 30.0),
+            Point::<2>::new(3.0, 30.0),
+            &mut engaging,
+        );
+        assert!(engaging.engaged_at().is_none_or(|i| i >= 2000));
     }
 }

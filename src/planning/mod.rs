@@ -69,7 +69,7 @@ pub mod tree;
 use rand::Rng;
 
 pub use checker::{GridChecker, MotionValidator};
-pub use engage::{BuildSampler, Engaging};
+pub use engage::{BuildSampler, Engaging, StallTrigger};
 pub use objective::{CostWeightedLength, Objective, PathLength};
 pub use repair::{repair, thin, Changed, RepairStats};
 pub use rrt_star::{path_length, plan, plan_from, Outcome, PlanStats, Problem, RrtStarConfig};
