@@ -30,8 +30,8 @@ CELLS="$(printf '0,%.0s' $(seq 1 199))0"
 OUT=$(curl -s -X POST "http://$ADDR/v1/plan" -H 'content-type: application/json' \
   --data "{\"map\":{\"format\":\"grid\",\"size\":[20,10],\"resolution\":1.0,\"cells\":[$CELLS]},\"start\":[1.5,1.5],\"goal\":[18.5,8.5],\"params\":{\"seed\":1}}")
 case "$OUT" in
-  *'"planner":"rrt_star"'*) ;;
-  *) echo "the default planner is not rrt_star (the measured default): $OUT"; exit 1 ;;
+  *'"planner":"rrt_star_former"'*) ;;
+  *) echo "the default planner is not rrt_star_former (the measured default with the models loaded): $OUT"; exit 1 ;;
 esac
 # The learned planner, named, engaged from the first sample: the bundled
 # models are loaded and run.

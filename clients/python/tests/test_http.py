@@ -20,7 +20,8 @@ def test_planners(client: Client) -> None:
     answer = client.planners()
     planners = {planner["name"]: planner for planner in answer["planners"]}
     assert {"rrt_star", "rrt_star_former", "informed_rrt_star"} <= set(planners)
-    assert planners["rrt_star"]["default_for"] == [2, 3]  # the measured default
+    assert planners["rrt_star_former"]["default_for"] == [2, 3]  # the measured default, models loaded
+    assert planners["rrt_star"]["default_for"] == []
     assert "max_time_ms" in {parameter["name"] for parameter in planners["rrt_star"]["parameters"]}
     assert {model["name"] for model in answer["models"]} == {"rrtformer2d", "rrtformer3d"}
 
@@ -32,7 +33,7 @@ def test_plan_on_a_grid(client: Client) -> None:
     assert not crosses_wall(plan["path"])
     length = sum(math.dist(a, b) for a, b in zip(plan["path"], plan["path"][1:]))
     assert plan["cost"] == pytest.approx(length, rel=1e-6)
-    assert (plan["seed"], plan["planner"]) == (7, "rrt_star")
+    assert (plan["seed"], plan["planner"]) == (7, "rrt_star_former")
     assert plan["stats"]["iterations"] > 0
 
 

@@ -503,9 +503,16 @@ async function loadPlanners() {
       o.value = p.name; o.textContent = p.name + (p.default_for && p.default_for.length ? " (default)" : "");
       sel.append(o);
     }
-    sel.value = "rrt_star";
+    sel.value = defaultPlanner(2);
     plannerChanged();
   } catch (e) { showError(e.problem || { code: "FETCH", detail: String(e) }); }
+}
+
+// The service's default planner for maps of `dim` dimensions (the learned
+// one when its model is loaded), as GET /v1/planners says.
+function defaultPlanner(dim) {
+  const p = (S.planners || []).find((q) => (q.default_for || []).includes(dim));
+  return p ? p.name : "rrt_star";
 }
 
 function plannerChanged() { $("p_uniform_ratio").disabled = $("planner").value !== "rrt_star_former"; }
@@ -534,8 +541,8 @@ async function loadRequest(req, label) {
   const p = req.params || {};
   for (const k of PARAMS) $("p_" + k).value = p[k] ?? "";
   $("p_allow_unknown").checked = !!p.allow_unknown;
-  let pl = req.planner ?? req.planner_id ?? "rrt_star";
-  if (pl === "" || pl === "GridBased") pl = "rrt_star";
+  let pl = req.planner ?? req.planner_id ?? "";
+  if (pl === "" || pl === "GridBased") pl = defaultPlanner(map.dim);
   if ([...$("planner").options].some((o) => o.value === pl)) $("planner").value = pl;
   plannerChanged();
   $("zRow").hidden = map.dim !== 3;
@@ -704,7 +711,7 @@ function buildRequest() {
   const req = Object.assign({}, S.request);
   delete req.map;
   delete req.planner_id;
-  req.planner = $("planner").value || "rrt_star";
+  req.planner = $("planner").value || defaultPlanner(S.map ? S.map.dim : 2);
   req.start = S.start.slice();
   req.goal = S.goal.slice();
   const p = Object.assign({}, req.params || {});
@@ -712,7 +719,9 @@ function buildRequest() {
     const v = $("p_" + k).value.trim();
     if (v === "") delete p[k]; else p[k] = Number(v);
   }
-  if (req.planner !== "rrt_star_former") { delete p.uniform_ratio; delete p.engage_after; }
+  if (req.planner !== "rrt_star_former") {
+    for (const k of ["uniform_ratio", "engage_after", "inference_lag", "guided_draws", "engage_on_stall"]) delete p[k];
+  }
   if ($("p_allow_unknown").checked) p.allow_unknown = true; else delete p.allow_unknown;
   req.params = p;
   return req;
