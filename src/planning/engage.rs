@@ -152,13 +152,17 @@ impl<'a, C, S, E> Engaging<'a, C, S, E> {
     }
 
     /// Looks at the nodes added since the last sample (one or none per
-    /// iteration, so this is O(1) per sample). Before a solution nothing is
-    /// pruned, so every id below `id_count` is a live node.
+    /// iteration, so this is O(1) per sample; the first call also sees a
+    /// warm tree's nodes, skipping those a repair removed).
     fn track_progress<const D: usize>(&mut self, ctx: &SampleContext<'_, D>) {
         let Some(t) = self.stall else { return };
         let tree = ctx.tree;
         for id in self.progress.seen..tree.id_count() {
-            let d = (tree.pos(id as u32) - ctx.goal).norm();
+            let node = tree.node(id as u32);
+            if !node.alive {
+                continue;
+            }
+            let d = (node.pos - ctx.goal).norm();
             if d < self.progress.nearest - t.min_progress {
                 self.progress.nearest = d;
                 self.progress.improved_at = ctx.iteration;
