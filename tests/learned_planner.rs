@@ -14,7 +14,7 @@ use rrtformer::api::problem::ErrorCode;
 use rrtformer::api::request::{PlanRequest, ResolvedParams};
 use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
-use rrtformer::engine::{execute, solve, PlanContext, PlanJob};
+use rrtformer::engine::{execute, solve, PlanContext, PlanJob, Solution};
 use rrtformer::learned::{LearnedError, ModelRegistry};
 use rrtformer::scenes::{gaps3d, generate, maze2d, trap_goal2d, Scene};
 use rrtformer::validate::validate_path;
@@ -108,44 +108,54 @@ fn paths_pass_the_validator_on_many_2d_seeds() {
     assert!(calls > 0, "the model never ran");
 }
 
-/// Iterations to the first solution of `scene` with and without draws down
-/// the guide (engaged after 500 iterations, concurrent inference, as by
-/// default), each path checked by the validator; the guided run makes
-/// guided draws and the other none.
-fn iterations_with_and_without_guide<const D: usize>(scene: &Scene<D>) -> [u64; 2] {
+/// `rrt_star_former` on `scene` to its first solution, engaged after 500
+/// iterations with concurrent inference as by default, `tweak` applied to
+/// the parameters; asserts it solved and checks the path independently.
+fn first_solution<const D: usize>(
+    scene: &Scene<D>,
+    tweak: impl FnOnce(&mut ResolvedParams),
+) -> Solution<D> {
     let step = 4.0 * scene.grid.resolution();
+    let mut params = ResolvedParams {
+        stop_on_first_solution: true,
+        engage_after: 500,
+        ..params(scene.seed, step, 0.5, 200_000)
+    };
+    tweak(&mut params);
+    let label = format!("seed {} {params:?}", scene.seed);
+    let job = PlanJob::new(
+        &scene.grid,
+        scene.start,
+        scene.goal,
+        PlannerKind::RrtStarFormer,
+        params,
+        false,
+    )
+    .expect("free ends");
+    let sol = solve(&job, &limits(), None).expect("plans");
+    let out = &sol.outcome;
+    assert!(out.solved(), "{label}: {:?}", sol.learned);
+    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
+    validate_path(
+        &scene.grid,
+        scene.start,
+        scene.goal,
+        &path,
+        out.cost.unwrap(),
+    )
+    .unwrap_or_else(|d| panic!("{label}: {d}"));
+    sol
+}
+
+/// Iterations to the first solution of `scene` with and without draws down
+/// the guide; the guided run makes guided draws and the other none.
+fn iterations_with_and_without_guide<const D: usize>(scene: &Scene<D>) -> [u64; 2] {
     [true, false].map(|guided| {
-        let params = ResolvedParams {
-            stop_on_first_solution: true,
-            engage_after: 500,
-            guided_draws: guided,
-            ..params(scene.seed, step, 0.5, 200_000)
-        };
-        let job = PlanJob::new(
-            &scene.grid,
-            scene.start,
-            scene.goal,
-            PlannerKind::RrtStarFormer,
-            params,
-            false,
-        )
-        .expect("free ends");
-        let sol = solve(&job, &limits(), None).expect("plans");
-        let out = sol.outcome;
+        let sol = first_solution(scene, |p| p.guided_draws = guided);
         let stats = sol.learned.expect("learned report").stats;
         let seed = scene.seed;
-        assert!(out.solved(), "seed {seed} guided {guided}: {stats:?}");
-        let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
-        validate_path(
-            &scene.grid,
-            scene.start,
-            scene.goal,
-            &path,
-            out.cost.unwrap(),
-        )
-        .unwrap_or_else(|d| panic!("seed {seed} guided {guided}: {d}"));
         assert_eq!(stats.guided_samples > 0, guided, "seed {seed}: {stats:?}");
-        out.stats.iterations_to_first_solution.unwrap()
+        sol.outcome.stats.iterations_to_first_solution.unwrap()
     })
 }
 
@@ -172,38 +182,10 @@ fn guided_draws_find_the_holes_of_3d_walls_in_fewer_iterations() {
     assert!(sum[0] * 2 < sum[1], "guided {} against {}", sum[0], sum[1]);
 }
 
-/// The iteration at which the model engaged on `scene` (default settings,
-/// engaged after 500, first solution), the path checked by the validator.
+/// The iteration at which the model engaged on `scene` (see
+/// [`first_solution`]).
 fn engaged_at<const D: usize>(scene: &Scene<D>, engage_on_stall: bool) -> Option<u64> {
-    let step = 4.0 * scene.grid.resolution();
-    let params = ResolvedParams {
-        stop_on_first_solution: true,
-        engage_after: 500,
-        engage_on_stall,
-        ..params(scene.seed, step, 0.5, 200_000)
-    };
-    let job = PlanJob::new(
-        &scene.grid,
-        scene.start,
-        scene.goal,
-        PlannerKind::RrtStarFormer,
-        params,
-        false,
-    )
-    .expect("free ends");
-    let sol = solve(&job, &limits(), None).expect("plans");
-    let out = sol.outcome;
-    let seed = scene.seed;
-    assert!(out.solved(), "seed {seed}");
-    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
-    validate_path(
-        &scene.grid,
-        scene.start,
-        scene.goal,
-        &path,
-        out.cost.unwrap(),
-    )
-    .unwrap_or_else(|d| panic!("seed {seed}: {d}"));
+    let sol = first_solution(scene, |p| p.engage_on_stall = engage_on_stall);
     sol.learned.expect("learned report").engaged_at
 }
 
