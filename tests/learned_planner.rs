@@ -16,6 +16,7 @@ use rrtformer::api::response::PlanStatus;
 use rrtformer::bench::runner::load_nav2_maps;
 use rrtformer::engine::{execute, solve, PlanContext, PlanJob, Solution};
 use rrtformer::learned::{LearnedError, ModelRegistry};
+use rrtformer::planning::Outcome;
 use rrtformer::scenes::{gaps3d, generate, maze2d, trap_goal2d, Scene};
 use rrtformer::validate::validate_path;
 use serde_json::{json, Value};
@@ -66,6 +67,14 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
     }
 }
 
+/// Checks `out`'s path on `scene` with the independent validator.
+fn assert_valid<const D: usize>(scene: &Scene<D>, out: &Outcome<D>, label: &str) {
+    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
+    let cost = out.cost.expect("a solved outcome has a cost");
+    validate_path(&scene.grid, scene.start, scene.goal, &path, cost)
+        .unwrap_or_else(|d| panic!("{label}: {d}"));
+}
+
 /// Plans `scene` with `rrt_star_former` and checks the path independently.
 fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64, iterations: u64) -> u64 {
     let grid = &scene.grid;
@@ -89,9 +98,11 @@ fn plan_and_validate<const D: usize>(scene: &Scene<D>, uniform_ratio: f64, itera
         scene.seed,
         learned.stats
     );
-    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
-    validate_path(grid, scene.start, scene.goal, &path, out.cost.unwrap())
-        .unwrap_or_else(|d| panic!("{} seed {}: {d}", scene.family, scene.seed));
+    assert_valid(
+        scene,
+        &out,
+        &format!("{} seed {}", scene.family, scene.seed),
+    );
     assert!(learned.stats.last_error.is_none(), "{:?}", learned.stats);
     learned.stats.inference_calls
 }
@@ -135,15 +146,7 @@ fn first_solution<const D: usize>(
     let sol = solve(&job, &limits(), None).expect("plans");
     let out = &sol.outcome;
     assert!(out.solved(), "{label}: {:?}", sol.learned);
-    let path: Vec<[f64; D]> = out.path.iter().map(|p| (*p).into()).collect();
-    validate_path(
-        &scene.grid,
-        scene.start,
-        scene.goal,
-        &path,
-        out.cost.unwrap(),
-    )
-    .unwrap_or_else(|d| panic!("{label}: {d}"));
+    assert_valid(scene, out, &label);
     sol
 }
 
@@ -159,27 +162,28 @@ fn iterations_with_and_without_guide<const D: usize>(scene: &Scene<D>) -> [u64; 
     })
 }
 
-#[test]
-fn guided_draws_walk_down_the_cost_to_go_and_solve_mazes_in_fewer_iterations() {
-    // Measured on maze2d: about a fifth of the iterations.
+/// Asserts that guided draws reach the first solutions of `scenes` in
+/// under half the iterations, summed, of the model alone.
+fn guided_draws_halve_the_iterations<const D: usize>(scenes: impl Iterator<Item = Scene<D>>) {
     let mut sum = [0u64; 2];
-    for seed in 0..4 {
-        let [guided, alone] = iterations_with_and_without_guide(&maze2d(seed));
+    for scene in scenes {
+        let [guided, alone] = iterations_with_and_without_guide(&scene);
         sum = [sum[0] + guided, sum[1] + alone];
     }
     assert!(sum[0] * 2 < sum[1], "guided {} against {}", sum[0], sum[1]);
 }
 
 #[test]
+fn guided_draws_walk_down_the_cost_to_go_and_solve_mazes_in_fewer_iterations() {
+    // Measured on maze2d: about a fifth of the iterations.
+    guided_draws_halve_the_iterations((0..4).map(maze2d));
+}
+
+#[test]
 fn guided_draws_find_the_holes_of_3d_walls_in_fewer_iterations() {
     // The 3D model takes no guide; its draws use the six-neighbour field
     // (Guide::compute_for_draws). Measured on gaps3d: about an eighth.
-    let mut sum = [0u64; 2];
-    for seed in 0..3 {
-        let [guided, alone] = iterations_with_and_without_guide(&gaps3d(seed));
-        sum = [sum[0] + guided, sum[1] + alone];
-    }
-    assert!(sum[0] * 2 < sum[1], "guided {} against {}", sum[0], sum[1]);
+    guided_draws_halve_the_iterations((0..3).map(gaps3d));
 }
 
 /// The iteration at which the model engaged on `scene` (see
@@ -495,15 +499,7 @@ fn a_model_that_predicts_nonsense_still_gives_valid_paths_and_the_same_success()
             let sol = solve(&job, &ctx, None).unwrap();
             let out = sol.outcome;
             assert!(out.solved(), "seed {seed}, {}: unsolved", kind.name());
-            let path: Vec<[f64; 2]> = out.path.iter().map(|p| (*p).into()).collect();
-            validate_path(
-                &scene.grid,
-                scene.start,
-                scene.goal,
-                &path,
-                out.cost.unwrap(),
-            )
-            .unwrap_or_else(|d| panic!("seed {seed}, {}: {d}", kind.name()));
+            assert_valid(&scene, &out, &format!("seed {seed}, {}", kind.name()));
             if kind.learned() {
                 assert!(sol.learned.unwrap().stats.learned_samples > 0);
             }
