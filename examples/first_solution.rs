@@ -11,6 +11,11 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
     let mut times = Vec::new();
     for _ in 0..repeats {
         for s in scenes {
+            // The grid in cache, as after decoding a request's map. Until
+            // the grid cached its free bounds (696b294) `solve` scanned it
+            // right before the planner's clock started; without this the
+            // 3D figure reads 1.1 x slower for cold caches alone.
+            std::hint::black_box(s.grid.blocked_cells().iter().filter(|&&b| b).count());
             let step = 4.0 * s.grid.resolution();
             let params = ResolvedParams {
                 step_size: step,
