@@ -49,21 +49,19 @@ impl Guide {
         assert_eq!(goal.len(), size.len(), "goal matches the dimension");
         let dim = size.len();
         let mut strides = [0usize; 3];
-        let mut sizes = [1i64; 3];
         let mut stride = 1usize;
         for a in 0..dim {
             strides[a] = stride;
-            sizes[a] = size[a] as i64;
             stride *= size[a];
         }
         let free: Vec<bool> = occupancy.iter().map(|&v| v < 0.5).collect();
         let source: usize = (0..dim)
             .map(|a| cell_of(goal[a], size[a]) * strides[a])
             .sum();
-        let dist = match dim {
-            2 => distances_2d(&free, size[0], size[1], source),
-            3 => distances_padded(&free, size, source),
-            _ => distances(&free, size, &strides, &sizes, source),
+        let dist = if dim == 2 {
+            distances_2d(&free, size[0], size[1], source)
+        } else {
+            distances_padded(&free, size, source)
         };
         let scale = *size.iter().max().expect("at least one axis") as f64;
         let values = dist
@@ -82,9 +80,7 @@ impl Guide {
             values,
         }
     }
-}
 
-impl Guide {
     /// A field for draws down it only, never a model's input: in 2D
     /// [`Guide::compute`]'s own; in 3D the geodesic over the six face
     /// neighbours (a breadth-first search, unit steps), because the exact
@@ -153,7 +149,7 @@ impl Guide {
     }
 }
 
-/// The smallest of the queues' fronts (see [`distances`]).
+/// The smallest of the queues' fronts (see [`distances_padded`]).
 fn smallest_front(queues: &[VecDeque<(f64, u32)>]) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (q, queue) in queues.iter().enumerate() {
@@ -167,7 +163,9 @@ fn smallest_front(queues: &[VecDeque<(f64, u32)>]) -> Option<usize> {
 }
 
 /// Geodesic distances (cells) from `source` over the free cells, any
-/// dimension ≤ 3.
+/// dimension ≤ 3, with a bounds check per move: the reference the fast
+/// paths ([`distances_padded`], [`distances_2d`]) are tested against.
+#[cfg(test)]
 fn distances(
     free: &[bool],
     size: &[usize],
@@ -221,9 +219,14 @@ fn distances(
     dist
 }
 
-/// [`distances`] on a copy of the grid with a blocked border, so no move
-/// needs a bounds check (3D: 26 moves per cell, 125 000 cells at 50³): the
-/// same relaxations in the same order, so the same distances, bit for bit.
+/// Geodesic distances (cells) from `source` over the free cells, any
+/// dimension ≤ 3, on a copy of the grid with a blocked border, so no move
+/// needs a bounds check (3D: 26 moves per cell, 125 000 cells at 50³).
+/// Dijkstra with one FIFO queue per edge length (1, √2, √3): pops come in
+/// non-decreasing distance, so each queue, fed with a constant length,
+/// stays sorted, and the smallest front is the heap's minimum — linear
+/// time (a binary heap made this 4 ms on 100 × 100). The tests check it
+/// against the bounds-checked reference, bit for bit.
 fn distances_padded(free: &[bool], size: &[usize], source: usize) -> Vec<f64> {
     let dim = size.len();
     let padded: Vec<usize> = size.iter().map(|n| n + 2).collect();
@@ -273,7 +276,7 @@ fn distances_padded(free: &[bool], size: &[usize], source: usize) -> Vec<f64> {
     (0..free.len()).map(|i| dist[pad(i)]).collect()
 }
 
-/// [`distances`] for 2D, on a copy of the grid with a blocked border (no
+/// [`distances_padded`] for 2D, on a copy of the grid with a blocked border (no
 /// bounds checks) and the eight moves unrolled: the same relaxations, so
 /// the same distances, bit for bit.
 fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
@@ -461,6 +464,9 @@ fn cell_of(u: f64, n: usize) -> usize {
 
 /// One move of the 3^D − 1 neighbourhood.
 struct Move {
+    /// The move per axis (the bounds-checked reference needs it; the
+    /// padded paths never leave the border).
+    #[cfg(test)]
     delta: [i64; 3],
     /// The row-major index offset of the move.
     offset: isize,
@@ -492,6 +498,7 @@ fn moves(dim: usize, strides: &[usize; 3]) -> Vec<Move> {
                 })
                 .collect();
             Move {
+                #[cfg(test)]
                 delta,
                 offset: lin(&delta),
                 corners,
