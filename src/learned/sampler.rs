@@ -611,22 +611,14 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
                     Take::Ready => {}
                     Take::Waiting => {
                         self.prediction = None;
-                        if let Some(p) = self.guided_draw(id, u, ctx, rng) {
-                            return p;
-                        }
-                        self.stats.uniform_samples += 1;
-                        return ctx.bounds.sample_uniform(rng);
+                        return self.draw_while_waiting(id, u, ctx, rng);
                     }
                     Take::Nothing => {
                         self.prediction = None;
                         if !self.stalled(ctx) {
                             self.request(id, false, ctx);
                         }
-                        if let Some(p) = self.guided_draw(id, u, ctx, rng) {
-                            return p;
-                        }
-                        self.stats.uniform_samples += 1;
-                        return ctx.bounds.sample_uniform(rng);
+                        return self.draw_while_waiting(id, u, ctx, rng);
                     }
                 }
             } else {

@@ -18,10 +18,27 @@ use super::LearnedSampler;
 use crate::planning::{PlannerRng, Point, SampleContext};
 
 impl<const D: usize> LearnedSampler<D> {
+    /// The draw while no prediction serves node `id` (at normalised `u`):
+    /// down the guide when [`LearnedSampler::guided_draw`] can, otherwise
+    /// uniform.
+    pub(super) fn draw_while_waiting(
+        &mut self,
+        id: u32,
+        u: [f64; D],
+        ctx: &SampleContext<'_, D>,
+        rng: &mut PlannerRng,
+    ) -> Point<D> {
+        if let Some(p) = self.guided_draw(id, u, ctx, rng) {
+            return p;
+        }
+        self.stats.uniform_samples += 1;
+        ctx.bounds.sample_uniform(rng)
+    }
+
     /// A draw from node `id` (at normalised `u`) down the guide, or `None`
     /// without a guide, with guided draws off, or where the guide has no
     /// way on from `u`'s cell.
-    pub(super) fn guided_draw(
+    fn guided_draw(
         &mut self,
         id: u32,
         u: [f64; D],
