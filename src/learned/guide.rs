@@ -285,9 +285,8 @@ fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
     for y in 0..h {
         pfree[(y + 1) * pw + 1..][..w].copy_from_slice(&free[y * w..][..w]);
     }
-    let pad = |i: usize| (i / w + 1) * pw + i % w + 1;
     let mut dist = vec![f64::INFINITY; pfree.len()];
-    let ps = pad(source);
+    let ps = (source / w + 1) * pw + source % w + 1;
     dist[ps] = 0.0;
     let row = pw as isize;
     let straight = [1isize, -1, row, -row];
@@ -298,10 +297,23 @@ fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
         (row - 1, -1, row),
         (-1 - row, -1, -row),
     ];
-    let mut queues = [VecDeque::new(), VecDeque::new()];
-    queues[0].push_back((0.0f64, ps as u32));
-    while let Some(q) = smallest_front(&queues) {
-        let (d, i) = queues[q].pop_front().expect("the queue is not empty");
+    // The two FIFO queues (one per move length, see `distances_padded`)
+    // as plain buffers read from a head index: nothing is ever removed, so
+    // `VecDeque`'s ring arithmetic bought nothing.
+    let mut queues: [Vec<(f64, u32)>; 2] =
+        [Vec::with_capacity(w * h), Vec::with_capacity(w * h / 2)];
+    let mut heads = [0usize; 2];
+    queues[0].push((0.0, ps as u32));
+    loop {
+        // The smaller front (the straight queue's on a tie).
+        let q = match (queues[0].get(heads[0]), queues[1].get(heads[1])) {
+            (Some(a), Some(b)) => usize::from(b.0 < a.0),
+            (Some(_), None) => 0,
+            (None, Some(_)) => 1,
+            (None, None) => break,
+        };
+        let (d, i) = queues[q][heads[q]];
+        heads[q] += 1;
         let i = i as usize;
         if d > dist[i] {
             continue;
@@ -310,21 +322,29 @@ fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
         let nd = d + 1.0;
         for o in straight {
             let j = at(o);
-            if pfree[j] && nd < dist[j] {
+            // `&`, not `&&`: one branch per move instead of up to four;
+            // along the wavefront each is a coin toss, and mispredicting
+            // them was the search's main cost.
+            if pfree[j] & (nd < dist[j]) {
                 dist[j] = nd;
-                queues[0].push_back((nd, j as u32));
+                queues[0].push((nd, j as u32));
             }
         }
         let nd = d + std::f64::consts::SQRT_2;
         for (o, a, b) in diagonal {
             let j = at(o);
-            if pfree[j] && pfree[at(a)] && pfree[at(b)] && nd < dist[j] {
+            if pfree[j] & pfree[at(a)] & pfree[at(b)] & (nd < dist[j]) {
                 dist[j] = nd;
-                queues[1].push_back((nd, j as u32));
+                queues[1].push((nd, j as u32));
             }
         }
     }
-    (0..w * h).map(|i| dist[pad(i)]).collect()
+    // Row by row, without an index division per cell.
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        out.extend_from_slice(&dist[(y + 1) * pw + 1..][..w]);
+    }
+    out
 }
 
 impl Guide {
