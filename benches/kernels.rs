@@ -3,7 +3,7 @@
 //! connectivity check, one RRT* iteration (as a
 //! 1000-iteration run), a session edit's map work (the whole map prepared
 //! again against only the cells around the edit), the map resampling for
-//! the model, the cost-to-go guide (2D; 3D exact and for draws) and one
+//! the model (the pass, and cached on a grid), the cost-to-go guide (2D; 3D exact and for draws) and one
 //! guided draw's walk down it, the encoder and one sampler call (2D and
 //! 3D).
 //!
@@ -19,6 +19,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use rand::{Rng, SeedableRng};
 use rrtformer::engine::free_volume;
 use rrtformer::learned::{resample_occupancy, Guide, LearnedModel};
+use rrtformer::map::coarsen::coarsen_blocked;
 use rrtformer::map::inflate::{prepare, reprepare_within};
 use rrtformer::map::{connectivity, CellBox, Grid, InflationLayer, MapOptions, WorkBudget};
 use rrtformer::planning::nn::GridIndex;
@@ -141,7 +142,14 @@ fn rrt_star_iterations(c: &mut Criterion) {
 
 fn learned_kernels(c: &mut Criterion) {
     let large = large2d(0);
+    // The pass itself (a map decoded for one request pays it at every
+    // hand-over), and a grid that has its coarse flags cached (a stored
+    // map's, after its first engaged plan).
     c.bench_function("resample 1200x1200 to 100x100", |b| {
+        b.iter(|| coarsen_blocked(large.grid.blocked_cells(), &large.grid.size(), &[100, 100]))
+    });
+    resample_occupancy(&large.grid, &[100, 100]);
+    c.bench_function("resample 1200x1200 to 100x100, cached on the grid", |b| {
         b.iter(|| resample_occupancy(&large.grid, &[100, 100]))
     });
     for (name, scene) in [("gaps2d seed 0", gaps2d(0)), ("large2d seed 0", large)] {

@@ -5,58 +5,19 @@ use crate::map::{distance, Grid};
 
 /// Resamples a grid's occupancy to the model's size (`model_size`, x
 /// first), conservatively: a model cell is blocked iff any source cell it
-/// overlaps is blocked. Returns row-major values, x fastest (`[y, x]` /
-/// `[z, y, x]` arrays), 1.0 = blocked.
+/// overlaps is blocked ([`crate::map::coarsen`]; the grid caches the
+/// coarse flags, so plans on a stored map share one pass over it).
+/// Returns row-major values, x fastest (`[y, x]` / `[z, y, x]` arrays),
+/// 1.0 = blocked.
 ///
 /// # Panics
 /// Never for a valid grid; `model_size` must have `D` non-zero entries
 /// (checked by [`super::LearnedSampler::new`]).
 pub fn resample_occupancy<const D: usize>(grid: &Grid<D>, model_size: &[usize]) -> Vec<f32> {
-    let mut dims: Vec<usize> = grid.size().to_vec();
-    let mut data: std::borrow::Cow<'_, [bool]> = grid.blocked_cells().into();
-    // The OR is separable, so the axes can go in any order: the outermost
-    // first, where whole rows (planes) are ORed as contiguous slices, so the
-    // large reductions run vectorised and the per-cell pass over the
-    // innermost axis only sees what is left (the 1006 × 1674 warehouse map
-    // to 100 × 100: 1.2 ms innermost-first, 0.38 ms this way).
-    for axis in (0..D).rev() {
-        let (n, s) = (dims[axis], model_size[axis]);
-        if n == s {
-            continue;
-        }
-        let stride: usize = dims[..axis].iter().product();
-        let outer: usize = dims[axis + 1..].iter().product();
-        let ranges: Vec<(usize, usize)> = (0..s)
-            .map(|j| {
-                let lo = (j * n / s).min(n - 1);
-                let hi = ((j + 1) * n).div_ceil(s).clamp(lo + 1, n);
-                (lo, hi)
-            })
-            .collect();
-        let mut out = vec![false; stride * s * outer];
-        for o in 0..outer {
-            for (j, &(lo, hi)) in ranges.iter().enumerate() {
-                let base = o * n;
-                if stride == 1 {
-                    out[o * s + j] = data[base + lo..base + hi].contains(&true);
-                    continue;
-                }
-                // OR whole source rows into the output row: contiguous
-                // slices (this pass dominated the set-up on large maps
-                // when it walked one column at a time).
-                let dest = &mut out[(o * s + j) * stride..][..stride];
-                for src in lo..hi {
-                    let row = &data[(base + src) * stride..][..stride];
-                    for (d, &b) in dest.iter_mut().zip(row) {
-                        *d |= b;
-                    }
-                }
-            }
-        }
-        dims[axis] = s;
-        data = out.into();
-    }
-    data.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect()
+    grid.coarse_blocked(model_size)
+        .iter()
+        .map(|&b| if b { 1.0 } else { 0.0 })
+        .collect()
 }
 
 /// Points along the polyline at arc-length multiples of `step` from its

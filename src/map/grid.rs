@@ -29,13 +29,16 @@ pub struct Grid<const D: usize> {
     derived: Derived<D>,
 }
 
-/// See [`Grid::blocked_count`], [`Grid::free_world_bounds`] and
-/// [`Grid::components`].
+/// See [`Grid::blocked_count`], [`Grid::free_world_bounds`],
+/// [`Grid::components`] and [`Grid::coarse_blocked`].
 #[derive(Clone, Debug, Default)]
 struct Derived<const D: usize> {
     blocked_count: OnceLock<usize>,
     free_bounds: OnceLock<Option<([f64; D], [f64; D])>>,
     components: OnceLock<Arc<Vec<u32>>>,
+    /// The first size asked of [`Grid::coarse_blocked`] (a process serves
+    /// one model per dimension) and its flags.
+    coarse: OnceLock<(Vec<usize>, Arc<[bool]>)>,
 }
 
 /// Caches are not part of a grid's value.
@@ -219,6 +222,31 @@ impl<const D: usize> Grid<D> {
         &self.blocked
     }
 
+    /// The obstacle flags coarsened (conservatively: blocked iff any cell
+    /// it overlaps is) to `size` cells per axis, x first
+    /// ([`super::coarsen::coarsen_blocked`]). The first size asked is
+    /// cached until the grid changes: an engaged learned plan needs the
+    /// map at its model's size, and on a stored 1006 × 1674 map that pass
+    /// costs about 0.4 ms per plan.
+    ///
+    /// # Panics
+    /// When `size` does not hold `D` non-zero entries.
+    pub fn coarse_blocked(&self, size: &[usize]) -> Arc<[bool]> {
+        assert_eq!(size.len(), D, "one size per axis");
+        let compute = || -> Arc<[bool]> {
+            super::coarsen::coarsen_blocked(&self.blocked, &self.size, size).into()
+        };
+        let (cached_size, flags) = self
+            .derived
+            .coarse
+            .get_or_init(|| (size.to_vec(), compute()));
+        if cached_size == size {
+            flags.clone()
+        } else {
+            compute()
+        }
+    }
+
     /// World-space bounds `(lower corner, upper corner)` of the whole map.
     pub fn world_bounds(&self) -> ([f64; D], [f64; D]) {
         let mut hi = self.origin;
@@ -393,6 +421,25 @@ mod tests {
         assert!((c[0] - 0.5).abs() < 1e-9 && (c[1] - 0.5).abs() < 1e-9);
         assert!(g.contains_world([-1.0, 2.0]));
         assert!(!g.contains_world([-0.5, 2.5]));
+    }
+
+    #[test]
+    fn coarse_flags_are_cached_and_follow_edits() {
+        let mut g = Grid::<2>::empty([10, 4], 1.0, [0.0, 0.0]).unwrap();
+        g.set_blocked([3, 1], true);
+        let count = |f: &[bool]| f.iter().filter(|&&b| b).count();
+        let first = g.coarse_blocked(&[5, 2]);
+        assert_eq!(count(&first), 1);
+        assert!(Arc::ptr_eq(&first, &g.coarse_blocked(&[5, 2])), "cached");
+        // Another size is computed, and does not replace the cached one.
+        assert_eq!(count(&g.coarse_blocked(&[10, 4])), 1);
+        assert!(Arc::ptr_eq(&first, &g.coarse_blocked(&[5, 2])));
+        // Every edit resets it: a cell in another coarse cell, then a raw
+        // write through the mutable flags.
+        g.set_blocked([9, 3], true);
+        assert_eq!(count(&g.coarse_blocked(&[5, 2])), 2);
+        g.blocked_cells_mut()[0] = true;
+        assert_eq!(count(&g.coarse_blocked(&[5, 2])), 3);
     }
 
     #[test]

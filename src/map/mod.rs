@@ -4,6 +4,8 @@
 //!
 //! Layout:
 //! - [`grid`]: the grid type and world ↔ cell coordinates.
+//! - [`coarsen`]: obstacle flags at another size per axis, conservatively
+//!   (the learned sampler's model grid).
 //! - [`point`]: world points as `[f64; D]` and their distance.
 //! - [`dim`]: [`ByDim`], the one dispatch over the dimension (2D or 3D).
 //! - [`values`]: ROS `nav_msgs/OccupancyGrid` values (−1, 0–100) → obstacles
@@ -19,6 +21,7 @@
 //!   exact "no path exists" test).
 
 pub mod budget;
+pub mod coarsen;
 pub mod connectivity;
 pub mod decode;
 pub mod dim;
