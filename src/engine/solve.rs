@@ -204,20 +204,26 @@ fn solve_learned<const D: usize>(
                     )
                 }
                 Prepared::Encode(mut job) => {
-                    // The guide (a fraction of a model call) here, so the
-                    // sampler draws down it while the encoder runs; without
-                    // guided draws a guided model's comes with the first
-                    // reply, as before them.
-                    let guide = with_guide.then(|| job.guide(model)).flatten();
+                    // A field here, so the sampler draws down it while the
+                    // encoder runs: in 2D the sampler's first draw searches
+                    // it only as far as the tree (the whole field, the
+                    // model's input, is computed on the inference thread
+                    // and comes with the first reply); in 3D the whole
+                    // draws' field. Without guided draws a guided model's
+                    // comes with the first reply, as before them.
+                    let towards = (with_guide && D == 2).then(|| job.guide_source()).flatten();
+                    let guide = (with_guide && towards.is_none())
+                        .then(|| job.guide(model))
+                        .flatten();
                     let (registry, m) = (registry.clone(), model.clone());
                     let encode = move || registry.encode(&m, job);
                     let s =
                         LearnedSampler::with_deferred_features(model.clone(), encode, grid, config);
-                    (
-                        s.map_err(unavailable)?.with_guide(guide),
-                        Duration::ZERO,
-                        false,
-                    )
+                    let mut s = s.map_err(unavailable)?.with_guide(guide);
+                    if let Some((occupancy, goal)) = towards {
+                        s = s.with_guide_towards_tree(occupancy, goal);
+                    }
+                    (s, Duration::ZERO, false)
                 }
             }
         };
@@ -261,6 +267,8 @@ fn solve_learned<const D: usize>(
     // On the planner's thread at the hand-over, or on the inference thread
     // (then in the sampler's counters).
     let encoder_time = engaged.map_or(Duration::ZERO, |e| e.encoder_time) + stats.encoder_time;
+    // The partial field of the sampler's first draw is set-up too.
+    let setup_time = engaged.map_or(Duration::ZERO, |e| e.setup_time) + stats.guide_time;
     let info = model.info();
     Ok(Solution {
         outcome,
@@ -274,7 +282,7 @@ fn solve_learned<const D: usize>(
             engaged_at: sampler.engaged_at(),
             encoder_time,
             cache_hit: engaged.is_some_and(|e| e.cache_hit),
-            setup_time: engaged.map_or(Duration::ZERO, |e| e.setup_time),
+            setup_time,
         }),
     })
 }

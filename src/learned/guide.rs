@@ -44,6 +44,47 @@ impl Guide {
     /// When `occupancy.len()` is not the product of `size`, or `goal` has
     /// another length than `size` (callers pass the model's own sizes).
     pub fn compute(occupancy: &[f32], size: &[usize], goal: &[f64]) -> Self {
+        Self::search(occupancy, size, goal, None)
+    }
+
+    /// [`Guide::compute`]'s 2D field searched only as far as a tree: the
+    /// search from the goal stops `margin` cells (of distance) after it
+    /// settles the first cell `reached` flags (the cells round the tree's
+    /// nodes), and every cell farther from the goal holds [`GUIDE_CLIP`],
+    /// like an unreachable one. The cells it does hold have exactly
+    /// [`Guide::compute`]'s values.
+    ///
+    /// Why: at the hand-over the sampler needs the field between the
+    /// goal and the tree's nodes nearest it — to rank them and to draw
+    /// down it — and a tree held up near the goal (a trap around it, the
+    /// room with its door) meets the search long before it covers the
+    /// map. The whole field, the model's input, comes with the first
+    /// reply from the inference thread. Other dimensions get
+    /// [`Guide::compute_for_draws`]'s whole field.
+    ///
+    /// # Panics
+    /// As [`Guide::compute`], and when `reached` does not have one flag per
+    /// cell.
+    pub fn compute_towards(
+        occupancy: &[f32],
+        size: &[usize],
+        goal: &[f64],
+        reached: &[bool],
+        margin: f64,
+    ) -> Self {
+        if size.len() != 2 {
+            return Self::compute_for_draws(occupancy, size, goal);
+        }
+        assert_eq!(reached.len(), occupancy.len(), "one flag per cell");
+        Self::search(occupancy, size, goal, Some((reached, margin)))
+    }
+
+    fn search(
+        occupancy: &[f32],
+        size: &[usize],
+        goal: &[f64],
+        stop: Option<(&[bool], f64)>,
+    ) -> Self {
         let cells: usize = size.iter().product();
         assert_eq!(occupancy.len(), cells, "occupancy matches the size");
         assert_eq!(goal.len(), size.len(), "goal matches the dimension");
@@ -59,7 +100,7 @@ impl Guide {
             .map(|a| cell_of(goal[a], size[a]) * strides[a])
             .sum();
         let dist = if dim == 2 {
-            distances_2d(&free, size[0], size[1], source)
+            distances_2d(&free, size[0], size[1], source, stop)
         } else {
             distances_padded(&free, size, source)
         };
@@ -279,7 +320,18 @@ fn distances_padded(free: &[bool], size: &[usize], source: usize) -> Vec<f64> {
 /// [`distances_padded`] for 2D, on a copy of the grid with a blocked border (no
 /// bounds checks) and the eight moves unrolled: the same relaxations, so
 /// the same distances, bit for bit.
-fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
+///
+/// With `stop = Some((reached, margin))` the search ends once it pops a
+/// distance `margin` beyond the first cell `reached` flags, and cells
+/// farther than that are infinite: pops come in non-decreasing distance,
+/// so every cell up to that distance is settled, with its exact value.
+fn distances_2d(
+    free: &[bool],
+    w: usize,
+    h: usize,
+    source: usize,
+    stop: Option<(&[bool], f64)>,
+) -> Vec<f64> {
     let pw = w + 2;
     let mut pfree = vec![false; pw * (h + 2)];
     for y in 0..h {
@@ -304,6 +356,7 @@ fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
         [Vec::with_capacity(w * h), Vec::with_capacity(w * h / 2)];
     let mut heads = [0usize; 2];
     queues[0].push((0.0, ps as u32));
+    let mut limit = f64::INFINITY;
     loop {
         // The smaller front (the straight queue's on a tie).
         let q = match (queues[0].get(heads[0]), queues[1].get(heads[1])) {
@@ -317,6 +370,14 @@ fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
         let i = i as usize;
         if d > dist[i] {
             continue;
+        }
+        if d > limit {
+            break;
+        }
+        if let Some((reached, margin)) = stop {
+            if limit.is_infinite() && reached[(i / pw - 1) * w + i % pw - 1] {
+                limit = d + margin;
+            }
         }
         let at = |o: isize| (i as isize + o) as usize;
         let nd = d + 1.0;
@@ -343,6 +404,14 @@ fn distances_2d(free: &[bool], w: usize, h: usize, source: usize) -> Vec<f64> {
     let mut out = Vec::with_capacity(w * h);
     for y in 0..h {
         out.extend_from_slice(&dist[(y + 1) * pw + 1..][..w]);
+    }
+    if limit.is_finite() {
+        // Cells queued but not settled when the search stopped.
+        for d in &mut out {
+            if *d > limit {
+                *d = f64::INFINITY;
+            }
+        }
     }
     out
 }
@@ -478,7 +547,7 @@ pub(crate) fn cell_index(u: &[f64], size: &[usize]) -> usize {
 }
 
 /// The cell of a normalised coordinate along an axis of `n` cells.
-fn cell_of(u: f64, n: usize) -> usize {
+pub(crate) fn cell_of(u: f64, n: usize) -> usize {
     ((u * n as f64).floor().max(0.0) as usize).min(n - 1)
 }
 
@@ -562,6 +631,48 @@ mod tests {
     }
 
     #[test]
+    fn the_field_towards_a_tree_stops_past_it_with_the_whole_fields_values() {
+        // 40 × 40, a U-shaped trap round the goal at (20, 20), open to the
+        // top; the tree's nearest cell is just outside the opening.
+        let mut blocked = Vec::new();
+        for i in 14..27 {
+            blocked.extend([(14, i), (26, i), (i, 14)]);
+        }
+        let occ = grid(40, 40, &blocked);
+        let (size, goal) = ([40usize, 40], [20.5 / 40.0, 20.5 / 40.0]);
+        let whole = Guide::compute(&occ, &size, &goal);
+        let mut reached = vec![false; 1600];
+        reached[30 * 40 + 20] = true; // cell (20, 30), above the opening
+        let part = Guide::compute_towards(&occ, &size, &goal, &reached, 4.0);
+        let limit = whole.values()[30 * 40 + 20] + 4.0 / 40.0;
+        let (mut held, mut cut) = (0, 0);
+        for (i, (&p, &w)) in part.values().iter().zip(whole.values()).enumerate() {
+            if p < GUIDE_CLIP {
+                assert_eq!(p, w, "cell {i} holds the whole field's value");
+                held += 1;
+            } else if w < GUIDE_CLIP {
+                assert!(
+                    w > limit - 1e-6,
+                    "cell {i} ({w}) is past the stop ({limit})"
+                );
+                cut += 1;
+            }
+        }
+        assert!(
+            part.values()[30 * 40 + 20] < GUIDE_CLIP,
+            "the tree's cell is reached"
+        );
+        assert!(held > 100 && cut > 500, "held {held}, cut {cut}");
+        // The walk down from the tree's cell gets into the trap as on the
+        // whole field.
+        let from = [20.5 / 40.0, 30.5 / 40.0];
+        assert_eq!(part.descend(&from, 4), whole.descend(&from, 4));
+        // No flagged cell: the whole field.
+        let none = Guide::compute_towards(&occ, &size, &goal, &[false; 1600], 4.0);
+        assert_eq!(none, whole);
+    }
+
+    #[test]
     fn an_open_map_gives_the_octile_distance() {
         let g = Guide::compute(&grid(10, 10, &[]), &[10, 10], &[0.05, 0.05]);
         // From cell (0, 0) to (3, 7): 3 diagonal + 4 straight moves.
@@ -601,7 +712,7 @@ mod tests {
             let free: Vec<bool> = (0..w * h).map(|_| rng.random::<f64>() > 0.3).collect();
             let source = rng.random_range(0..w * h);
             let general = distances(&free, &[w, h], &[1, w, 0], &[w as i64, h as i64, 1], source);
-            let fast = distances_2d(&free, w, h, source);
+            let fast = distances_2d(&free, w, h, source, None);
             let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&general), bits(&fast), "{w}x{h} from {source}");
         }

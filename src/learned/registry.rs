@@ -126,6 +126,15 @@ impl EncodeJob {
         self.guide.clone()
     }
 
+    /// The map at the model's size and the normalised goal, for a caller
+    /// that computes its own field from them
+    /// ([`LearnedSampler::with_guide_towards_tree`](super::LearnedSampler::with_guide_towards_tree));
+    /// `None` when the job has no goal (no guide).
+    pub fn guide_source(&self) -> Option<(Vec<f32>, Vec<f64>)> {
+        let goal = self.goal.clone()?;
+        Some((self.occupancy.clone(), goal))
+    }
+
     /// Computes the guide (a guided model's) and runs the encoder.
     ///
     /// # Errors

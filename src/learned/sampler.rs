@@ -96,6 +96,7 @@ pub use config::{
     DEFAULT_STALL_PAUSE,
 };
 use draws::pick_component;
+use guided::GuideSource;
 
 /// Counters of one sampler's work.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -127,6 +128,9 @@ pub struct LearnedStats {
     /// Time the planner waited for the inference thread (concurrent mode;
     /// `inference_time` is then the thread's time, off the planner's).
     pub inference_wait: Duration,
+    /// Time computing the cost-to-go field on the planner's thread at the
+    /// first draw ([`LearnedSampler::with_guide_towards_tree`]).
+    pub guide_time: Duration,
 }
 
 struct Prediction {
@@ -151,6 +155,10 @@ pub struct LearnedSampler<const D: usize> {
     /// The cost-to-go guide (a guided model's): nodes rank by it instead
     /// of by straight-line distance to the goal.
     guide: Option<Arc<Guide>>,
+    /// What the first draw computes the field from, and whether the field
+    /// held is that partial one (the whole one replaces it on arrival).
+    guide_source: Option<GuideSource>,
+    partial_guide: bool,
     stats: LearnedStats,
     // Nearest-to-goal search, incremental over node ids: a min-heap of
     // (squared distance to the goal, id) holding every node scanned so far
@@ -224,6 +232,16 @@ impl<const D: usize> LearnedSampler<D> {
         if let Some(g) = guide {
             self.set_guide(g);
         }
+        self
+    }
+
+    /// Has the first draw compute the cost-to-go field from `occupancy`
+    /// (the map at the model's size) towards `goal` (normalised) only as
+    /// far as the tree then is ([`Guide::compute_towards`]), to rank nodes
+    /// and draw down it until the whole field comes with the model's first
+    /// reply (concurrent mode, features encoded on the inference thread).
+    pub fn with_guide_towards_tree(mut self, occupancy: Vec<f32>, goal: Vec<f64>) -> Self {
+        self.guide_source = Some(GuideSource { occupancy, goal });
         self
     }
 
@@ -308,6 +326,8 @@ impl<const D: usize> LearnedSampler<D> {
             origin: grid.origin(),
             extent,
             guide: None,
+            guide_source: None,
+            partial_guide: false,
             stats: LearnedStats::default(),
             scanned: 0,
             candidates: BinaryHeap::new(),
@@ -571,6 +591,9 @@ fn check_dim<const D: usize>(model: &LearnedModel) -> Result<(), LearnedError> {
 
 impl<const D: usize> Sampler<D> for LearnedSampler<D> {
     fn sample(&mut self, ctx: &SampleContext<'_, D>, rng: &mut PlannerRng) -> Point<D> {
+        if let Some(source) = self.guide_source.take() {
+            self.guide_towards_tree(source, ctx.tree);
+        }
         // Book the previous learned draw before anything else can grow the
         // tree in its name.
         self.book_previous_draw(ctx.tree);

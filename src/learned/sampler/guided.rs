@@ -12,12 +12,61 @@
 //! node whose guided draws keep failing becomes a dead end and the next
 //! node by the guide is tried. It costs about a microsecond, no inference.
 
+use std::sync::Arc;
+use std::time::Instant;
+
 use rand::Rng;
 
 use super::LearnedSampler;
-use crate::planning::{PlannerRng, Point, SampleContext};
+use crate::learned::guide::{cell_of, Guide};
+use crate::planning::{PlannerRng, Point, SampleContext, Tree};
+
+/// How far past the tree's node nearest the goal (by the field) the
+/// partial field of the hand-over reaches, in model cells: four training
+/// steps, so the nodes ranked next have values too when the first one
+/// turns out a dead end.
+const TOWARDS_TREE_MARGIN_CELLS: f64 = 16.0;
+
+/// The map at the model's size and the normalised goal, for the field
+/// the sampler computes at its first draw ([`LearnedSampler::with_guide_towards_tree`]).
+#[derive(Debug)]
+pub(super) struct GuideSource {
+    pub(super) occupancy: Vec<f32>,
+    pub(super) goal: Vec<f64>,
+}
 
 impl<const D: usize> LearnedSampler<D> {
+    /// The cost-to-go field between the goal and `tree`
+    /// ([`Guide::compute_towards`]): the cells round every alive node's
+    /// stop the search. Its time counts in [`super::LearnedStats::guide_time`].
+    pub(super) fn guide_towards_tree(&mut self, source: GuideSource, tree: &Tree<D>) {
+        let t = Instant::now();
+        let size = self.model.info().model_size.clone();
+        let mut reached = vec![false; source.occupancy.len()];
+        for id in 0..tree.id_count() as u32 {
+            let node = tree.node(id);
+            if !node.alive {
+                continue;
+            }
+            let u = self.to_norm(&node.pos);
+            let cell: [usize; D] = std::array::from_fn(|a| cell_of(u[a], size[a]));
+            // The node's cell and its neighbours: the conservative
+            // resampling can close the node's own cell, and the field
+            // there is then read from the neighbours (`Guide::at`).
+            mark_around(&mut reached, &size, &cell);
+        }
+        let guide = Guide::compute_towards(
+            &source.occupancy,
+            &size,
+            &source.goal,
+            &reached,
+            TOWARDS_TREE_MARGIN_CELLS,
+        );
+        self.set_guide(Arc::new(guide));
+        self.partial_guide = true;
+        self.stats.guide_time += t.elapsed();
+    }
+
     /// The draw while no prediction serves node `id` (at normalised `u`):
     /// down the guide when [`LearnedSampler::guided_draw`] can, otherwise
     /// uniform.
@@ -70,5 +119,23 @@ impl<const D: usize> LearnedSampler<D> {
         self.pending = Some(ctx.tree.id_count());
         self.stats.guided_samples += 1;
         Some(p)
+    }
+}
+
+/// Flags `cell` and its 3^D − 1 neighbours inside the grid of `size`.
+fn mark_around<const D: usize>(flags: &mut [bool], size: &[usize], cell: &[usize; D]) {
+    let neighbours = 3usize.pow(D as u32);
+    'next: for k in 0..neighbours {
+        let (mut rest, mut index, mut stride) = (k, 0usize, 1usize);
+        for a in 0..D {
+            let c = cell[a] as i64 + (rest % 3) as i64 - 1;
+            rest /= 3;
+            if c < 0 || c >= size[a] as i64 {
+                continue 'next;
+            }
+            index += c as usize * stride;
+            stride *= size[a];
+        }
+        flags[index] = true;
     }
 }

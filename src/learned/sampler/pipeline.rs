@@ -143,8 +143,10 @@ impl<const D: usize> LearnedSampler<D> {
             self.stats.encoder_time += encoder;
         }
         if let Some(guide) = reply.guide {
-            if self.guide.is_none() {
+            // The whole field replaces the partial one of the first draw.
+            if self.guide.is_none() || self.partial_guide {
                 self.set_guide(guide);
+                self.partial_guide = false;
             }
         }
         match reply
