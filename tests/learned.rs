@@ -13,7 +13,7 @@ use rand::SeedableRng;
 use rrtformer::engine::free_volume;
 use rrtformer::learned::{
     init_runtime, resample_occupancy, Guide, LearnedError, LearnedModel, LearnedSampler,
-    LearnedSamplerConfig,
+    LearnedSamplerConfig, GUIDE_CLIP,
 };
 use rrtformer::map::Grid;
 use rrtformer::planning::{
@@ -345,6 +345,60 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
     }
     assert_eq!(s.stats().dead_ends, 2, "{:?}", s.stats());
     assert_eq!(s.stats().inference_calls, 3, "{:?}", s.stats());
+}
+
+#[test]
+fn the_field_towards_the_tree_gives_way_to_the_whole_one_with_the_first_reply() {
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    let bounds = Bounds::new(lo, hi);
+    // A tree (its root) near the goal: the first draw's field ends about
+    // 30 cells from the goal, far short of the opposite corner.
+    let tree = Tree::<2>::new(Point::<2>::new(80.5, 80.5));
+    let goal = Point::<2>::new(90.5, 90.5);
+    let occupancy = resample_occupancy(&grid, &[100, 100]);
+    let goal_n = vec![0.905, 0.905];
+    let m = model("rrtformer2d");
+    let (occ, g, encoder) = (occupancy.clone(), goal_n.clone(), m.clone());
+    // What the registry's job does on the inference thread: the encoder,
+    // and the whole field with it.
+    let encode = move || -> Result<_, LearnedError> {
+        let features = encoder.encode(&occ)?;
+        let whole = Guide::compute(&occ, &[100, 100], &g);
+        Ok((Arc::new(features), Some(Arc::new(whole))))
+    };
+    let config = LearnedSamplerConfig {
+        inference_lag: 10,
+        ..LearnedSamplerConfig::default()
+    };
+    let mut s = LearnedSampler::with_deferred_features(m, encode, &grid, config)
+        .unwrap()
+        .with_guide_towards_tree(occupancy, goal_n);
+    let (corner, root) = ([0.005, 0.005], [0.805, 0.805]);
+    let mut rng = PlannerRng::seed_from_u64(3);
+    let mut sample_at = |s: &mut LearnedSampler<2>, iteration: u64| {
+        let c = SampleContext {
+            iteration,
+            ..ctx(&bounds, &tree, goal)
+        };
+        s.sample(&c, &mut rng);
+    };
+    sample_at(&mut s, 0);
+    let partial = s.guide().expect("the first draw computes a field");
+    let at_root = partial.at(&root);
+    assert!(at_root < GUIDE_CLIP, "the tree's cell is reached");
+    assert_eq!(partial.at(&corner), GUIDE_CLIP, "the far corner is not");
+    assert!(s.stats().guide_time > std::time::Duration::ZERO);
+    for iteration in 1..200 {
+        sample_at(&mut s, iteration);
+    }
+    assert!(s.stats().inference_calls >= 1, "{:?}", s.stats());
+    let whole = s.guide().expect("a field");
+    assert!(
+        whole.at(&corner) < GUIDE_CLIP,
+        "the whole field replaced it"
+    );
+    assert_eq!(whole.at(&root), at_root, "the same value where both reach");
 }
 
 #[test]

@@ -354,6 +354,13 @@ impl<const D: usize> LearnedSampler<D> {
         &self.stats
     }
 
+    /// The cost-to-go field the sampler ranks nodes by and draws down, if
+    /// any (until the model's first reply possibly the partial one of
+    /// [`LearnedSampler::with_guide_towards_tree`]).
+    pub fn guide(&self) -> Option<&Guide> {
+        self.guide.as_deref()
+    }
+
     fn to_norm(&self, p: &Point<D>) -> [f64; D] {
         let mut u = [0.0; D];
         for a in 0..D {
