@@ -37,8 +37,9 @@ pub(super) struct GuideSource {
 
 impl<const D: usize> LearnedSampler<D> {
     /// The cost-to-go field between the goal and `tree`
-    /// ([`Guide::compute_towards`]): the cells round every alive node's
-    /// stop the search. Its time counts in [`super::LearnedStats::guide_time`].
+    /// ([`Guide::compute_towards`]): the search stops past the first cell
+    /// round an alive node that it reaches. Its time counts in
+    /// [`super::LearnedStats::guide_time`].
     pub(super) fn guide_towards_tree(&mut self, source: GuideSource, tree: &Tree<D>) {
         let t = Instant::now();
         let size = self.model.info().model_size.clone();
