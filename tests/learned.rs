@@ -273,6 +273,13 @@ fn wrong_input_sizes_are_errors_not_panics() {
     ));
 }
 
+/// An open 100 × 100 map of 1 m cells and its sampling bounds.
+fn open_map() -> (Grid<2>, Bounds<2>) {
+    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
+    let (lo, hi) = grid.world_bounds();
+    (grid, Bounds::new(lo, hi))
+}
+
 fn ctx<'a>(bounds: &'a Bounds<2>, tree: &'a Tree<2>, goal: Point<2>) -> SampleContext<'a, 2> {
     SampleContext {
         bounds,
@@ -286,9 +293,7 @@ fn ctx<'a>(bounds: &'a Bounds<2>, tree: &'a Tree<2>, goal: Point<2>) -> SampleCo
 
 #[test]
 fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
-    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
-    let (lo, hi) = grid.world_bounds();
-    let bounds = Bounds::new(lo, hi);
+    let (grid, bounds) = open_map();
     let mut tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let goal = Point::<2>::new(90.0, 90.0);
     // Synchronous inference and no back-off: this checks how draws are
@@ -349,9 +354,7 @@ fn learned_sampler_gives_finite_in_bounds_samples_and_caches_predictions() {
 
 #[test]
 fn the_field_towards_the_tree_gives_way_to_the_whole_one_with_the_first_reply() {
-    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
-    let (lo, hi) = grid.world_bounds();
-    let bounds = Bounds::new(lo, hi);
+    let (grid, bounds) = open_map();
     // A tree (its root) near the goal: the first draw's field ends about
     // 30 cells from the goal, far short of the opposite corner.
     let tree = Tree::<2>::new(Point::<2>::new(80.5, 80.5));
@@ -403,9 +406,7 @@ fn the_field_towards_the_tree_gives_way_to_the_whole_one_with_the_first_reply() 
 
 #[test]
 fn uniform_ratio_one_makes_no_inference_calls() {
-    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
-    let (lo, hi) = grid.world_bounds();
-    let bounds = Bounds::new(lo, hi);
+    let (grid, bounds) = open_map();
     let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let mut s = LearnedSampler::new(
         model("rrtformer2d"),
@@ -428,9 +429,7 @@ fn uniform_ratio_one_makes_no_inference_calls() {
 
 #[test]
 fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
-    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
-    let (lo, hi) = grid.world_bounds();
-    let bounds = Bounds::new(lo, hi);
+    let (grid, bounds) = open_map();
     let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let solved = |tree| SampleContext {
         best_cost: Some(150.0),
@@ -470,9 +469,7 @@ fn after_the_first_solution_samples_are_uniform_unless_asked_otherwise() {
 
 #[test]
 fn concurrent_inference_is_used_after_its_lag_and_is_deterministic() {
-    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
-    let (lo, hi) = grid.world_bounds();
-    let bounds = Bounds::new(lo, hi);
+    let (grid, bounds) = open_map();
     let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let goal = Point::<2>::new(90.0, 90.0);
     let lag = 40;
@@ -510,9 +507,7 @@ fn concurrent_inference_is_used_after_its_lag_and_is_deterministic() {
 fn the_model_pauses_when_the_tree_makes_no_progress() {
     // A tree that never grows: every check finds no progress, so after
     // max_unproductive_calls checks the learned draws go uniform.
-    let grid = Grid::<2>::empty([100, 100], 1.0, [0.0, 0.0]).unwrap();
-    let (lo, hi) = grid.world_bounds();
-    let bounds = Bounds::new(lo, hi);
+    let (grid, bounds) = open_map();
     let tree = Tree::<2>::new(Point::<2>::new(5.0, 5.0));
     let goal = Point::<2>::new(90.0, 90.0);
     let config = LearnedSamplerConfig {
