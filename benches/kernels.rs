@@ -5,7 +5,7 @@
 //! again against only the cells around the edit), the map resampling for
 //! the model (the pass, and cached on a grid), the cost-to-go guide (2D; 3D exact and for draws) and one
 //! guided draw's walk down it, the encoder and one sampler call (2D and
-//! 3D).
+//! 3D; the compact graph the service runs beside the exported one).
 //!
 //! `cargo bench --bench kernels` (the learned kernels need the ONNX Runtime
 //! library: `bash scripts/fetch_onnxruntime.sh`; they are skipped without it).
@@ -203,6 +203,20 @@ fn learned_kernels(c: &mut Criterion) {
             b.iter(|| model.encode(&occupancy).unwrap())
         });
         let features = model.encode(&occupancy).unwrap();
+        // The graph the service runs (the manifest's compact one) and, for
+        // the comparison, the graph as exported from PyTorch.
+        let dir = std::env::temp_dir().join(format!("rrtformer-bench-exported-{name}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        for key in ["encoder", "sampler"] {
+            let file = format!("{name}.{key}.onnx");
+            std::fs::copy(models.join(&file), dir.join(&file)).unwrap();
+        }
+        let exported = LearnedModel::load(&dir, name).expect("exported graph");
+        if exported.info().encoder_sha256 != model.info().encoder_sha256 {
+            c.bench_function(&format!("encoder ({name}, exported graph)"), |b| {
+                b.iter(|| exported.encode(&occupancy).unwrap())
+            });
+        }
         for len in [8usize, 16] {
             let tokens: Vec<f32> = (0..len * d).map(|i| 0.1 + 0.02 * i as f32).collect();
             let mask = vec![1.0f32; len];
@@ -210,17 +224,19 @@ fn learned_kernels(c: &mut Criterion) {
             // One call predicts `horizon` waypoints: the cost per predicted
             // step is this time ÷ horizon.
             let horizon = model.info().horizon;
-            c.bench_function(
-                &format!("sampler call, L = {len}, horizon {horizon} ({name})"),
-                |b| {
-                    b.iter(|| {
-                        model
-                            .sample_params(&features, &tokens, &mask, &start, &goal)
-                            .unwrap()
-                    })
-                },
-            );
+            for (graph, m) in [("", &model), (", exported graph", &exported)] {
+                c.bench_function(
+                    &format!("sampler call, L = {len}, horizon {horizon} ({name}{graph})"),
+                    |b| {
+                        b.iter(|| {
+                            m.sample_params(&features, &tokens, &mask, &start, &goal)
+                                .unwrap()
+                        })
+                    },
+                );
+            }
         }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
 

@@ -244,6 +244,90 @@ fn committed_3d_model_reproduces_its_golden_outputs() {
     check_golden_with(&m, &dir, "rrtformer3d");
 }
 
+/// The graphs the service runs (`<name>.sampler.compact.onnx`, rebuilt by
+/// `models/training/compact.py` with fused operators and folded constants,
+/// and the 3D encoder with its centring folded) compute what the exported
+/// graphs do: the features of a random map, and random branches of every
+/// length with junk in the padding.
+fn check_compact_against_exported(name: &str) {
+    use rand::{Rng, SeedableRng};
+    runtime();
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    // The exported graph under the default file names and no manifest.
+    let dir =
+        std::env::temp_dir().join(format!("rrtformer-exported-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for key in ["encoder", "sampler"] {
+        let file = format!("{name}.{key}.onnx");
+        std::fs::copy(models.join(&file), dir.join(&file)).unwrap();
+    }
+    let exported = LearnedModel::load(&dir, name).unwrap();
+    let compact = LearnedModel::load(&models, name).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_ne!(
+        exported.info().sampler_sha256,
+        compact.info().sampler_sha256,
+        "the manifest names the compact graph"
+    );
+
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let info = compact.info();
+    let (d, cells) = (info.dim, info.model_size.iter().product::<usize>());
+    let channels = if info.guided { 2 } else { 1 };
+    let occ: Vec<f32> = (0..cells * channels)
+        .map(|i| {
+            if i < cells {
+                f32::from(rng.random_bool(0.2))
+            } else {
+                rng.random::<f32>()
+            }
+        })
+        .collect();
+    // The 3D encoder has its input centring folded into the first
+    // convolution (the 2D one is the exported graph itself).
+    let features = compact.encode(&occ).unwrap();
+    let reference = exported.encode(&occ).unwrap();
+    assert_eq!(features.shape, reference.shape);
+    assert!(
+        max_diff(&features.data, &reference.data) < 1e-4,
+        "{name} encoder"
+    );
+    let mut worst = 0.0f32;
+    for l in 1..=info.max_nodes {
+        for real in [1, l.div_ceil(2), l] {
+            let tokens: Vec<f32> = (0..l * d).map(|_| rng.random_range(-0.05..1.05)).collect();
+            let mask: Vec<f32> = (0..l).map(|i| f32::from(i < real)).collect();
+            let start: Vec<f32> = (0..d).map(|_| rng.random()).collect();
+            let goal: Vec<f32> = (0..d).map(|_| rng.random()).collect();
+            let a = exported
+                .sample_params(&features, &tokens, &mask, &start, &goal)
+                .unwrap();
+            let b = compact
+                .sample_params(&features, &tokens, &mask, &start, &goal)
+                .unwrap();
+            assert_eq!((a.horizon, a.dim), (b.horizon, b.dim));
+            worst = worst
+                .max(max_diff(&a.logits, &b.logits))
+                .max(max_diff(&a.means, &b.means))
+                .max(max_diff(&a.log_stds, &b.log_stds));
+        }
+    }
+    assert!(
+        worst < 1e-4,
+        "{name}: compact and exported graphs differ by {worst}"
+    );
+}
+
+#[test]
+fn the_compact_2d_sampler_graph_computes_what_the_exported_one_does() {
+    check_compact_against_exported("rrtformer2d");
+}
+
+#[test]
+fn the_compact_3d_sampler_graph_computes_what_the_exported_one_does() {
+    check_compact_against_exported("rrtformer3d");
+}
+
 #[test]
 fn model_info_comes_from_the_manifest() {
     let m = model("rrtformer2d");

@@ -554,8 +554,8 @@ fn a_corrupt_or_missing_model_file_fails_loading_with_the_fix() {
             std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
         }
     }
-    // Flip one byte of the 2D sampler graph.
-    let sampler = dir.join("rrtformer2d.sampler.onnx");
+    // Flip one byte of the 2D sampler graph the manifest names.
+    let sampler = dir.join("rrtformer2d.sampler.compact.onnx");
     let mut bytes = std::fs::read(&sampler).unwrap();
     let mid = bytes.len() / 2;
     bytes[mid] ^= 0xff;
@@ -563,7 +563,7 @@ fn a_corrupt_or_missing_model_file_fails_loading_with_the_fix() {
     let err = ModelRegistry::load(&dir.join("manifest.json"), 1, 0).unwrap_err();
     let msg = err.to_string();
     assert!(
-        matches!(&err, LearnedError::ModelFile { path, .. } if path.ends_with("rrtformer2d.sampler.onnx")),
+        matches!(&err, LearnedError::ModelFile { path, .. } if path.ends_with("rrtformer2d.sampler.compact.onnx")),
         "{err:?}"
     );
     assert!(msg.contains("sha256") && msg.contains("restore"), "{msg}");
