@@ -1,10 +1,11 @@
-"""The sampler graph the service runs: the same math in about a third of the nodes.
+"""The sampler graph the service runs: the same math in fewer than half the nodes.
 
 ``torch.onnx.export`` writes the sampler Transformer op by op: every reshape,
 permute, mask and bias of ``rrtformer_model.NodeSampler`` is a node of its
-own (about 165 in 2D). At batch 1 and a branch of at most 16 nodes the
-arithmetic is a few hundred thousand multiply-adds, so a call is dominated by
-ONNX Runtime's fixed cost per node, not by the work.
+own (168 in 2D). At batch 1 and a branch of at most 16 nodes the
+arithmetic is a few hundred thousand multiply-adds, so much of a call is
+ONNX Runtime's fixed cost per node (measured here: a bare ``run`` ~7 µs, a
+10 × 64 · 64 MatMul ~1.5 µs) rather than the work.
 
 This tool rebuilds the *same function* from the trained weights with fused
 ONNX Runtime operators (``com.microsoft`` ``Attention``,
