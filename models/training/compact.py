@@ -106,10 +106,12 @@ def weights_from_exported(model: onnx.ModelProto, cfg: dict) -> dict[str, np.nda
     w["type_emb"] = np.concatenate([t01[0], t2[None], np.zeros((1, dm), F32)], axis=0)
     n_slots = 4 * cfg["max_nodes"]
     pe = order_encoding(n_slots, dm)
-    stored = [v for k, v in init.items() if "." not in k and v.shape == (n_slots, dm)]
-    if stored and not np.allclose(stored[0], pe, atol=1e-5):
-        raise ValueError("the graph's age table is not order_encoding(4 · max_nodes, d_model)")
-    # The stored table bit for bit (sin/cos of large arguments differ in the last ulp).
+    # The graph's own age table bit for bit where it has one (sin/cos of
+    # large arguments differ in the last ulp); with d_model = 4 · max_nodes
+    # the projection matrices have its shape too, hence the comparison.
+    stored = [
+        v for k, v in init.items() if "." not in k and v.shape == (n_slots, dm) and np.allclose(v, pe, atol=1e-5)
+    ]
     w["order_pe"] = stored[0] if stored else pe
     return w
 
