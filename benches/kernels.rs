@@ -205,13 +205,7 @@ fn learned_kernels(c: &mut Criterion) {
         let features = model.encode(&occupancy).unwrap();
         // The graph the service runs (the manifest's compact one) and, for
         // the comparison, the graph as exported from PyTorch.
-        let dir = std::env::temp_dir().join(format!("rrtformer-bench-exported-{name}"));
-        std::fs::create_dir_all(&dir).unwrap();
-        for key in ["encoder", "sampler"] {
-            let file = format!("{name}.{key}.onnx");
-            std::fs::copy(models.join(&file), dir.join(&file)).unwrap();
-        }
-        let exported = LearnedModel::load(&dir, name).expect("exported graph");
+        let exported = LearnedModel::load_exported(&models, name).expect("exported graph");
         if exported.info().encoder_sha256 != model.info().encoder_sha256 {
             c.bench_function(&format!("encoder ({name}, exported graph)"), |b| {
                 b.iter(|| exported.encode(&occupancy).unwrap())
@@ -236,7 +230,6 @@ fn learned_kernels(c: &mut Criterion) {
                 );
             }
         }
-        std::fs::remove_dir_all(&dir).ok();
     }
 }
 

@@ -253,17 +253,8 @@ fn check_compact_against_exported(name: &str) {
     use rand::{Rng, SeedableRng};
     runtime();
     let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
-    // The exported graph under the default file names and no manifest.
-    let dir =
-        std::env::temp_dir().join(format!("rrtformer-exported-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    for key in ["encoder", "sampler"] {
-        let file = format!("{name}.{key}.onnx");
-        std::fs::copy(models.join(&file), dir.join(&file)).unwrap();
-    }
-    let exported = LearnedModel::load(&dir, name).unwrap();
+    let exported = LearnedModel::load_exported(&models, name).unwrap();
     let compact = LearnedModel::load(&models, name).unwrap();
-    std::fs::remove_dir_all(&dir).ok();
     assert_ne!(
         exported.info().sampler_sha256,
         compact.info().sampler_sha256,

@@ -42,6 +42,11 @@ pub struct ModelFiles {
     pub encoder: Option<FileRef>,
     /// The sampler graph.
     pub sampler: Option<FileRef>,
+    /// The encoder graph as exported from PyTorch, where `encoder` is a
+    /// graph rebuilt from it (`models/training/compact.py`).
+    pub encoder_exported: Option<FileRef>,
+    /// The sampler graph as exported, where `sampler` is the compact one.
+    pub sampler_exported: Option<FileRef>,
 }
 
 /// A file and, when listed, its expected sha256 (lowercase hex).
@@ -103,11 +108,14 @@ impl Manifest {
 }
 
 impl ManifestEntry {
-    /// The file listed for graph `key` (`"encoder"` or `"sampler"`).
+    /// The file listed for graph `key` (`"encoder"` or `"sampler"`, or
+    /// `"encoder_exported"` / `"sampler_exported"`).
     pub fn file(&self, key: &str) -> Option<&FileRef> {
         match key {
             "encoder" => self.files.encoder.as_ref(),
             "sampler" => self.files.sampler.as_ref(),
+            "encoder_exported" => self.files.encoder_exported.as_ref(),
+            "sampler_exported" => self.files.sampler_exported.as_ref(),
             _ => None,
         }
     }

@@ -133,6 +133,15 @@ impl std::fmt::Debug for LearnedModel {
     }
 }
 
+/// Which of a manifest entry's graphs [`LearnedModel::load_with`] opens.
+#[derive(Debug, Clone, Copy)]
+enum Graphs {
+    /// `files.encoder` / `files.sampler`: what the service runs.
+    Listed,
+    /// `files.*_exported` where listed: the graphs as exported from PyTorch.
+    Exported,
+}
+
 fn model_err(path: &Path, message: impl std::fmt::Display) -> LearnedError {
     LearnedError::ModelFile {
         path: path.to_path_buf(),
@@ -228,7 +237,20 @@ impl LearnedModel {
             None
         };
         let entry = manifest.as_ref().and_then(|m| m.models.get(name));
-        Self::load_with(dir, name, entry, 1)
+        Self::load_with(dir, name, entry, 1, Graphs::Listed)
+    }
+
+    /// As [`LearnedModel::load`], but the graphs as exported from PyTorch
+    /// where the manifest lists them (`files.encoder_exported`,
+    /// `files.sampler_exported`: the reference the compact graphs the
+    /// service runs are checked against), the listed ones otherwise.
+    ///
+    /// # Errors
+    /// As [`LearnedModel::load`].
+    pub fn load_exported(dir: &Path, name: &str) -> Result<Self, LearnedError> {
+        let manifest = Manifest::read(&dir.join("manifest.json")).ok();
+        let entry = manifest.as_ref().and_then(|m| m.models.get(name));
+        Self::load_with(dir, name, entry, 1, Graphs::Exported)
     }
 
     /// Loads the model `name` listed in a `manifest.json` (e.g.
@@ -245,7 +267,7 @@ impl LearnedModel {
         let parsed = Manifest::read(manifest)?;
         let entry = parsed.entry(name, manifest)?;
         let dir = manifest.parent().unwrap_or(Path::new("."));
-        Self::load_with(dir, name, Some(entry), pool_size)
+        Self::load_with(dir, name, Some(entry), pool_size, Graphs::Listed)
     }
 
     fn load_with(
@@ -253,19 +275,30 @@ impl LearnedModel {
         name: &str,
         entry: Option<&ManifestEntry>,
         pool_size: usize,
+        graphs: Graphs,
     ) -> Result<Self, LearnedError> {
         let env = environment()?;
-        let file = |key: &str| -> PathBuf {
-            let default = format!("{name}.{key}.onnx");
+        // The manifest key of each graph: its exported variant where asked
+        // for and listed.
+        let key = |graph: &'static str, exported: &'static str| match graphs {
+            Graphs::Exported if entry.is_some_and(|e| e.file(exported).is_some()) => exported,
+            _ => graph,
+        };
+        let (enc_key, smp_key) = (
+            key("encoder", "encoder_exported"),
+            key("sampler", "sampler_exported"),
+        );
+        let file = |graph: &str, key: &str| -> PathBuf {
+            let default = format!("{name}.{graph}.onnx");
             dir.join(
                 entry
                     .and_then(|e| e.file(key))
                     .map_or(default, |f| f.path.clone()),
             )
         };
-        let (enc_path, smp_path) = (file("encoder"), file("sampler"));
-        let encoder_sha256 = verified_sha256(&enc_path, entry, "encoder")?;
-        let sampler_sha256 = verified_sha256(&smp_path, entry, "sampler")?;
+        let (enc_path, smp_path) = (file("encoder", enc_key), file("sampler", smp_key));
+        let encoder_sha256 = verified_sha256(&enc_path, entry, enc_key)?;
+        let sampler_sha256 = verified_sha256(&smp_path, entry, smp_key)?;
         let pool_size = pool_size.max(1);
         let mut encoders = Vec::with_capacity(pool_size);
         let mut samplers = Vec::with_capacity(pool_size);
