@@ -463,8 +463,10 @@ impl Guide {
     /// The cell reached from normalised `u` by walking at most `cells`
     /// cells down the field (each move to the lowest neighbour, a diagonal
     /// only between two free cells, as the field itself was computed), as
-    /// its row-major coordinates; `None` when `u`'s cell is blocked or cut
-    /// off from the goal, so the field says nothing about the way on.
+    /// its row-major coordinates. From a blocked or unreachable cell the
+    /// first move is to its best neighbour that has a way on (the
+    /// neighbour [`Guide::at`] reads); `None` when there is none (or
+    /// `cells` is 0 there), so the field says nothing about the way on.
     pub fn descend(&self, u: &[f64], cells: usize) -> Option<[usize; 3]> {
         let dim = self.size.len();
         let mut coord = [0i64; 3];
@@ -484,12 +486,37 @@ impl Guide {
             Some(j)
         };
         let free = |c: &[i64; 3]| index(c).is_some_and(|j| self.values[j] < GUIDE_CLIP);
-        let mut here = self.values[index(&coord)?];
-        if here >= GUIDE_CLIP {
-            return None;
-        }
         let offsets = neighbour_offsets(dim);
-        for _ in 0..cells {
+        let mut here = self.values[index(&coord)?];
+        let mut moves = cells;
+        if here >= GUIDE_CLIP {
+            // A blocked or unreachable cell: the first move is to its best
+            // neighbour on the field, as `at` ranks it. Tree nodes are free
+            // on the real map but often sit in cells the conservative
+            // resampling closed (next to a wall, which is where the node
+            // nearest the goal usually is), and a draw from there would
+            // otherwise get no way on at all.
+            let mut best: Option<([i64; 3], f32)> = None;
+            for (delta, _) in &offsets {
+                let mut next = coord;
+                for a in 0..dim {
+                    next[a] += delta[a];
+                }
+                let Some(j) = index(&next) else { continue };
+                let v = self.values[j];
+                if v < GUIDE_CLIP && best.is_none_or(|(_, b)| v < b) {
+                    best = Some((next, v));
+                }
+            }
+            let (next, v) = best?;
+            if moves == 0 {
+                return None;
+            }
+            coord = next;
+            here = v;
+            moves -= 1;
+        }
+        for _ in 0..moves {
             let mut best: Option<([i64; 3], f32)> = None;
             for (delta, _) in &offsets {
                 let mut next = coord;
@@ -734,8 +761,37 @@ mod tests {
         assert!(three[0] <= 4 && three[1] >= 3, "{three:?}");
         // Far enough, it reaches the goal's cell and stops there.
         assert_eq!(g.descend(&from, 100), Some([9, 0, 0]));
-        // A blocked cell has no way on.
-        assert_eq!(g.descend(&[0.55, 0.15], 3), None);
+    }
+
+    #[test]
+    fn descending_from_a_closed_cell_steps_to_its_best_neighbour_first() {
+        // The wall at x = 5 again, goal at the bottom right: from inside the
+        // wall at (5, 1), the first move is to the neighbour `at` reads
+        // (on the goal's side), then on down the field.
+        let blocked: Vec<(usize, usize)> = (0..8).map(|y| (5, y)).collect();
+        let g = Guide::compute(&grid(10, 10, &blocked), &[10, 10], &[0.95, 0.05]);
+        let inside = [0.55, 0.15];
+        let first = g.descend(&inside, 1).expect("a way on");
+        assert_eq!(first[0], 6, "to the goal's side of the wall: {first:?}");
+        let at = |c: [usize; 3]| [(c[0] as f64 + 0.5) / 10.0, (c[1] as f64 + 0.5) / 10.0];
+        let step = 0.1; // one cell, normalised by the longest axis
+        assert!((g.at(&inside) - (g.at(&at(first)) + step)).abs() < 1e-6);
+        assert_eq!(g.descend(&inside, 100), Some([9, 0, 0]));
+        // Zero moves: no cell of its own to stay in.
+        assert_eq!(g.descend(&inside, 0), None);
+        // Deep inside a block whose every neighbour is blocked: no way on.
+        let mut thick = Vec::new();
+        for x in 3..8 {
+            for y in 3..8 {
+                thick.push((x, y));
+            }
+        }
+        let g = Guide::compute(&grid(10, 10, &thick), &[10, 10], &[0.95, 0.05]);
+        assert_eq!(g.descend(&[0.55, 0.55], 3), None);
+        assert!(
+            g.descend(&[0.35, 0.35], 3).is_some(),
+            "an edge cell steps out"
+        );
     }
 
     #[test]
