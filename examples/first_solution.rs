@@ -32,6 +32,7 @@ fn run<const D: usize>(scenes: &[Scene<D>], repeats: usize) -> Vec<f64> {
                 inference_lag: 0,
                 guided_draws: true,
                 engage_on_stall: true,
+                model_calls: true,
             };
             let job = PlanJob::new(
                 &s.grid,

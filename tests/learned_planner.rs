@@ -64,6 +64,7 @@ fn params(seed: u64, step: f64, uniform_ratio: f64, iterations: u64) -> Resolved
         inference_lag: 320,
         guided_draws: true,
         engage_on_stall: true,
+        model_calls: true,
     }
 }
 
@@ -184,6 +185,28 @@ fn guided_draws_find_the_holes_of_3d_walls_in_fewer_iterations() {
     // The 3D model takes no guide; its draws use the six-neighbour field
     // (Guide::compute_for_draws). Measured on gaps3d: about an eighth.
     guided_draws_halve_the_iterations((0..3).map(gaps3d));
+}
+
+#[test]
+fn the_guide_alone_runs_no_model_and_still_plans_valid_paths() {
+    // The benchmark's ablation (`rrt_star_former^`): no encoder, no
+    // sampler call; the learned draws all go down the guide.
+    for scene in (0..3).map(maze2d) {
+        let sol = first_solution(&scene, |p| p.model_calls = false);
+        let stats = sol.learned.expect("learned report").stats;
+        let seed = scene.seed;
+        assert_eq!(
+            (stats.inference_calls, stats.encoder_calls),
+            (0, 0),
+            "seed {seed}"
+        );
+        assert_eq!(stats.learned_samples, 0, "seed {seed}: {stats:?}");
+        assert!(stats.guided_samples > 0, "seed {seed}: {stats:?}");
+    }
+    let sol = first_solution(&gaps3d(0), |p| p.model_calls = false);
+    let stats = sol.learned.expect("learned report").stats;
+    assert_eq!(stats.inference_calls, 0);
+    assert!(stats.guided_samples > 0, "{stats:?}");
 }
 
 /// The iteration at which the model engaged on `scene` (see

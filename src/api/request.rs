@@ -349,6 +349,10 @@ pub struct ResolvedParams {
     pub guided_draws: bool,
     /// See [`PlanParams::engage_on_stall`].
     pub engage_on_stall: bool,
+    /// Run the learned sampler's model (always true from a request; false
+    /// is the benchmark's guide-alone ablation,
+    /// [`LearnedSamplerConfig::model_calls`](crate::learned::LearnedSamplerConfig::model_calls)).
+    pub model_calls: bool,
 }
 
 fn invalid(detail: String) -> ApiError {
@@ -492,6 +496,7 @@ impl PlanParams {
             inference_lag: self.inference_lag.unwrap_or(DEFAULT_INFERENCE_LAG),
             guided_draws: self.guided_draws.unwrap_or(true),
             engage_on_stall: self.engage_on_stall.unwrap_or(true),
+            model_calls: true,
         })
     }
 }

@@ -72,8 +72,10 @@ pub struct BenchConfig {
 /// `rrt_star_former`, `rrt_star_former@A` for α = A, and for learned
 /// planners an optional `#N` for `engage_after` = N and `~L` for
 /// `inference_lag` = L (`rrt_star_former#0`, `rrt_star_former@0.3#1000`,
-/// `rrt_star_former#0~0` for synchronous inference), and a trailing `!`
-/// for no draws down the cost-to-go guide (`rrt_star_former!`).
+/// `rrt_star_former#0~0` for synchronous inference), a trailing `!`
+/// for no draws down the cost-to-go guide (`rrt_star_former!`: the model
+/// alone), `^` for no model calls (`rrt_star_former^`: the guide alone)
+/// and `-` for no engaging on a stall.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerSpec {
     /// The column name (the name as given).
@@ -94,20 +96,28 @@ pub struct PlannerSpec {
     /// Engages early when the tree stalls near the goal (learned planners;
     /// a trailing `-` turns it off).
     pub engage_on_stall: bool,
+    /// Runs the model (learned planners; a trailing `^` leaves the guide
+    /// alone: no encoder, no sampler call, every learned draw down the
+    /// cost-to-go guide).
+    pub model_calls: bool,
 }
 
 impl PlannerSpec {
-    /// Parses `name[@alpha][#engage_after][~inference_lag][!][-]`.
+    /// Parses `name[@alpha][#engage_after][~inference_lag][!|^][-]`.
     ///
     /// # Errors
     /// [`BenchError::UnknownPlanner`] for an unknown name, or an `@α`,
-    /// `#N`, `~L`, `!` or `-` on a planner that is not learned, or α outside
-    /// [0, 1].
+    /// `#N`, `~L`, `!`, `^` or `-` on a planner that is not learned, both
+    /// `!` and `^` (neither model nor guide), or α outside [0, 1].
     pub fn parse(label: &str) -> Result<Self, BenchError> {
         let bad = || BenchError::UnknownPlanner(label.to_string());
         let (rest, no_stall) = match label.strip_suffix('-') {
             Some(r) => (r, true),
             None => (label, false),
+        };
+        let (rest, guide_alone) = match rest.strip_suffix('^') {
+            Some(r) => (r, true),
+            None => (rest, false),
         };
         let (rest, unguided) = match rest.strip_suffix('!') {
             Some(r) => (r, true),
@@ -127,7 +137,9 @@ impl PlannerSpec {
         };
         let kind = PlannerKind::from_name(name).map_err(|_| bad())?;
         if alpha.is_some_and(|a| !kind.learned() || !(0.0..=1.0).contains(&a))
-            || ((engage.is_some() || lag.is_some() || unguided || no_stall) && !kind.learned())
+            || ((engage.is_some() || lag.is_some() || unguided || guide_alone || no_stall)
+                && !kind.learned())
+            || (unguided && guide_alone)
         {
             return Err(bad());
         }
@@ -139,6 +151,7 @@ impl PlannerSpec {
             inference_lag: lag.unwrap_or(DEFAULT_INFERENCE_LAG),
             guided_draws: !unguided,
             engage_on_stall: !no_stall,
+            model_calls: !guide_alone,
         })
     }
 }
@@ -405,6 +418,7 @@ fn scene_rows<const D: usize>(
             inference_lag: spec.inference_lag,
             guided_draws: spec.guided_draws,
             engage_on_stall: spec.engage_on_stall,
+            model_calls: spec.model_calls,
         };
         let job = PlanJob::new(grid, scene.start, scene.goal, spec.kind, params, false)
             .map_err(|e| BenchError::Scene(format!("seed {}: {e}", scene.seed)))?;
@@ -700,9 +714,15 @@ mod tests {
         let quiet = PlannerSpec::parse("rrt_star_former!-").unwrap();
         assert!(!quiet.guided_draws && !quiet.engage_on_stall);
         assert!(PlannerSpec::parse("rrt_star_former-").unwrap().guided_draws);
+        let alone = PlannerSpec::parse("rrt_star_former#200^-").unwrap();
+        assert!(!alone.model_calls && alone.guided_draws && !alone.engage_on_stall);
+        assert_eq!(alone.engage_after, 200);
+        assert!(PlannerSpec::parse("rrt_star_former").unwrap().model_calls);
         for bad in [
             "rrt_star-",
             "rrt_star!",
+            "rrt_star^",
+            "rrt_star_former!^",
             "rrt_star~5",
             "rrt_star#5",
             "rrt_star@0.5",

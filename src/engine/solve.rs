@@ -168,10 +168,29 @@ fn solve_learned<const D: usize>(
             uniform_ratio: params.uniform_ratio,
             inference_lag: params.inference_lag,
             guided_draws: params.guided_draws,
+            model_calls: params.model_calls,
             ..LearnedSamplerConfig::default()
         };
         let unavailable = |e: LearnedError| EngineError::ModelUnavailable(e.to_string());
-        let (learned, encoder_time, cache_hit) = if params.uniform_ratio >= 1.0 {
+        let (learned, encoder_time, cache_hit) = if !params.model_calls {
+            // The guide alone (the benchmark's ablation): no encoder, the
+            // whole field at the hand-over, as a guided model's input would
+            // have been.
+            let none = Arc::new(Features {
+                shape: Vec::new(),
+                data: Vec::new(),
+            });
+            let guide = match registry.prepare(model, grid, &goal, ctx.cache_features, true) {
+                Prepared::Cached(_, guide) => guide,
+                Prepared::Encode(mut job) => job.guide(model),
+            };
+            let s = LearnedSampler::with_features(model.clone(), none, grid, config);
+            (
+                s.map_err(unavailable)?.with_guide(guide),
+                Duration::ZERO,
+                false,
+            )
+        } else if params.uniform_ratio >= 1.0 {
             // α = 1 never draws a learned sample: skip the encoder too, so
             // it makes no inference calls at all.
             let none = Arc::new(Features {

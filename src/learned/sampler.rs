@@ -635,6 +635,10 @@ impl<const D: usize> Sampler<D> for LearnedSampler<D> {
             self.failures = 0;
         }
         let u = self.to_norm(&ctx.tree.node(id).pos);
+        if !self.config.model_calls {
+            // The guide alone (an ablation): no request, no per-call stall check.
+            return self.draw_while_waiting(id, u, ctx, rng);
+        }
         if !self.prediction_serves(id, &u) {
             if self.config.inference_lag > 0 {
                 match self.take_pending(ctx, rng) {

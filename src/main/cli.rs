@@ -132,7 +132,8 @@ pub struct BenchArgs {
     /// rrt_star_former (α = 0.5, engaged after 500 iterations),
     /// rrt_star_former@A (α = A), rrt_star_former#N (engaged after N;
     /// both: rrt_star_former@A#N; then ~L: inference lag L, a trailing !:
-    /// no guided draws, a trailing -: no engaging on a stall), astar,
+    /// no guided draws (the model alone), ^: no model calls (the guide
+    /// alone), a trailing -: no engaging on a stall), astar,
     /// theta_star, ompl_rrt_star, ompl_informed_rrt_star.
     #[arg(
         long,

@@ -42,6 +42,12 @@ pub struct LearnedSamplerConfig {
     /// no usable prediction walks one training step down the guide from
     /// its node instead of sampling uniformly (see `guided.rs`).
     pub guided_draws: bool,
+    /// Run the model at all. False is an ablation, the guide alone: no
+    /// encoder and no sampler-graph call; every learned draw goes down the
+    /// cost-to-go guide (which the caller must then supply,
+    /// [`super::LearnedSampler::with_guide`]), falling back to uniform
+    /// where the guide has no way on.
+    pub model_calls: bool,
 }
 
 impl Default for LearnedSamplerConfig {
@@ -56,6 +62,7 @@ impl Default for LearnedSamplerConfig {
             stall_pause: DEFAULT_STALL_PAUSE,
             inference_lag: DEFAULT_INFERENCE_LAG,
             guided_draws: true,
+            model_calls: true,
         }
     }
 }
