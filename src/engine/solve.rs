@@ -173,23 +173,29 @@ fn solve_learned<const D: usize>(
         };
         let unavailable = |e: LearnedError| EngineError::ModelUnavailable(e.to_string());
         let (learned, encoder_time, cache_hit) = if !params.model_calls {
-            // The guide alone (the benchmark's ablation): no encoder, the
-            // whole field at the hand-over, as a guided model's input would
-            // have been.
+            // The guide alone (the benchmark's ablation): the same hand-over
+            // (in 2D the field searched only as far as the tree), no
+            // encoder; with no reply to bring the whole field, the partial
+            // one stays.
             let none = Arc::new(Features {
                 shape: Vec::new(),
                 data: Vec::new(),
             });
-            let guide = match registry.prepare(model, grid, &goal, ctx.cache_features, true) {
-                Prepared::Cached(_, guide) => guide,
-                Prepared::Encode(mut job) => job.guide(model),
-            };
+            let (guide, towards) =
+                match registry.prepare(model, grid, &goal, ctx.cache_features, true) {
+                    Prepared::Cached(_, guide) => (guide, None),
+                    Prepared::Encode(mut job) => {
+                        let towards = (D == 2).then(|| job.guide_source()).flatten();
+                        let guide = towards.is_none().then(|| job.guide(model)).flatten();
+                        (guide, towards)
+                    }
+                };
             let s = LearnedSampler::with_features(model.clone(), none, grid, config);
-            (
-                s.map_err(unavailable)?.with_guide(guide),
-                Duration::ZERO,
-                false,
-            )
+            let mut s = s.map_err(unavailable)?.with_guide(guide);
+            if let Some((occupancy, goal)) = towards {
+                s = s.with_guide_towards_tree(occupancy, goal);
+            }
+            (s, Duration::ZERO, false)
         } else if params.uniform_ratio >= 1.0 {
             // α = 1 never draws a learned sample: skip the encoder too, so
             // it makes no inference calls at all.
