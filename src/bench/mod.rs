@@ -16,6 +16,7 @@
 //!
 //! [`run_and_write`] is the whole `rrtformer bench` command.
 
+mod order;
 pub mod output;
 pub mod plot;
 pub mod provenance;

@@ -10,6 +10,7 @@ use serde::Deserialize;
 
 use std::sync::Arc;
 
+use super::order::planner_order;
 use super::{cost_at, LearnedRow, ResultRow};
 use crate::api::planners::PlannerKind;
 use crate::api::request::{
@@ -396,12 +397,11 @@ fn scene_rows<const D: usize>(
         learned: None,
     };
     let step = STEP_CELLS * grid.resolution();
-    // The first run on a scene pays for cold caches (the grid, the
-    // allocator); rotating the order by seed spreads that cost evenly over
-    // the planners instead of charging it to the first one every time.
+    // Cold caches and the warm state a run leaves: spread over the
+    // planners by an order that changes with the seed (`order`).
+    let order = planner_order(ours.len(), scene.seed);
     let mut ours_rows: Vec<Option<ResultRow>> = vec![None; ours.len()];
-    for k in 0..ours.len() {
-        let slot = (k + scene.seed as usize) % ours.len();
+    for slot in order {
         let spec = &ours[slot];
         let params = ResolvedParams {
             step_size: step,

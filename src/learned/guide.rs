@@ -487,6 +487,17 @@ impl Guide {
         };
         let free = |c: &[i64; 3]| index(c).is_some_and(|j| self.values[j] < GUIDE_CLIP);
         let offsets = neighbour_offsets(dim);
+        // The in-range neighbours of a cell: (cell, move, flat index).
+        let index_of = &index;
+        let neighbours = |c: [i64; 3]| {
+            offsets.iter().filter_map(move |(delta, _)| {
+                let mut next = c;
+                for a in 0..dim {
+                    next[a] += delta[a];
+                }
+                index_of(&next).map(|j| (next, *delta, j))
+            })
+        };
         let mut here = self.values[index(&coord)?];
         let mut moves = cells;
         if here >= GUIDE_CLIP {
@@ -497,12 +508,7 @@ impl Guide {
             // nearest the goal usually is), and a draw from there would
             // otherwise get no way on at all.
             let mut best: Option<([i64; 3], f32)> = None;
-            for (delta, _) in &offsets {
-                let mut next = coord;
-                for a in 0..dim {
-                    next[a] += delta[a];
-                }
-                let Some(j) = index(&next) else { continue };
+            for (next, _, j) in neighbours(coord) {
                 let v = self.values[j];
                 if v < GUIDE_CLIP && best.is_none_or(|(_, b)| v < b) {
                     best = Some((next, v));
@@ -518,12 +524,7 @@ impl Guide {
         }
         for _ in 0..moves {
             let mut best: Option<([i64; 3], f32)> = None;
-            for (delta, _) in &offsets {
-                let mut next = coord;
-                for a in 0..dim {
-                    next[a] += delta[a];
-                }
-                let Some(j) = index(&next) else { continue };
+            for (next, delta, j) in neighbours(coord) {
                 let v = self.values[j];
                 if v >= here || best.is_some_and(|(_, b)| v >= b) {
                     continue;
