@@ -12,7 +12,8 @@ use super::error::EngineError;
 use super::job::PlanJob;
 use crate::api::response::ModelRef;
 use crate::learned::{
-    Features, LearnedError, LearnedSampler, LearnedSamplerConfig, LearnedStats, Prepared,
+    EncodeJob, Features, Guide, LearnedError, LearnedModel, LearnedSampler, LearnedSamplerConfig,
+    LearnedStats, Prepared,
 };
 use crate::map::Grid;
 use crate::planning::{
@@ -177,20 +178,12 @@ fn solve_learned<const D: usize>(
             // (in 2D the field searched only as far as the tree), no
             // encoder; with no reply to bring the whole field, the partial
             // one stays.
-            let none = Arc::new(Features {
-                shape: Vec::new(),
-                data: Vec::new(),
-            });
             let (guide, towards) =
                 match registry.prepare(model, grid, &goal, ctx.cache_features, true) {
                     Prepared::Cached(_, guide) => (guide, None),
-                    Prepared::Encode(mut job) => {
-                        let towards = (D == 2).then(|| job.guide_source()).flatten();
-                        let guide = towards.is_none().then(|| job.guide(model)).flatten();
-                        (guide, towards)
-                    }
+                    Prepared::Encode(mut job) => hand_over_field::<D>(&mut job, model, true),
                 };
-            let s = LearnedSampler::with_features(model.clone(), none, grid, config);
+            let s = LearnedSampler::with_features(model.clone(), no_features(), grid, config);
             let mut s = s.map_err(unavailable)?.with_guide(guide);
             if let Some((occupancy, goal)) = towards {
                 s = s.with_guide_towards_tree(occupancy, goal);
@@ -199,11 +192,7 @@ fn solve_learned<const D: usize>(
         } else if params.uniform_ratio >= 1.0 {
             // α = 1 never draws a learned sample: skip the encoder too, so
             // it makes no inference calls at all.
-            let none = Arc::new(Features {
-                shape: Vec::new(),
-                data: Vec::new(),
-            });
-            let s = LearnedSampler::with_features(model.clone(), none, grid, config);
+            let s = LearnedSampler::with_features(model.clone(), no_features(), grid, config);
             (s.map_err(unavailable)?, Duration::ZERO, false)
         } else if params.inference_lag == 0 {
             let f = registry
@@ -236,10 +225,7 @@ fn solve_learned<const D: usize>(
                     // and comes with the first reply); in 3D the whole
                     // draws' field. Without guided draws a guided model's
                     // comes with the first reply, as before them.
-                    let towards = (with_guide && D == 2).then(|| job.guide_source()).flatten();
-                    let guide = (with_guide && towards.is_none())
-                        .then(|| job.guide(model))
-                        .flatten();
+                    let (guide, towards) = hand_over_field::<D>(&mut job, model, with_guide);
                     let (registry, m) = (registry.clone(), model.clone());
                     let encode = move || registry.encode(&m, job);
                     let s =
@@ -310,6 +296,31 @@ fn solve_learned<const D: usize>(
             setup_time,
         }),
     })
+}
+
+/// Features for a sampler that never runs the model.
+fn no_features() -> Arc<Features> {
+    Arc::new(Features {
+        shape: Vec::new(),
+        data: Vec::new(),
+    })
+}
+
+/// The field a sampler draws down from the hand-over, when `with_guide`:
+/// in 2D the source of the field searched only as far as the tree (the
+/// sampler's first draw computes it), in 3D the whole draws' field now.
+type HandOverField = (Option<Arc<Guide>>, Option<(Vec<f32>, Vec<f64>)>);
+
+fn hand_over_field<const D: usize>(
+    job: &mut EncodeJob,
+    model: &LearnedModel,
+    with_guide: bool,
+) -> HandOverField {
+    let towards = (with_guide && D == 2).then(|| job.guide_source()).flatten();
+    let guide = (with_guide && towards.is_none())
+        .then(|| job.guide(model))
+        .flatten();
+    (guide, towards)
 }
 
 /// The learned sampler as built at the hand-over, with what building it
